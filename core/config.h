@@ -1,0 +1,92 @@
+#ifndef ORPOSE_CORE_CONFIG_H_
+#define ORPOSE_CORE_CONFIG_H_
+
+#include <memory>
+#include <set>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "yaml-cpp/yaml.h"
+
+namespace orpose {
+
+// The project's configs/ directory: $ORPOSE_CONFIG_DIR when set, else the source tree's.
+std::string ConfigDir();
+
+// One YAML mapping of a config file, read strictly. Every error names the file, the line,
+// the key path, what was expected and what was found, e.g.
+//   configs/x.yaml:12: pipeline[1].type: unknown solver 'ceres_refin'; known: ...
+// Get() leaves the value untouched when the key is absent (the caller's default);
+// GetRequired() fails instead. CheckNoUnknownKeys() fails on any key never asked for.
+// Copies share the record of keys read.
+class ConfigNode {
+ public:
+  static absl::StatusOr<ConfigNode> LoadFile(const std::string& path);
+  static absl::StatusOr<ConfigNode> FromString(const std::string& text,
+                                               const std::string& source_name);
+  // A mapping node; `file` and `path` are used in messages only.
+  static absl::StatusOr<ConfigNode> FromYaml(YAML::Node node, const std::string& file,
+                                             const std::string& path);
+
+  const std::string& file() const { return *file_; }
+  const std::string& path() const { return path_; }  // "" for the document root
+  int line() const;                                  // 1-based
+  YAML::Node yaml() const { return node_; }
+  bool Has(std::string_view key) const;
+
+  absl::Status Get(std::string_view key, bool* value) const;
+  absl::Status Get(std::string_view key, int* value) const;
+  absl::Status Get(std::string_view key, double* value) const;
+  absl::Status Get(std::string_view key, std::string* value) const;
+  absl::Status Get(std::string_view key, std::vector<double>* value) const;
+  absl::Status Get(std::string_view key, std::vector<int>* value) const;
+  absl::Status Get(std::string_view key, std::vector<std::string>* value) const;
+  template <typename T>
+  absl::Status GetRequired(std::string_view key, T* value) const {
+    if (!Has(key)) return MissingKey(key);
+    return Get(key, value);
+  }
+  // A string that must be one of `allowed`.
+  absl::Status GetEnum(std::string_view key, const std::vector<std::string>& allowed,
+                       std::string* value) const;
+  // Numbers with bounds: lo <= value <= hi.
+  absl::Status GetInRange(std::string_view key, double lo, double hi, double* value) const;
+  absl::Status GetInRange(std::string_view key, int lo, int hi, int* value) const;
+
+  // A nested mapping (required).
+  absl::StatusOr<ConfigNode> Child(std::string_view key) const;
+  // The elements of a sequence of mappings (required).
+  absl::StatusOr<std::vector<ConfigNode>> ChildList(std::string_view key) const;
+
+  // Fails naming the first key of this mapping that no Get/Child call asked for.
+  absl::Status CheckNoUnknownKeys() const;
+
+  // An InvalidArgument status "<file>:<line>: <path.key>: <message>".
+  absl::Status Error(std::string_view key, std::string_view message) const;
+  absl::Status MissingKey(std::string_view key) const;
+  std::string KeyPath(std::string_view key) const;
+
+ private:
+  ConfigNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path);
+  absl::StatusOr<YAML::Node> Lookup(std::string_view key) const;  // marks the key read
+
+  YAML::Node node_;
+  std::shared_ptr<const std::string> file_;
+  std::string path_;
+  std::shared_ptr<std::set<std::string>> keys_read_;
+};
+
+// Applies one command-line override "a.b[2].c=value" to a YAML document; `value` is parsed
+// as YAML (so "16", "true", "[1, 2]" and "{type: none}" keep their types). The path's
+// mappings must exist up to the last key, which may be new (strictness catches a typo).
+absl::Status ApplyOverride(std::string_view assignment, YAML::Node* root);
+
+// Writes YAML text to `path` through a temporary file and a rename.
+absl::Status WriteTextFileAtomically(const std::string& path, const std::string& text);
+
+}  // namespace orpose
+
+#endif  // ORPOSE_CORE_CONFIG_H_

@@ -1,0 +1,57 @@
+#ifndef ORPOSE_CORE_DATASET_H_
+#define ORPOSE_CORE_DATASET_H_
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/camera.h"
+#include "core/frame.h"
+#include "core/skeleton.h"
+
+namespace orpose {
+
+// What is constant over a dataset file (docs/dataset_format.md gives the HDF5 layout).
+struct DatasetHeader {
+  std::string skeleton_name;             // a preset in configs/skeletons/
+  std::vector<std::string> joint_names;  // must match the preset's joints
+  std::vector<std::string> imu_limb_names;  // "parent-child" per IMU limb
+  std::vector<Camera> cameras;
+  int heatmap_height = 0, heatmap_width = 0;
+  bool has_ground_truth = false;
+  // Mean bone lengths (bone order of the skeleton) from the generator's training frames.
+  std::optional<std::vector<double>> bone_length_template_mm;
+  std::string generator_config;  // resolved YAML of whatever made the file; may be empty
+};
+
+// Streams a dataset frame by frame; never loads the heatmaps of all frames at once.
+// Every malformed input gives a Status naming the file and the HDF5 field.
+class DatasetReader {
+ public:
+  static absl::StatusOr<std::unique_ptr<DatasetReader>> Open(const std::string& path);
+  virtual ~DatasetReader() = default;
+
+  virtual const std::string& path() const = 0;
+  virtual const DatasetHeader& header() const = 0;
+  virtual int64_t num_frames() const = 0;
+  // Reads and validates one frame (shapes, finite values, unit IMU directions or NaN).
+  virtual absl::StatusOr<Frame> ReadFrame(int64_t index) = 0;
+};
+
+// Writes `<path>.tmp-<pid>` and renames it to `path` on Close(); a writer destroyed without
+// a successful Close() removes its temporary file, so a dataset is complete or absent.
+class DatasetWriter {
+ public:
+  static absl::StatusOr<std::unique_ptr<DatasetWriter>> Create(const std::string& path,
+                                                               const DatasetHeader& header);
+  virtual ~DatasetWriter() = default;
+  virtual absl::Status Append(const Frame& frame) = 0;
+  virtual absl::Status Close() = 0;
+};
+
+}  // namespace orpose
+
+#endif  // ORPOSE_CORE_DATASET_H_

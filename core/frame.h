@@ -1,0 +1,33 @@
+#ifndef ORPOSE_CORE_FRAME_H_
+#define ORPOSE_CORE_FRAME_H_
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "Eigen/Core"
+#include "core/heatmap.h"
+#include "core/imu.h"
+
+namespace orpose {
+
+// Where a frame comes from.
+struct FrameInfo {
+  std::string sequence;  // clip name; frames of one clip are consecutive in a dataset
+  std::string subject;
+  std::string action;
+  int64_t frame_in_sequence = 0;
+};
+
+// Everything a solver sees of one frame (the cameras live in the dataset header).
+struct Frame {
+  int64_t index = 0;  // row in the dataset
+  FrameInfo info;
+  HeatmapStack heatmaps;                         // V × J × H × W with the crop affines
+  ImuDirections imu_directions;                  // 3 × B, unit, NaN = missing
+  std::optional<Eigen::Matrix3Xd> ground_truth;  // 3 × J, mm, world frame
+};
+
+}  // namespace orpose
+
+#endif  // ORPOSE_CORE_FRAME_H_

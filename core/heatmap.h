@@ -1,0 +1,68 @@
+#ifndef ORPOSE_CORE_HEATMAP_H_
+#define ORPOSE_CORE_HEATMAP_H_
+
+#include <vector>
+
+#include "Eigen/Core"
+
+namespace orpose {
+
+using Affine2d = Eigen::Matrix<double, 2, 3>;
+
+// Heatmaps of V views × J joints, each H × W floats, stored [V][J][H][W] row-major.
+// Per view a 2×3 affine heatmap_from_image maps image pixels to heatmap pixels (the crop);
+// heatmap pixel centres sit at integer coordinates (x in [0, W-1], y in [0, H-1]).
+class HeatmapStack {
+ public:
+  HeatmapStack() = default;
+  // All values zero, every affine the identity.
+  HeatmapStack(int views, int joints, int height, int width);
+
+  int views() const { return views_; }
+  int joints() const { return joints_; }
+  int height() const { return height_; }
+  int width() const { return width_; }
+  bool empty() const { return values_.empty(); }
+
+  std::vector<float>& values() { return values_; }
+  const std::vector<float>& values() const { return values_; }
+  float* map(int view, int joint) { return values_.data() + Offset(view, joint); }
+  const float* map(int view, int joint) const { return values_.data() + Offset(view, joint); }
+  float at(int view, int joint, int y, int x) const { return map(view, joint)[y * width_ + x]; }
+  float& at(int view, int joint, int y, int x) { return map(view, joint)[y * width_ + x]; }
+
+  const Affine2d& heatmap_from_image(int view) const { return heatmap_from_image_[view]; }
+  void set_heatmap_from_image(int view, const Affine2d& affine) {
+    heatmap_from_image_[view] = affine;
+  }
+  Eigen::Vector2d ImageToHeatmap(int view, const Eigen::Vector2d& pixel_in_image) const;
+  Eigen::Vector2d HeatmapToImage(int view, const Eigen::Vector2d& pixel_in_heatmap) const;
+
+  // Bilinear interpolation of the map padded with zeros: grid values outside the map are 0,
+  // so the value falls to 0 over the one-pixel band around the map and is 0 beyond it.
+  double Sample(int view, int joint, double x, double y) const;
+  double SampleImage(int view, int joint, const Eigen::Vector2d& pixel_in_image) const;
+
+ private:
+  size_t Offset(int view, int joint) const {
+    return (static_cast<size_t>(view) * joints_ + joint) * height_ * width_;
+  }
+
+  int views_ = 0, joints_ = 0, height_ = 0, width_ = 0;
+  std::vector<float> values_;
+  std::vector<Affine2d> heatmap_from_image_;
+};
+
+// The 2D maximum of one map: integer argmax (first in row-major order on ties), then the
+// quarter-pixel shift towards the larger neighbour along x and y as SimpleBaseline's
+// get_final_preds does (only where both neighbours exist), mapped back to image pixels.
+struct HeatmapPeak {
+  Eigen::Vector2d pixel_in_heatmap;
+  Eigen::Vector2d pixel_in_image;
+  double value = 0.0;  // the map's maximum value
+};
+HeatmapPeak FindPeak(const HeatmapStack& heatmaps, int view, int joint);
+
+}  // namespace orpose
+
+#endif  // ORPOSE_CORE_HEATMAP_H_

@@ -1,0 +1,21 @@
+# One test executable per *_test.cc file, so that one broken test cannot hide the others.
+file(GLOB ORPOSE_TESTING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/testing/*.cc)
+add_library(orpose_testing STATIC ${ORPOSE_TESTING_SOURCES})
+target_link_libraries(orpose_testing PUBLIC orpose::core)
+
+file(GLOB_RECURSE ORPOSE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+foreach(test_source ${ORPOSE_TEST_SOURCES})
+  get_filename_component(test_name ${test_source} NAME_WE)
+  get_filename_component(test_dir ${test_source} DIRECTORY)
+  get_filename_component(test_folder ${test_dir} NAME)
+  set(target ${test_folder}_${test_name})
+  add_executable(${target} ${test_source})
+  target_link_libraries(${target} PRIVATE orpose_testing orpose::solvers orpose::sim
+    GTest::gtest GTest::gtest_main GTest::gmock)
+  target_compile_definitions(${target} PRIVATE
+    ORPOSE_SHARED_DATA_DIR="${ORPOSE_ROOT}/../shared/data"
+    ORPOSE_CLI_PATH="${CMAKE_BINARY_DIR}/bin/orpose")
+  set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  add_test(NAME ${target} COMMAND ${target})
+  set_tests_properties(${target} PROPERTIES TIMEOUT 900)
+endforeach()
