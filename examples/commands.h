@@ -1,0 +1,40 @@
+#ifndef ORPOSE_EXAMPLES_COMMANDS_H_
+#define ORPOSE_EXAMPLES_COMMANDS_H_
+
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "gflags/gflags.h"
+
+// Flags shared by several commands (defined in orpose_main.cc). A command defines its own
+// extra flags in its *_command.cc with DEFINE_*.
+DECLARE_string(config);  // a YAML config file
+DECLARE_string(data);    // a dataset file (HDF5)
+DECLARE_string(out);     // an output file or directory
+
+namespace orpose {
+
+// What main() hands a command after gflags has parsed the command line.
+struct CommandContext {
+  std::vector<std::string> overrides;   // every --set a.b=value, in order
+  std::vector<std::string> positional;  // arguments after the command name that are not flags
+};
+
+// Exit codes of every command.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;   // an internal failure
+inline constexpr int kExitBadInput = 2;  // bad input: the message is on stderr
+
+// Prints "orpose <command>: <status message>" to stderr and returns kExitBadInput for
+// InvalidArgument/NotFound/FailedPrecondition/OutOfRange/DataLoss, kExitFailure otherwise.
+int ReportError(const std::string& command, const absl::Status& status);
+
+int RunRunCommand(const CommandContext& context);     // examples/run_command.cc
+int RunInfoCommand(const CommandContext& context);    // examples/info_command.cc
+int RunSynthCommand(const CommandContext& context);   // examples/synth_command.cc
+int RunFigureCommand(const CommandContext& context);  // examples/figure_command.cc
+
+}  // namespace orpose
+
+#endif  // ORPOSE_EXAMPLES_COMMANDS_H_
