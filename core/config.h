@@ -4,7 +4,7 @@
 #include <memory>
 #include <set>
 #include <string>
-#include <string_view>
+#include "absl/strings/string_view.h"
 #include <vector>
 
 #include "absl/status/status.h"
@@ -35,43 +35,43 @@ class ConfigNode {
   const std::string& path() const { return path_; }  // "" for the document root
   int line() const;                                  // 1-based
   YAML::Node yaml() const { return node_; }
-  bool Has(std::string_view key) const;
+  bool Has(absl::string_view key) const;
 
-  absl::Status Get(std::string_view key, bool* value) const;
-  absl::Status Get(std::string_view key, int* value) const;
-  absl::Status Get(std::string_view key, double* value) const;
-  absl::Status Get(std::string_view key, std::string* value) const;
-  absl::Status Get(std::string_view key, std::vector<double>* value) const;
-  absl::Status Get(std::string_view key, std::vector<int>* value) const;
-  absl::Status Get(std::string_view key, std::vector<std::string>* value) const;
+  absl::Status Get(absl::string_view key, bool* value) const;
+  absl::Status Get(absl::string_view key, int* value) const;
+  absl::Status Get(absl::string_view key, double* value) const;
+  absl::Status Get(absl::string_view key, std::string* value) const;
+  absl::Status Get(absl::string_view key, std::vector<double>* value) const;
+  absl::Status Get(absl::string_view key, std::vector<int>* value) const;
+  absl::Status Get(absl::string_view key, std::vector<std::string>* value) const;
   template <typename T>
-  absl::Status GetRequired(std::string_view key, T* value) const {
+  absl::Status GetRequired(absl::string_view key, T* value) const {
     if (!Has(key)) return MissingKey(key);
     return Get(key, value);
   }
   // A string that must be one of `allowed`.
-  absl::Status GetEnum(std::string_view key, const std::vector<std::string>& allowed,
+  absl::Status GetEnum(absl::string_view key, const std::vector<std::string>& allowed,
                        std::string* value) const;
   // Numbers with bounds: lo <= value <= hi.
-  absl::Status GetInRange(std::string_view key, double lo, double hi, double* value) const;
-  absl::Status GetInRange(std::string_view key, int lo, int hi, int* value) const;
+  absl::Status GetInRange(absl::string_view key, double lo, double hi, double* value) const;
+  absl::Status GetInRange(absl::string_view key, int lo, int hi, int* value) const;
 
   // A nested mapping (required).
-  absl::StatusOr<ConfigNode> Child(std::string_view key) const;
+  absl::StatusOr<ConfigNode> Child(absl::string_view key) const;
   // The elements of a sequence of mappings (required).
-  absl::StatusOr<std::vector<ConfigNode>> ChildList(std::string_view key) const;
+  absl::StatusOr<std::vector<ConfigNode>> ChildList(absl::string_view key) const;
 
   // Fails naming the first key of this mapping that no Get/Child call asked for.
   absl::Status CheckNoUnknownKeys() const;
 
   // An InvalidArgument status "<file>:<line>: <path.key>: <message>".
-  absl::Status Error(std::string_view key, std::string_view message) const;
-  absl::Status MissingKey(std::string_view key) const;
-  std::string KeyPath(std::string_view key) const;
+  absl::Status Error(absl::string_view key, absl::string_view message) const;
+  absl::Status MissingKey(absl::string_view key) const;
+  std::string KeyPath(absl::string_view key) const;
 
  private:
   ConfigNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path);
-  absl::StatusOr<YAML::Node> Lookup(std::string_view key) const;  // marks the key read
+  absl::StatusOr<YAML::Node> Lookup(absl::string_view key) const;  // marks the key read
 
   YAML::Node node_;
   std::shared_ptr<const std::string> file_;
@@ -82,7 +82,7 @@ class ConfigNode {
 // Applies one command-line override "a.b[2].c=value" to a YAML document; `value` is parsed
 // as YAML (so "16", "true", "[1, 2]" and "{type: none}" keep their types). The path's
 // mappings must exist up to the last key, which may be new (strictness catches a typo).
-absl::Status ApplyOverride(std::string_view assignment, YAML::Node* root);
+absl::Status ApplyOverride(absl::string_view assignment, YAML::Node* root);
 
 // Writes YAML text to `path` through a temporary file and a rename.
 absl::Status WriteTextFileAtomically(const std::string& path, const std::string& text);

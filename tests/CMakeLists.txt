@@ -1,7 +1,12 @@
 # One test executable per *_test.cc file, so that one broken test cannot hide the others.
 file(GLOB ORPOSE_TESTING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/testing/*.cc)
-add_library(orpose_testing STATIC ${ORPOSE_TESTING_SOURCES})
-target_link_libraries(orpose_testing PUBLIC orpose::core)
+if(ORPOSE_TESTING_SOURCES)
+  add_library(orpose_testing STATIC ${ORPOSE_TESTING_SOURCES})
+  target_link_libraries(orpose_testing PUBLIC orpose::core)
+else()
+  add_library(orpose_testing INTERFACE)
+  target_link_libraries(orpose_testing INTERFACE orpose::core)
+endif()
 
 file(GLOB_RECURSE ORPOSE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 foreach(test_source ${ORPOSE_TEST_SOURCES})

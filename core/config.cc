@@ -1,0 +1,405 @@
+#include "core/config.h"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
+
+namespace orpose {
+namespace {
+
+// A short description of what a YAML node holds, for "found ..." in messages.
+std::string Describe(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Null:
+      return "null";
+    case YAML::NodeType::Scalar:
+      return absl::StrCat("'", node.Scalar(), "'");
+    case YAML::NodeType::Sequence:
+      return "a sequence";
+    case YAML::NodeType::Map:
+      return "a mapping";
+    default:
+      return "nothing";
+  }
+}
+
+absl::StatusOr<double> ScalarToDouble(const YAML::Node& node) {
+  double value = 0.0;
+  if (!node.IsScalar() || !absl::SimpleAtod(node.Scalar(), &value) || !std::isfinite(value)) {
+    return absl::InvalidArgumentError(absl::StrCat("expected a finite number, found ",
+                                                   Describe(node)));
+  }
+  return value;
+}
+
+absl::StatusOr<int> ScalarToInt(const YAML::Node& node) {
+  int value = 0;
+  if (!node.IsScalar() || !absl::SimpleAtoi(node.Scalar(), &value)) {
+    return absl::InvalidArgumentError(absl::StrCat("expected an integer, found ",
+                                                   Describe(node)));
+  }
+  return value;
+}
+
+absl::StatusOr<bool> ScalarToBool(const YAML::Node& node) {
+  if (node.IsScalar()) {
+    const std::string& s = node.Scalar();
+    if (s == "true" || s == "True" || s == "yes") return true;
+    if (s == "false" || s == "False" || s == "no") return false;
+  }
+  return absl::InvalidArgumentError(absl::StrCat("expected true or false, found ",
+                                                 Describe(node)));
+}
+
+absl::StatusOr<std::string> ScalarToString(const YAML::Node& node) {
+  if (!node.IsScalar()) {
+    return absl::InvalidArgumentError(absl::StrCat("expected a string, found ", Describe(node)));
+  }
+  return node.Scalar();
+}
+
+}  // namespace
+
+std::string ConfigDir() {
+  if (const char* dir = std::getenv("ORPOSE_CONFIG_DIR"); dir != nullptr && *dir != '\0') {
+    return dir;
+  }
+  return ORPOSE_CONFIG_DIR;
+}
+
+ConfigNode::ConfigNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path)
+    : node_(std::move(node)),
+      file_(std::move(file)),
+      path_(std::move(path)),
+      keys_read_(std::make_shared<std::set<std::string>>()) {}
+
+absl::StatusOr<ConfigNode> ConfigNode::LoadFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open the config file"));
+  std::stringstream text;
+  text << in.rdbuf();
+  return FromString(text.str(), path);
+}
+
+absl::StatusOr<ConfigNode> ConfigNode::FromString(const std::string& text,
+                                                  const std::string& source_name) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(source_name, ":", e.mark.line + 1, ": invalid YAML: ", e.msg));
+  }
+  return FromYaml(root, source_name, "");
+}
+
+absl::StatusOr<ConfigNode> ConfigNode::FromYaml(YAML::Node node, const std::string& file,
+                                                const std::string& path) {
+  if (!node.IsMap()) {
+    const int line = node.Mark().line >= 0 ? node.Mark().line + 1 : 1;
+    return absl::InvalidArgumentError(absl::StrCat(file, ":", line, ": ",
+                                                   path.empty() ? "(document)" : path,
+                                                   ": expected a mapping, found ", Describe(node)));
+  }
+  return ConfigNode(node, std::make_shared<const std::string>(file), path);
+}
+
+int ConfigNode::line() const { return node_.Mark().line >= 0 ? node_.Mark().line + 1 : 1; }
+
+bool ConfigNode::Has(absl::string_view key) const {
+  const YAML::Node child = node_[std::string(key)];
+  return child.IsDefined();
+}
+
+std::string ConfigNode::KeyPath(absl::string_view key) const {
+  if (path_.empty()) return std::string(key);
+  if (key.empty()) return path_;
+  return absl::StrCat(path_, ".", key);
+}
+
+absl::Status ConfigNode::Error(absl::string_view key, absl::string_view message) const {
+  int line_number = line();
+  if (!key.empty()) {
+    const YAML::Node child = node_[std::string(key)];
+    if (child.IsDefined() && child.Mark().line >= 0) line_number = child.Mark().line + 1;
+  }
+  const std::string where = KeyPath(key);
+  return absl::InvalidArgumentError(absl::StrCat(*file_, ":", line_number, ": ",
+                                                 where.empty() ? "(document)" : where, ": ",
+                                                 message));
+}
+
+absl::Status ConfigNode::MissingKey(absl::string_view key) const {
+  return Error("", absl::StrCat("missing required key '", KeyPath(key), "'"));
+}
+
+absl::StatusOr<YAML::Node> ConfigNode::Lookup(absl::string_view key) const {
+  keys_read_->insert(std::string(key));
+  YAML::Node child = node_[std::string(key)];
+  if (!child.IsDefined()) return MissingKey(key);
+  return child;
+}
+
+// Reads one scalar with `convert`, turning its message into "<file>:<line>: <key>: ...".
+#define ORPOSE_CONFIG_GET_SCALAR(convert)                                    \
+  if (!Has(key)) {                                                           \
+    keys_read_->insert(std::string(key));                                    \
+    return absl::OkStatus();                                                 \
+  }                                                                          \
+  absl::StatusOr<YAML::Node> node = Lookup(key);                             \
+  if (!node.ok()) return node.status();                                      \
+  auto converted = convert(*node);                                           \
+  if (!converted.ok()) return Error(key, converted.status().message());      \
+  *value = *converted;                                                       \
+  return absl::OkStatus();
+
+absl::Status ConfigNode::Get(absl::string_view key, bool* value) const {
+  ORPOSE_CONFIG_GET_SCALAR(ScalarToBool)
+}
+absl::Status ConfigNode::Get(absl::string_view key, int* value) const {
+  ORPOSE_CONFIG_GET_SCALAR(ScalarToInt)
+}
+absl::Status ConfigNode::Get(absl::string_view key, double* value) const {
+  ORPOSE_CONFIG_GET_SCALAR(ScalarToDouble)
+}
+absl::Status ConfigNode::Get(absl::string_view key, std::string* value) const {
+  ORPOSE_CONFIG_GET_SCALAR(ScalarToString)
+}
+
+#undef ORPOSE_CONFIG_GET_SCALAR
+
+namespace {
+
+template <typename T, typename Convert>
+absl::Status ReadSequence(const YAML::Node& node, Convert convert, std::vector<T>* values,
+                          std::string* error) {
+  if (!node.IsSequence()) {
+    *error = absl::StrCat("expected a sequence, found ", Describe(node));
+    return absl::InvalidArgumentError(*error);
+  }
+  std::vector<T> result;
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    auto converted = convert(node[i]);
+    if (!converted.ok()) {
+      *error = absl::StrCat("element ", i, ": ", converted.status().message());
+      return absl::InvalidArgumentError(*error);
+    }
+    result.push_back(*converted);
+  }
+  *values = std::move(result);
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+#define ORPOSE_CONFIG_GET_SEQUENCE(T, convert)                                   \
+  keys_read_->insert(std::string(key));                                          \
+  if (!Has(key)) return absl::OkStatus();                                        \
+  std::string error;                                                             \
+  if (!ReadSequence<T>(node_[std::string(key)], convert, value, &error).ok()) {  \
+    return Error(key, error);                                                    \
+  }                                                                              \
+  return absl::OkStatus();
+
+absl::Status ConfigNode::Get(absl::string_view key, std::vector<double>* value) const {
+  ORPOSE_CONFIG_GET_SEQUENCE(double, ScalarToDouble)
+}
+absl::Status ConfigNode::Get(absl::string_view key, std::vector<int>* value) const {
+  ORPOSE_CONFIG_GET_SEQUENCE(int, ScalarToInt)
+}
+absl::Status ConfigNode::Get(absl::string_view key, std::vector<std::string>* value) const {
+  ORPOSE_CONFIG_GET_SEQUENCE(std::string, ScalarToString)
+}
+
+#undef ORPOSE_CONFIG_GET_SEQUENCE
+
+absl::Status ConfigNode::GetEnum(absl::string_view key, const std::vector<std::string>& allowed,
+                                 std::string* value) const {
+  std::string read = *value;
+  if (absl::Status status = Get(key, &read); !status.ok()) return status;
+  for (const std::string& name : allowed) {
+    if (name == read) {
+      *value = read;
+      return absl::OkStatus();
+    }
+  }
+  return Error(key, absl::StrCat("unknown value '", read, "'; known: ",
+                                 absl::StrJoin(allowed, ", ")));
+}
+
+absl::Status ConfigNode::GetInRange(absl::string_view key, double lo, double hi,
+                                    double* value) const {
+  double read = *value;
+  if (absl::Status status = Get(key, &read); !status.ok()) return status;
+  if (!(read >= lo && read <= hi)) {
+    return Error(key, absl::StrCat("expected a value in [", lo, ", ", hi, "], found ", read));
+  }
+  *value = read;
+  return absl::OkStatus();
+}
+
+absl::Status ConfigNode::GetInRange(absl::string_view key, int lo, int hi, int* value) const {
+  int read = *value;
+  if (absl::Status status = Get(key, &read); !status.ok()) return status;
+  if (read < lo || read > hi) {
+    return Error(key, absl::StrCat("expected an integer in [", lo, ", ", hi, "], found ", read));
+  }
+  *value = read;
+  return absl::OkStatus();
+}
+
+absl::StatusOr<ConfigNode> ConfigNode::Child(absl::string_view key) const {
+  absl::StatusOr<YAML::Node> node = Lookup(key);
+  if (!node.ok()) return node.status();
+  if (!node->IsMap()) return Error(key, absl::StrCat("expected a mapping, found ", Describe(*node)));
+  return ConfigNode(*node, file_, KeyPath(key));
+}
+
+absl::StatusOr<std::vector<ConfigNode>> ConfigNode::ChildList(absl::string_view key) const {
+  absl::StatusOr<YAML::Node> node = Lookup(key);
+  if (!node.ok()) return node.status();
+  if (!node->IsSequence()) {
+    return Error(key, absl::StrCat("expected a sequence of mappings, found ", Describe(*node)));
+  }
+  std::vector<ConfigNode> children;
+  for (std::size_t i = 0; i < node->size(); ++i) {
+    const YAML::Node element = (*node)[i];
+    const std::string element_path = absl::StrCat(KeyPath(key), "[", i, "]");
+    if (!element.IsMap()) {
+      const int line_number = element.Mark().line >= 0 ? element.Mark().line + 1 : line();
+      return absl::InvalidArgumentError(absl::StrCat(*file_, ":", line_number, ": ",
+                                                     element_path, ": expected a mapping, found ",
+                                                     Describe(element)));
+    }
+    children.push_back(ConfigNode(element, file_, element_path));
+  }
+  return children;
+}
+
+absl::Status ConfigNode::CheckNoUnknownKeys() const {
+  for (const auto& entry : node_) {
+    const std::string key = entry.first.as<std::string>("");
+    if (keys_read_->count(key) == 0) {
+      const int line_number = entry.first.Mark().line >= 0 ? entry.first.Mark().line + 1 : line();
+      return absl::InvalidArgumentError(
+          absl::StrCat(*file_, ":", line_number, ": ", KeyPath(key), ": unknown key '", key,
+                       "'", keys_read_->empty()
+                                ? std::string()
+                                : absl::StrCat("; known: ", absl::StrJoin(*keys_read_, ", "))));
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::Status ApplyOverride(absl::string_view assignment, YAML::Node* root) {
+  const std::size_t equals = assignment.find('=');
+  if (equals == absl::string_view::npos || equals == 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--set ", assignment, ": expected key.path=value"));
+  }
+  const std::string path(assignment.substr(0, equals));
+  const std::string text(assignment.substr(equals + 1));
+  YAML::Node value;
+  try {
+    value = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    return absl::InvalidArgumentError(absl::StrCat("--set ", path, ": invalid value '", text,
+                                                   "': ", e.msg));
+  }
+  if (!value.IsDefined() || value.IsNull()) value = YAML::Node(text);
+
+  // Split "a.b[2].c" into steps: a mapping key or a sequence index.
+  struct Step {
+    std::string key;
+    int index = -1;
+  };
+  std::vector<Step> steps;
+  for (absl::string_view part : absl::StrSplit(path, '.')) {
+    absl::string_view rest = part;
+    const std::size_t bracket = rest.find('[');
+    const std::string key(rest.substr(0, bracket));
+    if (key.empty()) {
+      return absl::InvalidArgumentError(absl::StrCat("--set ", path, ": empty key in the path"));
+    }
+    steps.push_back({key, -1});
+    rest = bracket == absl::string_view::npos ? absl::string_view() : rest.substr(bracket);
+    while (!rest.empty()) {
+      const std::size_t close = rest.find(']');
+      int index = 0;
+      if (rest[0] != '[' || close == absl::string_view::npos ||
+          !absl::SimpleAtoi(rest.substr(1, close - 1), &index) || index < 0) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("--set ", path, ": malformed index in '", part, "'"));
+      }
+      steps.push_back({"", index});
+      rest = rest.substr(close + 1);
+    }
+  }
+
+  // yaml-cpp nodes are handles: walking with operator[] and reassigning a handle would
+  // rebind it, so we keep a chain of handles and assign through the last one.
+  YAML::Node current = *root;
+  std::string walked;
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    const Step& step = steps[i];
+    const bool last = i + 1 == steps.size();
+    if (step.index >= 0) {
+      if (!current.IsSequence() || step.index >= static_cast<int>(current.size())) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            "--set ", path, ": ", walked, " has no element [", step.index, "]"));
+      }
+      walked = absl::StrCat(walked, "[", step.index, "]");
+      if (last) {
+        current[step.index] = value;
+        return absl::OkStatus();
+      }
+      current.reset(current[step.index]);
+    } else {
+      if (!current.IsMap()) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            "--set ", path, ": ", walked.empty() ? "the document" : walked, " is not a mapping"));
+      }
+      walked = walked.empty() ? step.key : absl::StrCat(walked, ".", step.key);
+      if (last) {
+        current[step.key] = value;
+        return absl::OkStatus();
+      }
+      if (!current[step.key].IsDefined()) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("--set ", path, ": no key '", walked, "' in the config"));
+      }
+      current.reset(current[step.key]);
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::Status WriteTextFileAtomically(const std::string& path, const std::string& text) {
+  const std::string temporary = absl::StrCat(path, ".tmp-", ::getpid());
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    if (!out) return absl::PermissionDeniedError(absl::StrCat(path, ": cannot write"));
+    out << text;
+    out.flush();
+    if (!out) {
+      std::remove(temporary.c_str());
+      return absl::DataLossError(absl::StrCat(path, ": write failed"));
+    }
+  }
+  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
+    std::remove(temporary.c_str());
+    return absl::PermissionDeniedError(absl::StrCat(path, ": cannot rename the temporary file"));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace orpose

@@ -1,0 +1,158 @@
+// orpose: the command line. `orpose <command> [flags]`; `orpose help <command>` for details.
+
+#include <cstring>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "absl/strings/match.h"
+#include "examples/commands.h"
+#include "gflags/gflags.h"
+#include "glog/logging.h"
+
+DEFINE_string(config, "", "a YAML config file");
+DEFINE_string(data, "", "a dataset file (HDF5)");
+DEFINE_string(out, "", "an output file or directory");
+
+namespace orpose {
+
+int ReportError(const std::string& command, const absl::Status& status) {
+  std::cerr << "orpose " << command << ": " << status.message() << "\n";
+  switch (status.code()) {
+    case absl::StatusCode::kInvalidArgument:
+    case absl::StatusCode::kNotFound:
+    case absl::StatusCode::kFailedPrecondition:
+    case absl::StatusCode::kOutOfRange:
+    case absl::StatusCode::kDataLoss:
+    case absl::StatusCode::kAlreadyExists:
+    case absl::StatusCode::kPermissionDenied:
+      return kExitBadInput;
+    default:
+      return kExitFailure;
+  }
+}
+
+namespace {
+
+struct Command {
+  const char* name;
+  int (*run)(const CommandContext&);
+  const char* usage;
+};
+
+const std::vector<Command>& Commands() {
+  static const std::vector<Command> kCommands = {
+#ifdef ORPOSE_HAVE_RUN_COMMAND
+      {"run", &RunRunCommand,
+       "orpose run --config C [--data D] [--out DIR] [--set key.path=value]...\n"
+       "  Runs an experiment: the 2D fusion stage and the solver pipeline of config C over\n"
+       "  the dataset, writing predictions.h5, metrics.json, metrics.md, solver_summary.json\n"
+       "  and config.resolved.yaml into DIR (default: outputs.dir or results/<config name>)."},
+#endif
+#ifdef ORPOSE_HAVE_SYNTH_COMMAND
+      {"synth", &RunSynthCommand,
+       "orpose synth --config S --out D.h5 [--set key.path=value]...\n"
+       "  Synthesizes a benchmark dataset from motion capture with simulation config S and\n"
+       "  prints the simulated detector's PCKh beside the paper's SimpleNet row."},
+#endif
+#ifdef ORPOSE_HAVE_INFO_COMMAND
+      {"info", &RunInfoCommand,
+       "orpose info --data D\n"
+       "  Prints a summary of dataset D: skeleton, cameras, heatmaps, frames, sequences."},
+#endif
+#ifdef ORPOSE_HAVE_FIGURE_COMMAND
+      {"figure", &RunFigureCommand,
+       "orpose figure --data D --out F.png [flags]\n"
+       "  Draws one frame's heatmaps before and after ORN fusion (the paper's Fig. 4)."},
+#endif
+  };
+  return kCommands;
+}
+
+void PrintUsage(std::ostream& out) {
+  out << "orpose: 3D human pose from multi-view heatmaps and body-worn IMUs.\n\n"
+         "usage: orpose <command> [flags]\n\ncommands:\n";
+  for (const Command& command : Commands()) out << "  " << command.usage << "\n\n";
+  out << "  orpose help <command>   the flags of one command\n"
+         "Exit codes: 0 success, 2 bad input (message on stderr), 1 internal failure.\n";
+}
+
+const Command* FindCommand(const std::string& name) {
+  for (const Command& command : Commands()) {
+    if (name == command.name) return &command;
+  }
+  return nullptr;
+}
+
+}  // namespace
+}  // namespace orpose
+
+int main(int argc, char** argv) {
+  using orpose::kExitBadInput;
+  google::InitGoogleLogging(argv[0]);
+  FLAGS_logtostderr = true;
+  if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0 ||
+      std::strcmp(argv[1], "help") == 0) {
+    if (argc >= 3 && std::strcmp(argv[1], "help") == 0) {
+      const orpose::Command* command = orpose::FindCommand(argv[2]);
+      if (command == nullptr) {
+        std::cerr << "orpose: unknown command '" << argv[2] << "'\n";
+        return kExitBadInput;
+      }
+      std::cout << command->usage << "\n";
+      return 0;
+    }
+    orpose::PrintUsage(argc < 2 ? std::cerr : std::cout);
+    return argc < 2 ? kExitBadInput : 0;
+  }
+  const std::string name = argv[1];
+  const orpose::Command* command = orpose::FindCommand(name);
+  if (command == nullptr) {
+    std::cerr << "orpose: unknown command '" << name << "'; run 'orpose --help'\n";
+    return kExitBadInput;
+  }
+
+  // gflags keeps only the last value of a repeated flag, so --set is collected here.
+  orpose::CommandContext context;
+  std::vector<char*> remaining = {argv[0]};
+  for (int i = 2; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--set" || arg == "-set") {
+      if (i + 1 >= argc) {
+        std::cerr << "orpose " << name << ": --set needs a value key.path=value\n";
+        return kExitBadInput;
+      }
+      context.overrides.push_back(argv[++i]);
+    } else if (absl::StartsWith(arg, "--set=")) {
+      context.overrides.push_back(arg.substr(6));
+    } else if (arg == "--help" || arg == "-h") {
+      std::cout << command->usage << "\n";
+      return 0;
+    } else {
+      remaining.push_back(argv[i]);
+    }
+  }
+  int remaining_argc = static_cast<int>(remaining.size());
+  char** remaining_argv = remaining.data();
+  gflags::SetUsageMessage("orpose <command> [flags]; orpose --help");
+  // Unknown flags are reported by gflags itself (exit code 1); check them first so that a
+  // misspelled flag is bad input (exit 2).
+  for (int i = 1; i < remaining_argc; ++i) {
+    std::string arg = remaining_argv[i];
+    if (!absl::StartsWith(arg, "-")) continue;
+    arg = arg.substr(arg.find_first_not_of('-'));
+    const std::string flag = arg.substr(0, arg.find('='));
+    gflags::CommandLineFlagInfo info;
+    const bool negated = absl::StartsWith(flag, "no") &&
+                         gflags::GetCommandLineFlagInfo(flag.substr(2).c_str(), &info) &&
+                         info.type == "bool";
+    if (!negated && !gflags::GetCommandLineFlagInfo(flag.c_str(), &info)) {
+      std::cerr << "orpose " << name << ": unknown flag '--" << flag << "'; run 'orpose help "
+                << name << "'\n";
+      return kExitBadInput;
+    }
+  }
+  gflags::ParseCommandLineFlags(&remaining_argc, &remaining_argv, /*remove_flags=*/true);
+  for (int i = 1; i < remaining_argc; ++i) context.positional.push_back(remaining_argv[i]);
+  return command->run(context);
+}

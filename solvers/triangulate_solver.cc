@@ -1,0 +1,69 @@
+#include "solvers/triangulate_solver.h"
+
+#include <chrono>
+
+#include "absl/strings/str_cat.h"
+#include "core/status_macros.h"
+#include "core/triangulation.h"
+
+namespace orpose {
+namespace {
+
+class TriangulateSolver : public PoseSolver {
+ public:
+  TriangulateSolver(const RobustTriangulationOptions& options, double min_peak_value)
+      : options_(options), min_peak_value_(min_peak_value) {}
+
+  absl::StatusOr<SolveResult> Solve(const PoseProblem& problem) override {
+    const auto start = std::chrono::steady_clock::now();
+    const HeatmapStack& heatmaps = problem.frame.heatmaps;
+    const int num_joints = heatmaps.joints();
+    SolveResult result;
+    result.pose.joints.resize(3, num_joints);
+    result.pose.confidence.resize(num_joints);
+    for (int joint = 0; joint < num_joints; ++joint) {
+      std::vector<Observation2D> observations;
+      for (const Observation2D& observation : PeakObservations(heatmaps, joint)) {
+        if (observation.weight > min_peak_value_) observations.push_back(observation);
+      }
+      absl::StatusOr<TriangulatedPoint> point =
+          TriangulateRobust(problem.cameras, observations, options_);
+      if (!point.ok()) {
+        return absl::FailedPreconditionError(
+            absl::StrCat("frame ", problem.frame.index, ": joint '",
+                         problem.skeleton.joint_names[joint], "': ", point.status().message()));
+      }
+      result.pose.joints.col(joint) = point->point_in_world;
+      double confidence = 0.0;
+      for (int view : point->inlier_views) {
+        for (const Observation2D& observation : observations) {
+          if (observation.view == view) confidence += observation.weight;
+        }
+      }
+      result.pose.confidence(joint) =
+          point->inlier_views.empty() ? 0.0 : confidence / point->inlier_views.size();
+    }
+    result.summary.time_ms = std::chrono::duration<double, std::milli>(
+                                 std::chrono::steady_clock::now() - start)
+                                 .count();
+    return result;
+  }
+
+ private:
+  const RobustTriangulationOptions options_;
+  const double min_peak_value_;
+};
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<PoseSolver>> CreateTriangulateSolver(const ConfigNode& options) {
+  RobustTriangulationOptions triangulation;
+  double min_peak_value = 0.0;
+  ORPOSE_RETURN_IF_ERROR(
+      options.GetInRange("inlier_threshold_px", 0.1, 1e6, &triangulation.inlier_threshold_px));
+  ORPOSE_RETURN_IF_ERROR(options.GetInRange("min_peak_value", 0.0, 1e6, &min_peak_value));
+  ORPOSE_RETURN_IF_ERROR(options.CheckNoUnknownKeys());
+  return std::make_unique<TriangulateSolver>(triangulation, min_peak_value);
+}
+
+}  // namespace orpose
