@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Installs what is missing, builds, synthesizes the built-in dataset (procedural motion, no
+# external data needed) and runs the demo experiment on it, printing the results tables.
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+orpose_install_dependencies
+orpose_build --target orpose
+cd "$ORPOSE_ROOT"
+ORPOSE="$BUILD_DIR/bin/orpose"
+mkdir -p data
+"$ORPOSE" synth --config configs/sim/builtin.yaml --out data/builtin.h5
+echo
+echo "== without fusion (SN heatmaps) =="
+"$ORPOSE" run --config configs/experiments/demo.yaml --out results/demo
+echo
+echo "== with ORN cross-view fusion =="
+"$ORPOSE" run --config configs/experiments/demo.yaml --set fusion.type=orn_cross_view \
+  --out results/demo_orn

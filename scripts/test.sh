@@ -1,0 +1,7 @@
+#!/usr/bin/env bash
+# Installs what is missing, builds in build/ and runs every test.
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+orpose_install_dependencies
+orpose_build
+cd "$BUILD_DIR"
+ctest --output-on-failure -j"$JOBS" "$@"

@@ -1,0 +1,49 @@
+#ifndef ORPOSE_SOLVERS_EXPERIMENT_H_
+#define ORPOSE_SOLVERS_EXPERIMENT_H_
+
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/metrics.h"
+
+namespace orpose {
+
+// One `orpose run`: the config file, its command-line overrides, and the flags that replace
+// the config's dataset and output directory when not empty.
+struct ExperimentRequest {
+  std::string config_path;
+  std::vector<std::string> overrides;  // "a.b[1].c=value", applied in order
+  std::string dataset_path;            // replaces `dataset:` when set
+  std::string output_dir;              // replaces `outputs.dir` when set
+};
+
+// The figures of one run (also written to metrics.json).
+struct StageFigures {
+  std::string name;       // the stage's type, e.g. "orpsm"
+  GroupTable mpjpe_mm{};  // NaN when the dataset has no ground truth
+  GroupTable pa_mpjpe_mm{};
+  double time_ms_per_frame = 0.0;
+  long failed_frames = 0;  // frames where the stage failed and the previous pose was kept
+};
+struct ExperimentResult {
+  std::string output_dir;
+  long frames = 0;
+  std::vector<StageFigures> stages;         // in pipeline order
+  std::array<GroupTable, 3> pckh{};         // of the heatmaps entering the solvers
+  double fusion_time_ms_per_frame = 0.0;
+  double total_time_ms_per_frame = 0.0;     // fusion + every stage
+  std::string metrics_markdown;             // the content of metrics.md
+};
+
+// Reads the experiment config strictly (schema in README.md, "Experiment configs"), runs the
+// 2D stage and the pipeline over the frames and writes predictions.h5, metrics.json,
+// metrics.md, solver_summary.json and config.resolved.yaml into the output directory, each
+// through a temporary file and a rename. `progress` gets a line now and then on long runs.
+absl::StatusOr<ExperimentResult> RunExperiment(const ExperimentRequest& request,
+                                               std::ostream& progress);
+
+}  // namespace orpose
+
+#endif  // ORPOSE_SOLVERS_EXPERIMENT_H_
