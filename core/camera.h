@@ -59,6 +59,8 @@ struct Camera {
         return;
       }
     }
+    *xd = x;
+    *yd = y;
   }
 
   // Templated so that Ceres autodiff can use it: writes the pixel of a world point and
@@ -87,11 +89,34 @@ struct Camera {
   Eigen::Vector3d PointInCam(const Eigen::Vector3d& point_in_world) const;
   bool IsInImage(const Eigen::Vector2d& pixel) const;  // 0 <= u <= width-1, same for v
 
-  // Inverts the distortion (Gauss–Newton on the exact model): normalised undistorted (x, y).
+  // Inverts the distortion (Gauss–Newton on the exact model, started at the distorted
+  // coordinates, converged when the model reproduces the pixel to 1e-10 in normalised
+  // coordinates): normalised undistorted (x, y). (NaN, NaN) when it does not converge or the
+  // pixel is not finite; TryUndistortPixel() reports that as a Status instead.
   Eigen::Vector2d UndistortPixel(const Eigen::Vector2d& pixel) const;
-  // Unit direction in the world frame of the ray from the camera centre through the pixel.
+  absl::StatusOr<Eigen::Vector2d> TryUndistortPixel(const Eigen::Vector2d& pixel) const;
+  // Unit direction in the world frame of the ray from the camera centre through the pixel;
+  // NaN when the undistortion fails.
   Eigen::Vector3d RayDirectionInWorld(const Eigen::Vector2d& pixel) const;
+  // d(x', y') / d(x, y) of DistortNormalized at (x, y), row-major [dxd/dx dxd/dy; dyd/dx dyd/dy].
+  Eigen::Matrix2d DistortionJacobian(double x, double y) const;
 };
+
+// Inline: called in hot loops by the grid solvers and the fusion.
+inline Eigen::Vector3d Camera::PointInCam(const Eigen::Vector3d& point_in_world) const {
+  return cam_from_world * (point_in_world - center_in_world);
+}
+
+inline std::optional<Eigen::Vector2d> Camera::Project(const Eigen::Vector3d& point_in_world) const {
+  Eigen::Vector2d pixel;
+  if (!ProjectToPixel(point_in_world.data(), pixel.data())) return std::nullopt;
+  return pixel;
+}
+
+inline bool Camera::IsInImage(const Eigen::Vector2d& pixel) const {
+  return pixel.x() >= 0.0 && pixel.x() <= width - 1.0 && pixel.y() >= 0.0 &&
+         pixel.y() <= height - 1.0;
+}
 
 }  // namespace orpose
 

@@ -1,6 +1,8 @@
 #ifndef ORPOSE_CORE_HEATMAP_H_
 #define ORPOSE_CORE_HEATMAP_H_
 
+#include <cmath>
+#include <cstddef>
 #include <vector>
 
 #include "Eigen/Core"
@@ -62,6 +64,40 @@ struct HeatmapPeak {
   double value = 0.0;  // the map's maximum value
 };
 HeatmapPeak FindPeak(const HeatmapStack& heatmaps, int view, int joint);
+
+// Inline: the grid solvers and the fusion call these in their inner loops.
+inline Eigen::Vector2d HeatmapStack::ImageToHeatmap(int view,
+                                                    const Eigen::Vector2d& pixel_in_image) const {
+  const Affine2d& a = heatmap_from_image_[view];
+  return a.leftCols<2>() * pixel_in_image + a.col(2);
+}
+
+inline double HeatmapStack::Sample(int view, int joint, double x, double y) const {
+  // Written so that NaN coordinates also give 0.
+  if (!(x > -1.0 && x < width_ && y > -1.0 && y < height_)) return 0.0;
+  const double fx = std::floor(x), fy = std::floor(y);
+  const int x0 = static_cast<int>(fx), y0 = static_cast<int>(fy);
+  const double ax = x - fx, ay = y - fy;
+  const float* m = map(view, joint);
+  const bool in_x0 = x0 >= 0, in_x1 = x0 + 1 < width_;
+  const bool in_y0 = y0 >= 0, in_y1 = y0 + 1 < height_;
+  double top = 0.0, bottom = 0.0;
+  if (in_y0) {
+    const float* row = m + static_cast<size_t>(y0) * width_;
+    top = (in_x0 ? (1.0 - ax) * row[x0] : 0.0) + (in_x1 ? ax * row[x0 + 1] : 0.0);
+  }
+  if (in_y1) {
+    const float* row = m + static_cast<size_t>(y0 + 1) * width_;
+    bottom = (in_x0 ? (1.0 - ax) * row[x0] : 0.0) + (in_x1 ? ax * row[x0 + 1] : 0.0);
+  }
+  return (1.0 - ay) * top + ay * bottom;
+}
+
+inline double HeatmapStack::SampleImage(int view, int joint,
+                                        const Eigen::Vector2d& pixel_in_image) const {
+  const Eigen::Vector2d p = ImageToHeatmap(view, pixel_in_image);
+  return Sample(view, joint, p.x(), p.y());
+}
 
 }  // namespace orpose
 

@@ -41,11 +41,22 @@ struct Skeleton {
   std::vector<std::vector<int>> Children() const;
 };
 
-// Reads a skeleton file (configs/skeletons/<name>.yaml): name, joints (name, parent, group),
-// imu_limbs as [parent, child] name pairs. Strict; errors name the file, key and line.
+// Reads a skeleton file (configs/skeletons/<name>.yaml), strictly; errors name the file, key
+// and line:
+//   name: totalcapture16
+//   joints:                              # in joint order; the first is the root (no parent)
+//     - {name: root, group: other}
+//     - {name: rhip, parent: root, group: hip}  # group: hip|knee|ankle|shoulder|elbow|wrist|other
+//   imu_limbs:                           # optional; each must be a bone of the tree
+//     - {parent: rhip, child: rkne}
+// Parents may be listed after their children; the tree must be connected and acyclic.
 absl::StatusOr<Skeleton> LoadSkeletonFile(const std::string& path);
-// Loads configs/skeletons/<name>.yaml from the configuration directory (see ConfigDir()).
+// Loads configs/skeletons/<name>.yaml from the configuration directory (see ConfigDir());
+// NotFound listing the known presets when there is no such file; the file's `name` must
+// equal `name`.
 absl::StatusOr<Skeleton> LoadSkeletonPreset(std::string_view name);
+
+std::string_view JointGroupName(JointGroup group);  // "hip", ..., "other"
 
 // Length of every bone of `joints` (3 × J, mm), in bone order.
 std::vector<double> BoneLengths(const Skeleton& skeleton, const Eigen::Matrix3Xd& joints);

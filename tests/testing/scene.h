@@ -29,8 +29,8 @@ Affine2d CropAffine(const Camera& camera, const Eigen::Vector3d& root_in_world, 
 Frame RenderFrame(const Skeleton& skeleton, const std::vector<Camera>& cameras,
                   const Eigen::Matrix3Xd& joints, int heatmap_size = 64, double sigma = 2.0);
 
-// Adds a Gaussian blob (peak `amplitude`) at `pixel_in_image` to one map (max with the
-// existing values).
+// Adds a Gaussian blob (σ = `sigma` heatmap px, peak `amplitude`) at `pixel_in_image` to one
+// map (max with the existing values).
 void AddBlob(const Eigen::Vector2d& pixel_in_image, double sigma, double amplitude, int view,
              int joint, HeatmapStack* heatmaps);
 
