@@ -39,7 +39,22 @@ class DatasetReader {
   virtual int64_t num_frames() const = 0;
   // Reads and validates one frame (shapes, finite values, unit IMU directions or NaN).
   virtual absl::StatusOr<Frame> ReadFrame(int64_t index) = 0;
+  // Like ReadFrame() without the heatmaps and crop affines (`heatmaps` left empty): the
+  // labels, IMU directions and ground truth only, for summaries and metrics passes.
+  virtual absl::StatusOr<Frame> ReadFrameMetadata(int64_t index);
 };
+
+// Checks that a dataset was made for `skeleton`: same preset name, same joint names in the
+// same order, IMU limb names "parent-child" in the skeleton's IMU limb order, and a bone
+// length template (when present) with one length per bone. `path` is used in messages.
+absl::Status CheckHeaderMatchesSkeleton(const DatasetHeader& header, const Skeleton& skeleton,
+                                        const std::string& path);
+
+// The IMU limb name the datasets use for a limb: "<parent joint>-<child joint>".
+std::string ImuLimbName(const Skeleton& skeleton, int imu_limb);
+
+// The format version this code writes (root attribute `format_version`).
+inline constexpr int kDatasetFormatVersion = 1;
 
 // Writes `<path>.tmp-<pid>` and renames it to `path` on Close(); a writer destroyed without
 // a successful Close() removes its temporary file, so a dataset is complete or absent.

@@ -1,0 +1,1241 @@
+#include "core/dataset.h"
+
+#include <hdf5.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/string_view.h"
+#include "core/status_macros.h"
+
+namespace orpose {
+namespace {
+
+// The layout is documented field by field in docs/dataset_format.md.
+constexpr char kFormatName[] = "orpose-dataset";
+constexpr char kHeatmaps[] = "/frames/heatmaps";
+constexpr char kAffines[] = "/frames/heatmap_from_image";
+constexpr char kImu[] = "/frames/imu_directions";
+constexpr char kGroundTruth[] = "/frames/ground_truth_mm";
+constexpr char kSequenceId[] = "/frames/sequence_id";
+constexpr char kSubjectId[] = "/frames/subject_id";
+constexpr char kActionId[] = "/frames/action_id";
+constexpr char kFrameInSequence[] = "/frames/frame_in_sequence";
+constexpr char kSequences[] = "/labels/sequences";
+constexpr char kSubjects[] = "/labels/subjects";
+constexpr char kActions[] = "/labels/actions";
+constexpr char kJointNames[] = "/skeleton/joint_names";
+constexpr char kImuLimbNames[] = "/skeleton/imu_limb_names";
+constexpr char kBoneTemplate[] = "/skeleton/bone_length_template_mm";
+constexpr char kCameraNames[] = "/cameras/names";
+constexpr char kCamFromWorld[] = "/cameras/cam_from_world";
+constexpr char kCenterInWorld[] = "/cameras/center_in_world_mm";
+constexpr char kIntrinsics[] = "/cameras/intrinsics";
+constexpr char kImageSize[] = "/cameras/image_size";
+constexpr char kDistortionModel[] = "/cameras/distortion_model";
+constexpr char kDistortionCoefficients[] = "/cameras/distortion_coefficients";
+
+// |‖d‖ − 1| allowed for an IMU direction (float32 round-off of a unit vector is ~1e-7).
+constexpr double kUnitTolerance = 1e-4;
+// Rows per chunk of the small per-frame datasets.
+constexpr hsize_t kRowsPerChunk = 256;
+constexpr unsigned kDeflateLevel = 4;
+
+// ---------------------------------------------------------------------------------------
+// HDF5 plumbing.
+
+// Owns an HDF5 identifier and closes it with its close function.
+class Handle {
+ public:
+  using Closer = herr_t (*)(hid_t);
+  Handle() = default;
+  Handle(hid_t id, Closer closer) : id_(id), closer_(closer) {}
+  Handle(Handle&& other) noexcept : id_(other.id_), closer_(other.closer_) { other.id_ = -1; }
+  Handle& operator=(Handle&& other) noexcept {
+    if (this != &other) {
+      Reset();
+      id_ = other.id_;
+      closer_ = other.closer_;
+      other.id_ = -1;
+    }
+    return *this;
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  ~Handle() { Reset(); }
+
+  hid_t get() const { return id_; }
+  bool valid() const { return id_ >= 0; }
+  // Closes the identifier; returns HDF5's result (negative on failure).
+  herr_t Reset() {
+    herr_t result = 0;
+    if (id_ >= 0 && closer_ != nullptr) result = closer_(id_);
+    id_ = -1;
+    return result;
+  }
+
+ private:
+  hid_t id_ = -1;
+  Closer closer_ = nullptr;
+};
+
+// Turns HDF5's automatic error printing off for the current thread (the error stack is per
+// thread) while in scope; errors become Status values instead.
+class ScopedHdf5Silence {
+ public:
+  ScopedHdf5Silence() {
+    H5Eget_auto2(H5E_DEFAULT, &function_, &data_);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
+  ~ScopedHdf5Silence() { H5Eset_auto2(H5E_DEFAULT, function_, data_); }
+  ScopedHdf5Silence(const ScopedHdf5Silence&) = delete;
+  ScopedHdf5Silence& operator=(const ScopedHdf5Silence&) = delete;
+
+ private:
+  H5E_auto2_t function_ = nullptr;
+  void* data_ = nullptr;
+};
+
+herr_t CollectInnermostError(unsigned, const H5E_error2_t* error, void* data) {
+  auto* message = static_cast<std::string*>(data);
+  if (message->empty() && error->desc != nullptr) *message = error->desc;
+  return 0;
+}
+
+// The innermost message of the thread's HDF5 error stack (the most specific), then clears it.
+std::string TakeHdf5Error() {
+  std::string message;
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, CollectInnermostError, &message);
+  H5Eclear2(H5E_DEFAULT);
+  return message.empty() ? std::string("HDF5 error") : message;
+}
+
+absl::Status FieldError(absl::StatusCode code, const std::string& file, absl::string_view field,
+                        absl::string_view message) {
+  return absl::Status(code, absl::StrCat(file, ": ", field, ": ", message));
+}
+
+absl::Status Invalid(const std::string& file, absl::string_view field, absl::string_view message) {
+  return FieldError(absl::StatusCode::kInvalidArgument, file, field, message);
+}
+
+// An HDF5 call failed while reading or writing `field`.
+absl::Status Hdf5Failure(const std::string& file, absl::string_view field,
+                         absl::string_view what) {
+  return FieldError(absl::StatusCode::kDataLoss, file, field,
+                    absl::StrCat(what, " failed (", TakeHdf5Error(), ")"));
+}
+
+std::string ShapeString(const std::vector<hsize_t>& dims) {
+  return absl::StrCat("[", absl::StrJoin(dims, ","), "]");
+}
+
+// One expected dimension: its size, or any size (kAny) printed as `symbol`.
+struct Dim {
+  static constexpr int64_t kAny = -1;
+  int64_t size;
+  const char* symbol;
+};
+
+std::string ExpectedShapeString(const std::vector<Dim>& dims) {
+  std::vector<std::string> parts;
+  for (const Dim& dim : dims) {
+    parts.push_back(dim.size == Dim::kAny ? std::string(dim.symbol) : absl::StrCat(dim.size));
+  }
+  return absl::StrCat("[", absl::StrJoin(parts, ","), "]");
+}
+
+std::string ClassName(H5T_class_t type_class) {
+  switch (type_class) {
+    case H5T_INTEGER:
+      return "integer";
+    case H5T_FLOAT:
+      return "floating-point";
+    case H5T_STRING:
+      return "string";
+    case H5T_COMPOUND:
+      return "compound";
+    case H5T_ENUM:
+      return "enum";
+    case H5T_ARRAY:
+      return "array";
+    case H5T_VLEN:
+      return "variable-length sequence";
+    default:
+      return "other";
+  }
+}
+
+// True when every prefix of the absolute `path` ("/a/b/c") exists as a link.
+bool LinkExists(hid_t file, const std::string& path) {
+  size_t slash = 0;
+  while (true) {
+    slash = path.find('/', slash + 1);
+    const std::string prefix = path.substr(0, slash);
+    if (H5Lexists(file, prefix.c_str(), H5P_DEFAULT) <= 0) {
+      H5Eclear2(H5E_DEFAULT);
+      return false;
+    }
+    if (slash == std::string::npos) return true;
+  }
+}
+
+std::vector<hsize_t> SpaceDims(hid_t space) {
+  const int rank = H5Sget_simple_extent_ndims(space);
+  std::vector<hsize_t> dims(rank > 0 ? rank : 0);
+  if (rank > 0) H5Sget_simple_extent_dims(space, dims.data(), nullptr);
+  return dims;
+}
+
+hsize_t Product(const std::vector<hsize_t>& dims, size_t first = 0) {
+  hsize_t product = 1;
+  for (size_t i = first; i < dims.size(); ++i) product *= dims[i];
+  return product;
+}
+
+// An opened dataset with its shape.
+struct OpenedDataset {
+  Handle handle;
+  std::vector<hsize_t> dims;
+};
+
+// Opens `field`, checking that it is a dataset of `type_class` with the expected shape.
+absl::StatusOr<OpenedDataset> OpenChecked(hid_t file, const std::string& path,
+                                          const std::string& field, H5T_class_t type_class,
+                                          const std::vector<Dim>& expected,
+                                          absl::string_view shape_note = "") {
+  if (!LinkExists(file, field)) {
+    return Invalid(path, field, "missing dataset");
+  }
+  OpenedDataset opened;
+  opened.handle = Handle(H5Dopen2(file, field.c_str(), H5P_DEFAULT), H5Dclose);
+  if (!opened.handle.valid()) {
+    return Invalid(path, field, absl::StrCat("not a dataset (", TakeHdf5Error(), ")"));
+  }
+  Handle type(H5Dget_type(opened.handle.get()), H5Tclose);
+  if (!type.valid()) return Hdf5Failure(path, field, "reading the datatype");
+  const H5T_class_t found_class = H5Tget_class(type.get());
+  if (found_class != type_class) {
+    return Invalid(path, field,
+                   absl::StrCat("expected a ", ClassName(type_class), " dataset, found ",
+                                ClassName(found_class)));
+  }
+  Handle space(H5Dget_space(opened.handle.get()), H5Sclose);
+  if (!space.valid()) return Hdf5Failure(path, field, "reading the dataspace");
+  opened.dims = SpaceDims(space.get());
+  bool matches = opened.dims.size() == expected.size();
+  for (size_t i = 0; matches && i < expected.size(); ++i) {
+    if (expected[i].size != Dim::kAny &&
+        opened.dims[i] != static_cast<hsize_t>(expected[i].size)) {
+      matches = false;
+    }
+  }
+  if (!matches) {
+    return Invalid(path, field,
+                   absl::StrCat("expected shape ", ExpectedShapeString(expected), shape_note,
+                                ", found ", ShapeString(opened.dims)));
+  }
+  return opened;
+}
+
+// Reads rows [row, row + count) of a dataset whose shape is `dims` into `out` (row-major).
+absl::Status ReadRows(const OpenedDataset& dataset, hsize_t row, hsize_t count, hid_t mem_type,
+                      void* out, const std::string& path, const std::string& field) {
+  std::vector<hsize_t> offset(dataset.dims.size(), 0), counts = dataset.dims;
+  offset[0] = row;
+  counts[0] = count;
+  if (Product(counts) == 0) return absl::OkStatus();
+  Handle file_space(H5Dget_space(dataset.handle.get()), H5Sclose);
+  Handle mem_space(H5Screate_simple(static_cast<int>(counts.size()), counts.data(), nullptr),
+                   H5Sclose);
+  if (!file_space.valid() || !mem_space.valid() ||
+      H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, offset.data(), nullptr,
+                          counts.data(), nullptr) < 0 ||
+      H5Dread(dataset.handle.get(), mem_type, mem_space.get(), file_space.get(), H5P_DEFAULT,
+              out) < 0) {
+    return Hdf5Failure(path, field, absl::StrCat("reading rows ", row, "..", row + count - 1));
+  }
+  return absl::OkStatus();
+}
+
+// Reads all strings of a string dataset or attribute (variable-length or fixed-length).
+// `read` performs the H5Dread/H5Aread of the whole object into a buffer of `mem_type`.
+template <typename ReadFn>
+absl::StatusOr<std::vector<std::string>> ReadStringsWith(hid_t file_type, hid_t space,
+                                                         const ReadFn& read,
+                                                         const std::string& path,
+                                                         const std::string& field) {
+  if (H5Tget_class(file_type) != H5T_STRING) {
+    return Invalid(path, field,
+                   absl::StrCat("expected strings, found ", ClassName(H5Tget_class(file_type))));
+  }
+  const hssize_t count = H5Sget_simple_extent_npoints(space);
+  if (count < 0) return Hdf5Failure(path, field, "reading the dataspace");
+  std::vector<std::string> strings;
+  if (count == 0) return strings;
+  Handle mem_type(H5Tcopy(H5T_C_S1), H5Tclose);
+  if (H5Tis_variable_str(file_type) > 0) {
+    if (H5Tset_size(mem_type.get(), H5T_VARIABLE) < 0 ||
+        H5Tset_cset(mem_type.get(), H5Tget_cset(file_type)) < 0) {
+      return Hdf5Failure(path, field, "making the string type");
+    }
+    std::vector<char*> buffer(count, nullptr);
+    if (read(mem_type.get(), buffer.data()) < 0) return Hdf5Failure(path, field, "reading");
+    for (const char* s : buffer) strings.emplace_back(s == nullptr ? "" : s);
+    H5Dvlen_reclaim(mem_type.get(), space, H5P_DEFAULT, buffer.data());
+  } else {
+    const size_t size = H5Tget_size(file_type);
+    if (H5Tset_size(mem_type.get(), size + 1) < 0 ||
+        H5Tset_strpad(mem_type.get(), H5T_STR_NULLTERM) < 0 ||
+        H5Tset_cset(mem_type.get(), H5Tget_cset(file_type)) < 0) {
+      return Hdf5Failure(path, field, "making the string type");
+    }
+    std::vector<char> buffer(count * (size + 1), '\0');
+    if (read(mem_type.get(), buffer.data()) < 0) return Hdf5Failure(path, field, "reading");
+    for (hssize_t i = 0; i < count; ++i) {
+      const char* s = buffer.data() + i * (size + 1);
+      strings.emplace_back(s, strnlen(s, size));
+    }
+  }
+  return strings;
+}
+
+// A 1-D string dataset of length `expected_count` (Dim::kAny for any).
+absl::StatusOr<std::vector<std::string>> ReadStringDataset(hid_t file, const std::string& path,
+                                                           const std::string& field,
+                                                           Dim expected) {
+  ORPOSE_ASSIGN_OR_RETURN(OpenedDataset dataset,
+                          OpenChecked(file, path, field, H5T_STRING, {expected}));
+  Handle type(H5Dget_type(dataset.handle.get()), H5Tclose);
+  Handle space(H5Dget_space(dataset.handle.get()), H5Sclose);
+  const hid_t id = dataset.handle.get();
+  return ReadStringsWith(
+      type.get(), space.get(),
+      [id](hid_t mem_type, void* buffer) {
+        return H5Dread(id, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer);
+      },
+      path, field);
+}
+
+absl::StatusOr<Handle> OpenAttribute(hid_t object, const std::string& path,
+                                     const std::string& field, const char* name) {
+  if (H5Aexists(object, name) <= 0) {
+    H5Eclear2(H5E_DEFAULT);
+    return Invalid(path, field, absl::StrCat("missing attribute '", name, "'"));
+  }
+  Handle attribute(H5Aopen(object, name, H5P_DEFAULT), H5Aclose);
+  if (!attribute.valid()) return Hdf5Failure(path, field, absl::StrCat("opening '", name, "'"));
+  return attribute;
+}
+
+// A scalar string attribute `name` of `object` (`field` names the object in messages).
+absl::StatusOr<std::string> ReadStringAttribute(hid_t object, const std::string& path,
+                                                const std::string& field, const char* name) {
+  const std::string where = absl::StrCat(field, " (attribute ", name, ")");
+  ORPOSE_ASSIGN_OR_RETURN(Handle attribute, OpenAttribute(object, path, field, name));
+  Handle type(H5Aget_type(attribute.get()), H5Tclose);
+  Handle space(H5Aget_space(attribute.get()), H5Sclose);
+  const hid_t id = attribute.get();
+  ORPOSE_ASSIGN_OR_RETURN(
+      std::vector<std::string> strings,
+      ReadStringsWith(
+          type.get(), space.get(),
+          [id](hid_t mem_type, void* buffer) { return H5Aread(id, mem_type, buffer); }, path,
+          where));
+  if (strings.size() != 1) {
+    return Invalid(path, where, absl::StrCat("expected one string, found ", strings.size()));
+  }
+  return strings[0];
+}
+
+absl::StatusOr<int64_t> ReadIntAttribute(hid_t object, const std::string& path,
+                                         const std::string& field, const char* name) {
+  const std::string where = absl::StrCat(field, " (attribute ", name, ")");
+  ORPOSE_ASSIGN_OR_RETURN(Handle attribute, OpenAttribute(object, path, field, name));
+  Handle type(H5Aget_type(attribute.get()), H5Tclose);
+  Handle space(H5Aget_space(attribute.get()), H5Sclose);
+  if (H5Tget_class(type.get()) != H5T_INTEGER) {
+    return Invalid(path, where,
+                   absl::StrCat("expected an integer, found ", ClassName(H5Tget_class(type.get()))));
+  }
+  if (H5Sget_simple_extent_npoints(space.get()) != 1) {
+    return Invalid(path, where, "expected a scalar");
+  }
+  int64_t value = 0;
+  if (H5Aread(attribute.get(), H5T_NATIVE_INT64, &value) < 0) {
+    return Hdf5Failure(path, where, "reading");
+  }
+  return value;
+}
+
+// ----- Writing.
+
+absl::StatusOr<Handle> VariableStringType() {
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  if (!type.valid() || H5Tset_size(type.get(), H5T_VARIABLE) < 0 ||
+      H5Tset_cset(type.get(), H5T_CSET_UTF8) < 0) {
+    return absl::InternalError(absl::StrCat("HDF5 string type: ", TakeHdf5Error()));
+  }
+  return type;
+}
+
+absl::Status WriteStringAttribute(hid_t object, const char* name, const std::string& value,
+                                  const std::string& path) {
+  ORPOSE_ASSIGN_OR_RETURN(Handle type, VariableStringType());
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle attribute(
+      H5Acreate2(object, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  const char* data = value.c_str();
+  if (!attribute.valid() || H5Awrite(attribute.get(), type.get(), &data) < 0) {
+    return Hdf5Failure(path, absl::StrCat("attribute ", name), "writing");
+  }
+  return absl::OkStatus();
+}
+
+absl::Status WriteIntAttribute(hid_t object, const char* name, int value,
+                               const std::string& path) {
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle attribute(
+      H5Acreate2(object, name, H5T_STD_I32LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+      H5Aclose);
+  if (!attribute.valid() || H5Awrite(attribute.get(), H5T_NATIVE_INT, &value) < 0) {
+    return Hdf5Failure(path, absl::StrCat("attribute ", name), "writing");
+  }
+  return absl::OkStatus();
+}
+
+absl::Status WriteStringDataset(hid_t file, const std::string& field,
+                                const std::vector<std::string>& values,
+                                const std::string& path) {
+  ORPOSE_ASSIGN_OR_RETURN(Handle type, VariableStringType());
+  const hsize_t count = values.size();
+  Handle space(H5Screate_simple(1, &count, nullptr), H5Sclose);
+  Handle dataset(H5Dcreate2(file, field.c_str(), type.get(), space.get(), H5P_DEFAULT,
+                            H5P_DEFAULT, H5P_DEFAULT),
+                 H5Dclose);
+  if (!dataset.valid()) return Hdf5Failure(path, field, "creating");
+  if (count == 0) return absl::OkStatus();
+  std::vector<const char*> pointers;
+  for (const std::string& value : values) pointers.push_back(value.c_str());
+  if (H5Dwrite(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, pointers.data()) < 0) {
+    return Hdf5Failure(path, field, "writing");
+  }
+  return absl::OkStatus();
+}
+
+// A fixed-size dataset written at once from `data` (row-major).
+absl::Status WriteArray(hid_t file, const std::string& field, hid_t file_type, hid_t mem_type,
+                        const std::vector<hsize_t>& dims, const void* data,
+                        const std::string& path) {
+  Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
+  Handle dataset(H5Dcreate2(file, field.c_str(), file_type, space.get(), H5P_DEFAULT,
+                            H5P_DEFAULT, H5P_DEFAULT),
+                 H5Dclose);
+  if (!dataset.valid()) return Hdf5Failure(path, field, "creating");
+  if (Product(dims) > 0 &&
+      H5Dwrite(dataset.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) {
+    return Hdf5Failure(path, field, "writing");
+  }
+  return absl::OkStatus();
+}
+
+// A dataset of shape [0, row_dims...] growing along its first axis, chunked by
+// `rows_per_chunk` rows; `compress` adds the shuffle and deflate filters.
+absl::StatusOr<Handle> CreateGrowing(hid_t file, const std::string& field, hid_t file_type,
+                                     const std::vector<hsize_t>& row_dims,
+                                     hsize_t rows_per_chunk, bool compress,
+                                     const std::string& path) {
+  std::vector<hsize_t> dims = {0}, max_dims = {H5S_UNLIMITED}, chunk = {rows_per_chunk};
+  for (hsize_t d : row_dims) {
+    dims.push_back(d);
+    // A zero-length axis (e.g. no IMU limbs) cannot be chunked as fixed; leave it unlimited.
+    max_dims.push_back(d == 0 ? H5S_UNLIMITED : d);
+    chunk.push_back(d == 0 ? 1 : d);
+  }
+  Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), max_dims.data()),
+               H5Sclose);
+  Handle properties(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  if (!space.valid() || !properties.valid() ||
+      H5Pset_chunk(properties.get(), static_cast<int>(chunk.size()), chunk.data()) < 0) {
+    return Hdf5Failure(path, field, "setting up the chunked layout");
+  }
+  if (compress && (H5Pset_shuffle(properties.get()) < 0 ||
+                   H5Pset_deflate(properties.get(), kDeflateLevel) < 0)) {
+    return Hdf5Failure(path, field, "setting up compression");
+  }
+  Handle dataset(H5Dcreate2(file, field.c_str(), file_type, space.get(), H5P_DEFAULT,
+                            properties.get(), H5P_DEFAULT),
+                 H5Dclose);
+  if (!dataset.valid()) return Hdf5Failure(path, field, "creating");
+  return dataset;
+}
+
+// Grows `dataset` to `row + 1` rows and writes row `row` from `data`.
+absl::Status AppendRow(hid_t dataset, hsize_t row, const std::vector<hsize_t>& row_dims,
+                       hid_t mem_type, const void* data, const std::string& path,
+                       const std::string& field) {
+  std::vector<hsize_t> dims = {row + 1}, offset = {row}, counts = {1};
+  for (hsize_t d : row_dims) {
+    dims.push_back(d);
+    offset.push_back(0);
+    counts.push_back(d);
+  }
+  if (H5Dset_extent(dataset, dims.data()) < 0) return Hdf5Failure(path, field, "extending");
+  if (Product(counts) == 0) return absl::OkStatus();
+  Handle file_space(H5Dget_space(dataset), H5Sclose);
+  Handle mem_space(H5Screate_simple(static_cast<int>(counts.size()), counts.data(), nullptr),
+                   H5Sclose);
+  if (!file_space.valid() || !mem_space.valid() ||
+      H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, offset.data(), nullptr,
+                          counts.data(), nullptr) < 0 ||
+      H5Dwrite(dataset, mem_type, mem_space.get(), file_space.get(), H5P_DEFAULT, data) < 0) {
+    return Hdf5Failure(path, field, absl::StrCat("writing row ", row));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status CreateGroup(hid_t file, const char* name, const std::string& path) {
+  Handle group(H5Gcreate2(file, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+  if (!group.valid()) return Hdf5Failure(path, name, "creating the group");
+  return absl::OkStatus();
+}
+
+// ---------------------------------------------------------------------------------------
+// Validation shared by the reader and the writer.
+
+absl::Status ValidateHeader(const DatasetHeader& header, const std::string& path) {
+  if (header.skeleton_name.empty()) return Invalid(path, "/skeleton (attribute name)", "empty");
+  if (header.joint_names.empty()) return Invalid(path, kJointNames, "no joints");
+  std::map<std::string, int> seen;
+  for (int j = 0; j < static_cast<int>(header.joint_names.size()); ++j) {
+    const std::string& name = header.joint_names[j];
+    if (name.empty()) return Invalid(path, kJointNames, absl::StrCat("joint ", j, ": empty name"));
+    if (!seen.emplace(name, j).second) {
+      return Invalid(path, kJointNames,
+                     absl::StrCat("joint ", j, ": duplicate name '", name, "' (also joint ",
+                                  seen[name], ")"));
+    }
+  }
+  for (int b = 0; b < static_cast<int>(header.imu_limb_names.size()); ++b) {
+    if (header.imu_limb_names[b].empty()) {
+      return Invalid(path, kImuLimbNames, absl::StrCat("IMU limb ", b, ": empty name"));
+    }
+  }
+  if (header.cameras.empty()) return Invalid(path, kCameraNames, "no cameras");
+  for (int v = 0; v < static_cast<int>(header.cameras.size()); ++v) {
+    const absl::Status status = header.cameras[v].Validate();
+    if (!status.ok()) {
+      return Invalid(path, absl::StrCat("/cameras (camera ", v, " '", header.cameras[v].name, "')"),
+                     status.message());
+    }
+  }
+  if (header.heatmap_height <= 0 || header.heatmap_width <= 0) {
+    return Invalid(path, kHeatmaps,
+                   absl::StrCat("heatmap size must be positive, found ", header.heatmap_height,
+                                "×", header.heatmap_width));
+  }
+  if (header.bone_length_template_mm.has_value()) {
+    const std::vector<double>& lengths = *header.bone_length_template_mm;
+    if (lengths.size() + 1 != header.joint_names.size()) {
+      return Invalid(path, kBoneTemplate,
+                     absl::StrCat("expected shape [", header.joint_names.size() - 1,
+                                  "] (one length per bone, J − 1), found [", lengths.size(), "]"));
+    }
+    for (size_t i = 0; i < lengths.size(); ++i) {
+      if (!std::isfinite(lengths[i]) || lengths[i] <= 0.0) {
+        return Invalid(path, kBoneTemplate,
+                       absl::StrCat("bone ", i, ": expected a positive length, found ",
+                                    lengths[i]));
+      }
+    }
+  }
+  return absl::OkStatus();
+}
+
+std::string FrameField(const char* field, int64_t row) {
+  return absl::StrCat(field, " (frame ", row, ")");
+}
+
+// Finite heatmaps, finite invertible crop affines, unit-or-NaN IMU directions, finite
+// ground truth. Shapes are the caller's business.
+absl::Status ValidateFrameValues(const DatasetHeader& header, const Frame& frame, int64_t row,
+                                 bool check_heatmaps, const std::string& path) {
+  if (check_heatmaps) {
+    const HeatmapStack& heatmaps = frame.heatmaps;
+    const std::vector<float>& values = heatmaps.values();
+    for (size_t i = 0; i < values.size(); ++i) {
+      if (!std::isfinite(values[i])) {
+        const size_t plane = static_cast<size_t>(heatmaps.height()) * heatmaps.width();
+        const size_t map = i / plane, pixel = i % plane;
+        return Invalid(path, FrameField(kHeatmaps, row),
+                       absl::StrCat("view ", map / heatmaps.joints(), ", joint ",
+                                    map % heatmaps.joints(), ", pixel (x ", pixel % heatmaps.width(),
+                                    ", y ", pixel / heatmaps.width(), "): expected a finite value, found ",
+                                    values[i]));
+      }
+    }
+    for (int v = 0; v < heatmaps.views(); ++v) {
+      const Affine2d& affine = heatmaps.heatmap_from_image(v);
+      const double det = affine(0, 0) * affine(1, 1) - affine(0, 1) * affine(1, 0);
+      if (!affine.allFinite() || !(std::abs(det) > 1e-12)) {
+        return Invalid(path, FrameField(kAffines, row),
+                       absl::StrCat("view ", v, ": expected a finite invertible 2×3 affine, found [",
+                                    absl::StrJoin(affine.data(), affine.data() + 6, ","),
+                                    "] (column-major)"));
+      }
+    }
+  }
+  for (int b = 0; b < frame.imu_directions.cols(); ++b) {
+    const Eigen::Vector3d d = frame.imu_directions.col(b);
+    const int nan_count = std::isnan(d.x()) + std::isnan(d.y()) + std::isnan(d.z());
+    const std::string limb = absl::StrCat("IMU limb ", b, " '", header.imu_limb_names[b], "'");
+    if (nan_count == 3) continue;
+    if (nan_count != 0 || !d.allFinite()) {
+      return Invalid(path, FrameField(kImu, row),
+                     absl::StrCat(limb, ": expected a unit vector or all NaN (missing), found (",
+                                  d.x(), ", ", d.y(), ", ", d.z(), ")"));
+    }
+    if (std::abs(d.norm() - 1.0) > kUnitTolerance) {
+      return Invalid(path, FrameField(kImu, row),
+                     absl::StrCat(limb, ": expected a unit vector (norm 1 ± ", kUnitTolerance,
+                                  "), found norm ", d.norm()));
+    }
+  }
+  if (frame.ground_truth.has_value() && !frame.ground_truth->allFinite()) {
+    for (int j = 0; j < frame.ground_truth->cols(); ++j) {
+      if (!frame.ground_truth->col(j).allFinite()) {
+        return Invalid(path, FrameField(kGroundTruth, row),
+                       absl::StrCat("joint ", j, " '", header.joint_names[j],
+                                    "': expected finite coordinates"));
+      }
+    }
+  }
+  return absl::OkStatus();
+}
+
+// ---------------------------------------------------------------------------------------
+// Reader.
+
+class Hdf5DatasetReader : public DatasetReader {
+ public:
+  static absl::StatusOr<std::unique_ptr<DatasetReader>> Open(const std::string& path);
+
+  ~Hdf5DatasetReader() override {
+    ScopedHdf5Silence silence;
+    heatmaps_.handle.Reset();
+    affines_.handle.Reset();
+    imu_.handle.Reset();
+    ground_truth_.handle.Reset();
+    file_.Reset();
+  }
+
+  const std::string& path() const override { return path_; }
+  const DatasetHeader& header() const override { return header_; }
+  int64_t num_frames() const override { return num_frames_; }
+  absl::StatusOr<Frame> ReadFrame(int64_t index) override { return Read(index, true); }
+  absl::StatusOr<Frame> ReadFrameMetadata(int64_t index) override {
+    return Read(index, false);
+  }
+
+ private:
+  explicit Hdf5DatasetReader(std::string path) : path_(std::move(path)) {}
+  absl::Status ReadHeader();
+  absl::Status ReadCameras();
+  absl::Status OpenFrames();
+  absl::Status ReadLabels(const char* id_field, const char* table_field,
+                          std::vector<std::string>* table, std::vector<int32_t>* ids);
+  absl::StatusOr<Frame> Read(int64_t index, bool with_heatmaps);
+
+  std::string path_;
+  Handle file_;  // declared first: closed after the datasets
+  DatasetHeader header_;
+  int64_t num_frames_ = 0;
+  OpenedDataset heatmaps_, affines_, imu_, ground_truth_;
+  std::vector<std::string> sequences_, subjects_, actions_;
+  std::vector<int32_t> sequence_ids_, subject_ids_, action_ids_;
+  std::vector<int64_t> frame_in_sequence_;
+};
+
+absl::StatusOr<std::unique_ptr<DatasetReader>> Hdf5DatasetReader::Open(const std::string& path) {
+  ScopedHdf5Silence silence;
+  struct stat info;
+  if (stat(path.c_str(), &info) != 0) {
+    return absl::NotFoundError(absl::StrCat(path, ": no such file"));
+  }
+  if (!S_ISREG(info.st_mode)) {
+    return absl::InvalidArgumentError(absl::StrCat(path, ": not a regular file"));
+  }
+  const htri_t is_hdf5 = H5Fis_hdf5(path.c_str());
+  if (is_hdf5 <= 0) {
+    H5Eclear2(H5E_DEFAULT);
+    return absl::InvalidArgumentError(
+        absl::StrCat(path, ": not an HDF5 file (no HDF5 signature)"));
+  }
+  std::unique_ptr<Hdf5DatasetReader> reader(new Hdf5DatasetReader(path));
+  reader->file_ = Handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!reader->file_.valid()) {
+    return absl::DataLossError(absl::StrCat(
+        path, ": cannot open the HDF5 file: truncated or corrupt (", TakeHdf5Error(), ")"));
+  }
+  ORPOSE_RETURN_IF_ERROR(reader->ReadHeader());
+  ORPOSE_RETURN_IF_ERROR(reader->ReadCameras());
+  ORPOSE_RETURN_IF_ERROR(reader->OpenFrames());
+  ORPOSE_RETURN_IF_ERROR(ValidateHeader(reader->header_, path));
+  return std::unique_ptr<DatasetReader>(std::move(reader));
+}
+
+absl::Status Hdf5DatasetReader::ReadHeader() {
+  const hid_t file = file_.get();
+  ORPOSE_ASSIGN_OR_RETURN(const std::string format,
+                          ReadStringAttribute(file, path_, "/", "format"));
+  if (format != kFormatName) {
+    return Invalid(path_, "/ (attribute format)",
+                   absl::StrCat("expected '", kFormatName, "', found '", format, "'"));
+  }
+  ORPOSE_ASSIGN_OR_RETURN(const int64_t version,
+                          ReadIntAttribute(file, path_, "/", "format_version"));
+  if (version != kDatasetFormatVersion) {
+    return Invalid(path_, "/ (attribute format_version)",
+                   absl::StrCat("expected ", kDatasetFormatVersion, ", found ", version));
+  }
+  ORPOSE_ASSIGN_OR_RETURN(header_.generator_config,
+                          ReadStringAttribute(file, path_, "/", "generator_config"));
+  if (!LinkExists(file, "/skeleton")) return Invalid(path_, "/skeleton", "missing group");
+  Handle skeleton(H5Gopen2(file, "/skeleton", H5P_DEFAULT), H5Gclose);
+  if (!skeleton.valid()) return Invalid(path_, "/skeleton", "not a group");
+  ORPOSE_ASSIGN_OR_RETURN(header_.skeleton_name,
+                          ReadStringAttribute(skeleton.get(), path_, "/skeleton", "name"));
+  ORPOSE_ASSIGN_OR_RETURN(header_.joint_names,
+                          ReadStringDataset(file, path_, kJointNames, {Dim::kAny, "J"}));
+  ORPOSE_ASSIGN_OR_RETURN(header_.imu_limb_names,
+                          ReadStringDataset(file, path_, kImuLimbNames, {Dim::kAny, "B"}));
+  if (LinkExists(file, kBoneTemplate)) {
+    const int64_t bones = static_cast<int64_t>(header_.joint_names.size()) - 1;
+    ORPOSE_ASSIGN_OR_RETURN(
+        OpenedDataset lengths,
+        OpenChecked(file, path_, kBoneTemplate, H5T_FLOAT, {{bones, "J-1"}},
+                    " (one length per bone, J − 1)"));
+    std::vector<double> values(bones);
+    ORPOSE_RETURN_IF_ERROR(
+        ReadRows(lengths, 0, bones, H5T_NATIVE_DOUBLE, values.data(), path_, kBoneTemplate));
+    header_.bone_length_template_mm = std::move(values);
+  }
+  return absl::OkStatus();
+}
+
+absl::Status Hdf5DatasetReader::ReadCameras() {
+  const hid_t file = file_.get();
+  ORPOSE_ASSIGN_OR_RETURN(const std::vector<std::string> names,
+                          ReadStringDataset(file, path_, kCameraNames, {Dim::kAny, "V"}));
+  const int64_t views = names.size();
+  const std::string note = absl::StrCat(" (", views, " cameras in ", kCameraNames, ")");
+  ORPOSE_ASSIGN_OR_RETURN(
+      const std::vector<std::string> models,
+      ReadStringDataset(file, path_, kDistortionModel, {views, "V"}));
+  struct FloatTable {
+    const char* field;
+    std::vector<Dim> dims;
+    std::vector<double> values;
+  };
+  std::vector<FloatTable> tables = {
+      {kCamFromWorld, {{views, "V"}, {3, ""}, {3, ""}}, {}},
+      {kCenterInWorld, {{views, "V"}, {3, ""}}, {}},
+      {kIntrinsics, {{views, "V"}, {4, ""}}, {}},
+      {kDistortionCoefficients, {{views, "V"}, {5, ""}}, {}},
+  };
+  for (FloatTable& table : tables) {
+    ORPOSE_ASSIGN_OR_RETURN(OpenedDataset dataset,
+                            OpenChecked(file, path_, table.field, H5T_FLOAT, table.dims, note));
+    table.values.resize(Product(dataset.dims));
+    ORPOSE_RETURN_IF_ERROR(ReadRows(dataset, 0, views, H5T_NATIVE_DOUBLE, table.values.data(),
+                                    path_, table.field));
+  }
+  ORPOSE_ASSIGN_OR_RETURN(
+      OpenedDataset sizes_dataset,
+      OpenChecked(file, path_, kImageSize, H5T_INTEGER, {{views, "V"}, {2, ""}}, note));
+  std::vector<int64_t> sizes(views * 2);
+  ORPOSE_RETURN_IF_ERROR(
+      ReadRows(sizes_dataset, 0, views, H5T_NATIVE_INT64, sizes.data(), path_, kImageSize));
+
+  header_.cameras.resize(views);
+  for (int64_t v = 0; v < views; ++v) {
+    Camera& camera = header_.cameras[v];
+    camera.name = names[v];
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) camera.cam_from_world(r, c) = tables[0].values[v * 9 + r * 3 + c];
+      camera.center_in_world[r] = tables[1].values[v * 3 + r];
+    }
+    const double* intrinsics = &tables[2].values[v * 4];
+    camera.fx = intrinsics[0];
+    camera.fy = intrinsics[1];
+    camera.cx = intrinsics[2];
+    camera.cy = intrinsics[3];
+    const double* k = &tables[3].values[v * 5];
+    camera.k1 = k[0];
+    camera.k2 = k[1];
+    camera.k3 = k[2];
+    camera.p1 = k[3];
+    camera.p2 = k[4];
+    if (sizes[v * 2] <= 0 || sizes[v * 2] > (1 << 20) || sizes[v * 2 + 1] <= 0 ||
+        sizes[v * 2 + 1] > (1 << 20)) {
+      return Invalid(path_, kImageSize,
+                     absl::StrCat("camera ", v, ": expected a positive width and height, found ",
+                                  sizes[v * 2], "×", sizes[v * 2 + 1]));
+    }
+    camera.width = static_cast<int>(sizes[v * 2]);
+    camera.height = static_cast<int>(sizes[v * 2 + 1]);
+    const absl::StatusOr<Distortion> distortion = ParseDistortion(models[v]);
+    if (!distortion.ok()) {
+      return Invalid(path_, kDistortionModel,
+                     absl::StrCat("camera ", v, ": ", distortion.status().message()));
+    }
+    camera.distortion = *distortion;
+  }
+  return absl::OkStatus();
+}
+
+absl::Status Hdf5DatasetReader::ReadLabels(const char* id_field, const char* table_field,
+                                           std::vector<std::string>* table,
+                                           std::vector<int32_t>* ids) {
+  ORPOSE_ASSIGN_OR_RETURN(*table,
+                          ReadStringDataset(file_.get(), path_, table_field, {Dim::kAny, "N"}));
+  ORPOSE_ASSIGN_OR_RETURN(
+      OpenedDataset dataset,
+      OpenChecked(file_.get(), path_, id_field, H5T_INTEGER, {{num_frames_, "F"}}));
+  ids->resize(num_frames_);
+  ORPOSE_RETURN_IF_ERROR(
+      ReadRows(dataset, 0, num_frames_, H5T_NATIVE_INT32, ids->data(), path_, id_field));
+  for (int64_t f = 0; f < num_frames_; ++f) {
+    if ((*ids)[f] < 0 || (*ids)[f] >= static_cast<int64_t>(table->size())) {
+      return Invalid(path_, id_field,
+                     absl::StrCat("frame ", f, ": index ", (*ids)[f], " outside ", table_field,
+                                  " (", table->size(), " entries)"));
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::Status Hdf5DatasetReader::OpenFrames() {
+  const hid_t file = file_.get();
+  const int64_t views = header_.cameras.size();
+  const int64_t joints = header_.joint_names.size();
+  const int64_t limbs = header_.imu_limb_names.size();
+  ORPOSE_ASSIGN_OR_RETURN(
+      heatmaps_,
+      OpenChecked(file, path_, kHeatmaps, H5T_FLOAT,
+                  {{Dim::kAny, "F"}, {views, "V"}, {joints, "J"}, {Dim::kAny, "H"},
+                   {Dim::kAny, "W"}},
+                  absl::StrCat(" (", views, " cameras in ", kCameraNames, ", ", joints,
+                               " joints in ", kJointNames, ")")));
+  num_frames_ = heatmaps_.dims[0];
+  header_.heatmap_height = static_cast<int>(heatmaps_.dims[3]);
+  header_.heatmap_width = static_cast<int>(heatmaps_.dims[4]);
+  const std::string note = absl::StrCat(" (F = ", num_frames_, " frames in ", kHeatmaps, ")");
+  ORPOSE_ASSIGN_OR_RETURN(
+      affines_, OpenChecked(file, path_, kAffines, H5T_FLOAT,
+                            {{num_frames_, "F"}, {views, "V"}, {2, ""}, {3, ""}}, note));
+  ORPOSE_ASSIGN_OR_RETURN(
+      imu_, OpenChecked(file, path_, kImu, H5T_FLOAT,
+                        {{num_frames_, "F"}, {limbs, "B"}, {3, ""}},
+                        absl::StrCat(note, " (", limbs, " IMU limbs in ", kImuLimbNames, ")")));
+  header_.has_ground_truth = LinkExists(file, kGroundTruth);
+  if (header_.has_ground_truth) {
+    ORPOSE_ASSIGN_OR_RETURN(
+        ground_truth_, OpenChecked(file, path_, kGroundTruth, H5T_FLOAT,
+                                   {{num_frames_, "F"}, {joints, "J"}, {3, ""}}, note));
+  }
+  ORPOSE_RETURN_IF_ERROR(ReadLabels(kSequenceId, kSequences, &sequences_, &sequence_ids_));
+  ORPOSE_RETURN_IF_ERROR(ReadLabels(kSubjectId, kSubjects, &subjects_, &subject_ids_));
+  ORPOSE_RETURN_IF_ERROR(ReadLabels(kActionId, kActions, &actions_, &action_ids_));
+  ORPOSE_ASSIGN_OR_RETURN(
+      OpenedDataset frame_in_sequence,
+      OpenChecked(file, path_, kFrameInSequence, H5T_INTEGER, {{num_frames_, "F"}}, note));
+  frame_in_sequence_.resize(num_frames_);
+  return ReadRows(frame_in_sequence, 0, num_frames_, H5T_NATIVE_INT64,
+                  frame_in_sequence_.data(), path_, kFrameInSequence);
+}
+
+absl::StatusOr<Frame> Hdf5DatasetReader::Read(int64_t index, bool with_heatmaps) {
+  ScopedHdf5Silence silence;
+  if (index < 0 || index >= num_frames_) {
+    return absl::OutOfRangeError(absl::StrCat(path_, ": frame ", index, " outside [0, ",
+                                              num_frames_, ")"));
+  }
+  Frame frame;
+  frame.index = index;
+  frame.info.sequence = sequences_[sequence_ids_[index]];
+  frame.info.subject = subjects_[subject_ids_[index]];
+  frame.info.action = actions_[action_ids_[index]];
+  frame.info.frame_in_sequence = frame_in_sequence_[index];
+  const int views = header_.cameras.size();
+  const int joints = header_.joint_names.size();
+  if (with_heatmaps) {
+    frame.heatmaps =
+        HeatmapStack(views, joints, header_.heatmap_height, header_.heatmap_width);
+    ORPOSE_RETURN_IF_ERROR(ReadRows(heatmaps_, index, 1, H5T_NATIVE_FLOAT,
+                                    frame.heatmaps.values().data(), path_,
+                                    FrameField(kHeatmaps, index)));
+    std::vector<double> affines(views * 6);
+    ORPOSE_RETURN_IF_ERROR(ReadRows(affines_, index, 1, H5T_NATIVE_DOUBLE, affines.data(),
+                                    path_, FrameField(kAffines, index)));
+    for (int v = 0; v < views; ++v) {
+      Affine2d affine;
+      for (int r = 0; r < 2; ++r) {
+        for (int c = 0; c < 3; ++c) affine(r, c) = affines[v * 6 + r * 3 + c];
+      }
+      frame.heatmaps.set_heatmap_from_image(v, affine);
+    }
+  }
+  // Row-major [B][3] is the column-major storage of the 3 × B matrix (same for [J][3]).
+  frame.imu_directions.resize(3, header_.imu_limb_names.size());
+  ORPOSE_RETURN_IF_ERROR(ReadRows(imu_, index, 1, H5T_NATIVE_DOUBLE,
+                                  frame.imu_directions.data(), path_, FrameField(kImu, index)));
+  if (header_.has_ground_truth) {
+    Eigen::Matrix3Xd ground_truth(3, joints);
+    ORPOSE_RETURN_IF_ERROR(ReadRows(ground_truth_, index, 1, H5T_NATIVE_DOUBLE,
+                                    ground_truth.data(), path_,
+                                    FrameField(kGroundTruth, index)));
+    frame.ground_truth = std::move(ground_truth);
+  }
+  ORPOSE_RETURN_IF_ERROR(ValidateFrameValues(header_, frame, index, with_heatmaps, path_));
+  return frame;
+}
+
+// ---------------------------------------------------------------------------------------
+// Writer.
+
+// Strings of one label kind, numbered in order of first appearance.
+struct LabelTable {
+  std::map<std::string, int32_t> ids;
+  std::vector<std::string> names;
+
+  int32_t Id(const std::string& name) {
+    const auto [it, inserted] = ids.emplace(name, static_cast<int32_t>(names.size()));
+    if (inserted) names.push_back(name);
+    return it->second;
+  }
+};
+
+class Hdf5DatasetWriter : public DatasetWriter {
+ public:
+  static absl::StatusOr<std::unique_ptr<DatasetWriter>> Create(const std::string& path,
+                                                               const DatasetHeader& header);
+  ~Hdf5DatasetWriter() override {
+    if (closed_) return;
+    ScopedHdf5Silence silence;
+    CloseHandles();
+    std::remove(temp_path_.c_str());
+  }
+  absl::Status Append(const Frame& frame) override;
+  absl::Status Close() override;
+
+ private:
+  Hdf5DatasetWriter(std::string path, const DatasetHeader& header)
+      : path_(std::move(path)),
+        temp_path_(absl::StrCat(path_, ".tmp-", getpid())),
+        header_(header) {}
+  absl::Status WriteHeader();
+  absl::Status CreateFrameDatasets();
+  absl::Status CheckFrameShape(const Frame& frame) const;
+  herr_t CloseHandles() {
+    for (Handle* dataset : {&heatmaps_, &affines_, &imu_, &ground_truth_, &sequence_ids_,
+                            &subject_ids_, &action_ids_, &frame_in_sequence_}) {
+      dataset->Reset();
+    }
+    return file_.Reset();
+  }
+
+  std::string path_, temp_path_;
+  DatasetHeader header_;
+  Handle file_;
+  Handle heatmaps_, affines_, imu_, ground_truth_;
+  Handle sequence_ids_, subject_ids_, action_ids_, frame_in_sequence_;
+  LabelTable sequences_, subjects_, actions_;
+  int64_t rows_ = 0;
+  bool failed_ = false;  // an HDF5 write failed: the file cannot be completed
+  bool closed_ = false;
+};
+
+absl::StatusOr<std::unique_ptr<DatasetWriter>> Hdf5DatasetWriter::Create(
+    const std::string& path, const DatasetHeader& header) {
+  ScopedHdf5Silence silence;
+  ORPOSE_RETURN_IF_ERROR(ValidateHeader(header, path));
+  if (H5Zfilter_avail(H5Z_FILTER_DEFLATE) <= 0 || H5Zfilter_avail(H5Z_FILTER_SHUFFLE) <= 0) {
+    return absl::FailedPreconditionError("this HDF5 library lacks the deflate/shuffle filters");
+  }
+  std::unique_ptr<Hdf5DatasetWriter> writer(new Hdf5DatasetWriter(path, header));
+  writer->file_ = Handle(
+      H5Fcreate(writer->temp_path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+  if (!writer->file_.valid()) {
+    return absl::InvalidArgumentError(absl::StrCat(path, ": cannot create ", writer->temp_path_,
+                                                   " (", TakeHdf5Error(), ")"));
+  }
+  ORPOSE_RETURN_IF_ERROR(writer->WriteHeader());
+  ORPOSE_RETURN_IF_ERROR(writer->CreateFrameDatasets());
+  return std::unique_ptr<DatasetWriter>(std::move(writer));
+}
+
+absl::Status Hdf5DatasetWriter::WriteHeader() {
+  const hid_t file = file_.get();
+  ORPOSE_RETURN_IF_ERROR(WriteStringAttribute(file, "format", kFormatName, path_));
+  ORPOSE_RETURN_IF_ERROR(WriteIntAttribute(file, "format_version", kDatasetFormatVersion, path_));
+  ORPOSE_RETURN_IF_ERROR(
+      WriteStringAttribute(file, "generator_config", header_.generator_config, path_));
+  for (const char* group : {"/skeleton", "/cameras", "/frames", "/labels"}) {
+    ORPOSE_RETURN_IF_ERROR(CreateGroup(file, group, path_));
+  }
+  {
+    Handle skeleton(H5Gopen2(file, "/skeleton", H5P_DEFAULT), H5Gclose);
+    ORPOSE_RETURN_IF_ERROR(
+        WriteStringAttribute(skeleton.get(), "name", header_.skeleton_name, path_));
+  }
+  ORPOSE_RETURN_IF_ERROR(WriteStringDataset(file, kJointNames, header_.joint_names, path_));
+  ORPOSE_RETURN_IF_ERROR(WriteStringDataset(file, kImuLimbNames, header_.imu_limb_names, path_));
+  if (header_.bone_length_template_mm.has_value()) {
+    const std::vector<double>& lengths = *header_.bone_length_template_mm;
+    ORPOSE_RETURN_IF_ERROR(WriteArray(file, kBoneTemplate, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                                      {lengths.size()}, lengths.data(), path_));
+  }
+
+  const hsize_t views = header_.cameras.size();
+  std::vector<std::string> names, models;
+  std::vector<double> rotations, centers, intrinsics, coefficients;
+  std::vector<int32_t> sizes;
+  for (const Camera& camera : header_.cameras) {
+    names.push_back(camera.name);
+    models.emplace_back(DistortionName(camera.distortion));
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) rotations.push_back(camera.cam_from_world(r, c));
+      centers.push_back(camera.center_in_world[r]);
+    }
+    intrinsics.insert(intrinsics.end(), {camera.fx, camera.fy, camera.cx, camera.cy});
+    coefficients.insert(coefficients.end(), {camera.k1, camera.k2, camera.k3, camera.p1, camera.p2});
+    sizes.insert(sizes.end(), {camera.width, camera.height});
+  }
+  ORPOSE_RETURN_IF_ERROR(WriteStringDataset(file, kCameraNames, names, path_));
+  ORPOSE_RETURN_IF_ERROR(WriteStringDataset(file, kDistortionModel, models, path_));
+  ORPOSE_RETURN_IF_ERROR(WriteArray(file, kCamFromWorld, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                                    {views, 3, 3}, rotations.data(), path_));
+  ORPOSE_RETURN_IF_ERROR(WriteArray(file, kCenterInWorld, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                                    {views, 3}, centers.data(), path_));
+  ORPOSE_RETURN_IF_ERROR(WriteArray(file, kIntrinsics, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                                    {views, 4}, intrinsics.data(), path_));
+  ORPOSE_RETURN_IF_ERROR(WriteArray(file, kDistortionCoefficients, H5T_IEEE_F64LE,
+                                    H5T_NATIVE_DOUBLE, {views, 5}, coefficients.data(), path_));
+  ORPOSE_RETURN_IF_ERROR(WriteArray(file, kImageSize, H5T_STD_I32LE, H5T_NATIVE_INT32,
+                                    {views, 2}, sizes.data(), path_));
+  return absl::OkStatus();
+}
+
+absl::Status Hdf5DatasetWriter::CreateFrameDatasets() {
+  const hid_t file = file_.get();
+  const hsize_t views = header_.cameras.size(), joints = header_.joint_names.size();
+  const hsize_t limbs = header_.imu_limb_names.size();
+  const hsize_t height = header_.heatmap_height, width = header_.heatmap_width;
+  ORPOSE_ASSIGN_OR_RETURN(heatmaps_, CreateGrowing(file, kHeatmaps, H5T_IEEE_F32LE,
+                                                   {views, joints, height, width}, 1, true,
+                                                   path_));
+  ORPOSE_ASSIGN_OR_RETURN(affines_, CreateGrowing(file, kAffines, H5T_IEEE_F64LE,
+                                                  {views, 2, 3}, kRowsPerChunk, false, path_));
+  ORPOSE_ASSIGN_OR_RETURN(imu_, CreateGrowing(file, kImu, H5T_IEEE_F64LE, {limbs, 3},
+                                              kRowsPerChunk, false, path_));
+  if (header_.has_ground_truth) {
+    ORPOSE_ASSIGN_OR_RETURN(ground_truth_,
+                            CreateGrowing(file, kGroundTruth, H5T_IEEE_F64LE, {joints, 3},
+                                          kRowsPerChunk, false, path_));
+  }
+  ORPOSE_ASSIGN_OR_RETURN(sequence_ids_, CreateGrowing(file, kSequenceId, H5T_STD_I32LE, {},
+                                                       kRowsPerChunk, false, path_));
+  ORPOSE_ASSIGN_OR_RETURN(subject_ids_, CreateGrowing(file, kSubjectId, H5T_STD_I32LE, {},
+                                                      kRowsPerChunk, false, path_));
+  ORPOSE_ASSIGN_OR_RETURN(action_ids_, CreateGrowing(file, kActionId, H5T_STD_I32LE, {},
+                                                     kRowsPerChunk, false, path_));
+  ORPOSE_ASSIGN_OR_RETURN(frame_in_sequence_,
+                          CreateGrowing(file, kFrameInSequence, H5T_STD_I64LE, {},
+                                        kRowsPerChunk, false, path_));
+  return absl::OkStatus();
+}
+
+absl::Status Hdf5DatasetWriter::CheckFrameShape(const Frame& frame) const {
+  const HeatmapStack& heatmaps = frame.heatmaps;
+  const int views = header_.cameras.size(), joints = header_.joint_names.size();
+  if (heatmaps.views() != views || heatmaps.joints() != joints ||
+      heatmaps.height() != header_.heatmap_height || heatmaps.width() != header_.heatmap_width) {
+    return Invalid(path_, FrameField(kHeatmaps, rows_),
+                   absl::StrCat("expected heatmaps of shape [", views, ",", joints, ",",
+                                header_.heatmap_height, ",", header_.heatmap_width,
+                                "] (V,J,H,W), found [", heatmaps.views(), ",", heatmaps.joints(),
+                                ",", heatmaps.height(), ",", heatmaps.width(), "]"));
+  }
+  if (frame.imu_directions.cols() != static_cast<int64_t>(header_.imu_limb_names.size())) {
+    return Invalid(path_, FrameField(kImu, rows_),
+                   absl::StrCat("expected ", header_.imu_limb_names.size(),
+                                " IMU directions, found ", frame.imu_directions.cols()));
+  }
+  if (frame.ground_truth.has_value() != header_.has_ground_truth) {
+    return Invalid(path_, FrameField(kGroundTruth, rows_),
+                   header_.has_ground_truth
+                       ? "the header has ground truth but the frame has none"
+                       : "the frame has ground truth but the header says has_ground_truth = false");
+  }
+  if (frame.ground_truth.has_value() && frame.ground_truth->cols() != joints) {
+    return Invalid(path_, FrameField(kGroundTruth, rows_),
+                   absl::StrCat("expected ", joints, " joints, found ",
+                                frame.ground_truth->cols()));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status Hdf5DatasetWriter::Append(const Frame& frame) {
+  ScopedHdf5Silence silence;
+  if (closed_) return absl::FailedPreconditionError(absl::StrCat(path_, ": writer closed"));
+  if (failed_) {
+    return absl::FailedPreconditionError(
+        absl::StrCat(path_, ": an earlier write failed; the file cannot be completed"));
+  }
+  ORPOSE_RETURN_IF_ERROR(CheckFrameShape(frame));
+  ORPOSE_RETURN_IF_ERROR(ValidateFrameValues(header_, frame, rows_, true, path_));
+
+  const hsize_t views = header_.cameras.size(), joints = header_.joint_names.size();
+  const hsize_t limbs = header_.imu_limb_names.size();
+  std::vector<double> affines;
+  for (int v = 0; v < static_cast<int>(views); ++v) {
+    const Affine2d& affine = frame.heatmaps.heatmap_from_image(v);
+    for (int r = 0; r < 2; ++r) {
+      for (int c = 0; c < 3; ++c) affines.push_back(affine(r, c));
+    }
+  }
+  const int32_t sequence = sequences_.Id(frame.info.sequence);
+  const int32_t subject = subjects_.Id(frame.info.subject);
+  const int32_t action = actions_.Id(frame.info.action);
+  const int64_t frame_in_sequence = frame.info.frame_in_sequence;
+  const hsize_t row = rows_;
+  absl::Status status = AppendRow(heatmaps_.get(), row,
+                                  {views, joints, static_cast<hsize_t>(header_.heatmap_height),
+                                   static_cast<hsize_t>(header_.heatmap_width)},
+                                  H5T_NATIVE_FLOAT, frame.heatmaps.values().data(), path_,
+                                  kHeatmaps);
+  if (status.ok()) {
+    status = AppendRow(affines_.get(), row, {views, 2, 3}, H5T_NATIVE_DOUBLE, affines.data(),
+                       path_, kAffines);
+  }
+  if (status.ok()) {
+    status = AppendRow(imu_.get(), row, {limbs, 3}, H5T_NATIVE_DOUBLE,
+                       frame.imu_directions.data(), path_, kImu);
+  }
+  if (status.ok() && header_.has_ground_truth) {
+    status = AppendRow(ground_truth_.get(), row, {joints, 3}, H5T_NATIVE_DOUBLE,
+                       frame.ground_truth->data(), path_, kGroundTruth);
+  }
+  if (status.ok()) {
+    status = AppendRow(sequence_ids_.get(), row, {}, H5T_NATIVE_INT32, &sequence, path_,
+                       kSequenceId);
+  }
+  if (status.ok()) {
+    status = AppendRow(subject_ids_.get(), row, {}, H5T_NATIVE_INT32, &subject, path_,
+                       kSubjectId);
+  }
+  if (status.ok()) {
+    status = AppendRow(action_ids_.get(), row, {}, H5T_NATIVE_INT32, &action, path_, kActionId);
+  }
+  if (status.ok()) {
+    status = AppendRow(frame_in_sequence_.get(), row, {}, H5T_NATIVE_INT64, &frame_in_sequence,
+                       path_, kFrameInSequence);
+  }
+  if (!status.ok()) {
+    failed_ = true;
+    return status;
+  }
+  ++rows_;
+  return absl::OkStatus();
+}
+
+absl::Status Hdf5DatasetWriter::Close() {
+  ScopedHdf5Silence silence;
+  if (closed_) return absl::FailedPreconditionError(absl::StrCat(path_, ": writer closed"));
+  if (failed_) {
+    return absl::FailedPreconditionError(
+        absl::StrCat(path_, ": an earlier write failed; the file cannot be completed"));
+  }
+  const hid_t file = file_.get();
+  absl::Status status = WriteStringDataset(file, kSequences, sequences_.names, path_);
+  if (status.ok()) status = WriteStringDataset(file, kSubjects, subjects_.names, path_);
+  if (status.ok()) status = WriteStringDataset(file, kActions, actions_.names, path_);
+  if (status.ok() && H5Fflush(file, H5F_SCOPE_GLOBAL) < 0) {
+    status = Hdf5Failure(path_, temp_path_, "flushing");
+  }
+  if (status.ok() && CloseHandles() < 0) status = Hdf5Failure(path_, temp_path_, "closing");
+  if (!status.ok()) {
+    failed_ = true;
+    return status;
+  }
+  if (std::rename(temp_path_.c_str(), path_.c_str()) != 0) {
+    failed_ = true;
+    return absl::InvalidArgumentError(absl::StrCat(path_, ": cannot rename ", temp_path_,
+                                                   " to it: ", std::strerror(errno)));
+  }
+  closed_ = true;
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::StatusOr<Frame> DatasetReader::ReadFrameMetadata(int64_t index) {
+  ORPOSE_ASSIGN_OR_RETURN(Frame frame, ReadFrame(index));
+  frame.heatmaps = HeatmapStack();
+  return frame;
+}
+
+absl::StatusOr<std::unique_ptr<DatasetReader>> DatasetReader::Open(const std::string& path) {
+  return Hdf5DatasetReader::Open(path);
+}
+
+absl::StatusOr<std::unique_ptr<DatasetWriter>> DatasetWriter::Create(
+    const std::string& path, const DatasetHeader& header) {
+  return Hdf5DatasetWriter::Create(path, header);
+}
+
+std::string ImuLimbName(const Skeleton& skeleton, int imu_limb) {
+  const Bone& limb = skeleton.imu_limbs[imu_limb];
+  return absl::StrCat(skeleton.joint_names[limb.parent], "-", skeleton.joint_names[limb.child]);
+}
+
+absl::Status CheckHeaderMatchesSkeleton(const DatasetHeader& header, const Skeleton& skeleton,
+                                        const std::string& path) {
+  if (header.skeleton_name != skeleton.name) {
+    return Invalid(path, "/skeleton (attribute name)",
+                   absl::StrCat("expected skeleton '", skeleton.name, "', found '",
+                                header.skeleton_name, "'"));
+  }
+  if (header.joint_names != skeleton.joint_names) {
+    return Invalid(path, kJointNames,
+                   absl::StrCat("expected the joints of '", skeleton.name, "' [",
+                                absl::StrJoin(skeleton.joint_names, ", "), "], found [",
+                                absl::StrJoin(header.joint_names, ", "), "]"));
+  }
+  std::vector<std::string> limbs;
+  for (int b = 0; b < skeleton.num_imu_limbs(); ++b) limbs.push_back(ImuLimbName(skeleton, b));
+  if (header.imu_limb_names != limbs) {
+    return Invalid(path, kImuLimbNames,
+                   absl::StrCat("expected the IMU limbs of '", skeleton.name, "' [",
+                                absl::StrJoin(limbs, ", "), "], found [",
+                                absl::StrJoin(header.imu_limb_names, ", "), "]"));
+  }
+  if (header.bone_length_template_mm.has_value() &&
+      static_cast<int>(header.bone_length_template_mm->size()) != skeleton.num_bones()) {
+    return Invalid(path, kBoneTemplate,
+                   absl::StrCat("expected ", skeleton.num_bones(), " bone lengths, found ",
+                                header.bone_length_template_mm->size()));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace orpose

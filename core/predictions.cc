@@ -1,0 +1,591 @@
+#include "core/predictions.h"
+
+#include <hdf5.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <map>
+#include <set>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/string_view.h"
+#include "core/status_macros.h"
+
+namespace orpose {
+namespace {
+
+// The layout is documented in docs/dataset_format.md ("Predictions file").
+constexpr char kFormatName[] = "orpose-predictions";
+constexpr char kJointNames[] = "/joint_names";
+constexpr char kStageNames[] = "/stage_names";
+constexpr char kJoints[] = "/joints_mm";
+constexpr char kConfidence[] = "/confidence";
+constexpr char kGroundTruth[] = "/ground_truth_mm";
+constexpr char kFrameIndex[] = "/frames/frame_index";
+constexpr char kSequenceId[] = "/frames/sequence_id";
+constexpr char kSubjectId[] = "/frames/subject_id";
+constexpr char kActionId[] = "/frames/action_id";
+constexpr char kFrameInSequence[] = "/frames/frame_in_sequence";
+constexpr char kSequences[] = "/labels/sequences";
+constexpr char kSubjects[] = "/labels/subjects";
+constexpr char kActions[] = "/labels/actions";
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Owns an HDF5 identifier (the same small RAII as core/dataset.cc).
+class Handle {
+ public:
+  using Closer = herr_t (*)(hid_t);
+  Handle() = default;
+  Handle(hid_t id, Closer closer) : id_(id), closer_(closer) {}
+  Handle(Handle&& other) noexcept : id_(other.id_), closer_(other.closer_) { other.id_ = -1; }
+  Handle& operator=(Handle&& other) noexcept {
+    if (this != &other) {
+      Reset();
+      id_ = other.id_;
+      closer_ = other.closer_;
+      other.id_ = -1;
+    }
+    return *this;
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  ~Handle() { Reset(); }
+  hid_t get() const { return id_; }
+  bool valid() const { return id_ >= 0; }
+  herr_t Reset() {
+    herr_t result = 0;
+    if (id_ >= 0 && closer_ != nullptr) result = closer_(id_);
+    id_ = -1;
+    return result;
+  }
+
+ private:
+  hid_t id_ = -1;
+  Closer closer_ = nullptr;
+};
+
+// HDF5's automatic error printing off for this thread while in scope.
+class ScopedHdf5Silence {
+ public:
+  ScopedHdf5Silence() {
+    H5Eget_auto2(H5E_DEFAULT, &function_, &data_);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
+  ~ScopedHdf5Silence() { H5Eset_auto2(H5E_DEFAULT, function_, data_); }
+  ScopedHdf5Silence(const ScopedHdf5Silence&) = delete;
+  ScopedHdf5Silence& operator=(const ScopedHdf5Silence&) = delete;
+
+ private:
+  H5E_auto2_t function_ = nullptr;
+  void* data_ = nullptr;
+};
+
+herr_t CollectInnermostError(unsigned, const H5E_error2_t* error, void* data) {
+  auto* message = static_cast<std::string*>(data);
+  if (message->empty() && error->desc != nullptr) *message = error->desc;
+  return 0;
+}
+
+std::string TakeHdf5Error() {
+  std::string message;
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, CollectInnermostError, &message);
+  H5Eclear2(H5E_DEFAULT);
+  return message.empty() ? std::string("HDF5 error") : message;
+}
+
+absl::Status Invalid(const std::string& file, absl::string_view field,
+                     absl::string_view message) {
+  return absl::InvalidArgumentError(absl::StrCat(file, ": ", field, ": ", message));
+}
+
+absl::Status Hdf5Failure(const std::string& file, absl::string_view field,
+                         absl::string_view what) {
+  return absl::DataLossError(
+      absl::StrCat(file, ": ", field, ": ", what, " failed (", TakeHdf5Error(), ")"));
+}
+
+// ----- Writing.
+
+absl::Status WriteStrings(hid_t file, const char* field, const std::vector<std::string>& values,
+                          const std::string& path) {
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type.get(), H5T_VARIABLE);
+  H5Tset_cset(type.get(), H5T_CSET_UTF8);
+  const hsize_t count = values.size();
+  Handle space(H5Screate_simple(1, &count, nullptr), H5Sclose);
+  Handle dataset(
+      H5Dcreate2(file, field, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+      H5Dclose);
+  if (!dataset.valid()) return Hdf5Failure(path, field, "creating");
+  std::vector<const char*> pointers;
+  for (const std::string& value : values) pointers.push_back(value.c_str());
+  if (count > 0 &&
+      H5Dwrite(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, pointers.data()) < 0) {
+    return Hdf5Failure(path, field, "writing");
+  }
+  return absl::OkStatus();
+}
+
+absl::Status WriteArray(hid_t file, const char* field, hid_t file_type, hid_t mem_type,
+                        const std::vector<hsize_t>& dims, const void* data,
+                        const std::string& path) {
+  Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
+  Handle dataset(
+      H5Dcreate2(file, field, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+      H5Dclose);
+  if (!dataset.valid()) return Hdf5Failure(path, field, "creating");
+  hsize_t elements = 1;
+  for (hsize_t d : dims) elements *= d;
+  if (elements > 0 &&
+      H5Dwrite(dataset.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) {
+    return Hdf5Failure(path, field, "writing");
+  }
+  return absl::OkStatus();
+}
+
+absl::Status WriteStringAttribute(hid_t object, const char* name, const std::string& value,
+                                  const std::string& path) {
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type.get(), H5T_VARIABLE);
+  H5Tset_cset(type.get(), H5T_CSET_UTF8);
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle attribute(
+      H5Acreate2(object, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  const char* data = value.c_str();
+  if (!attribute.valid() || H5Awrite(attribute.get(), type.get(), &data) < 0) {
+    return Hdf5Failure(path, absl::StrCat("/ (attribute ", name, ")"), "writing");
+  }
+  return absl::OkStatus();
+}
+
+absl::Status WriteIntAttribute(hid_t object, const char* name, int value,
+                               const std::string& path) {
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle attribute(
+      H5Acreate2(object, name, H5T_STD_I32LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+      H5Aclose);
+  if (!attribute.valid() || H5Awrite(attribute.get(), H5T_NATIVE_INT, &value) < 0) {
+    return Hdf5Failure(path, absl::StrCat("/ (attribute ", name, ")"), "writing");
+  }
+  return absl::OkStatus();
+}
+
+// Strings numbered in order of first appearance.
+struct LabelTable {
+  std::map<std::string, int32_t> ids;
+  std::vector<std::string> names;
+  int32_t Id(const std::string& name) {
+    const auto [it, inserted] = ids.emplace(name, static_cast<int32_t>(names.size()));
+    if (inserted) names.push_back(name);
+    return it->second;
+  }
+};
+
+absl::Status WriteFile(const Predictions& p, hid_t file, const std::string& path) {
+  ORPOSE_RETURN_IF_ERROR(WriteStringAttribute(file, "format", kFormatName, path));
+  ORPOSE_RETURN_IF_ERROR(
+      WriteIntAttribute(file, "format_version", kPredictionsFormatVersion, path));
+  ORPOSE_RETURN_IF_ERROR(WriteStringAttribute(file, "dataset", p.dataset_path, path));
+  for (const char* group : {"/frames", "/labels"}) {
+    Handle handle(H5Gcreate2(file, group, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+    if (!handle.valid()) return Hdf5Failure(path, group, "creating the group");
+  }
+  ORPOSE_RETURN_IF_ERROR(WriteStrings(file, kJointNames, p.joint_names, path));
+  ORPOSE_RETURN_IF_ERROR(WriteStrings(file, kStageNames, p.stage_names, path));
+  const hsize_t stages = p.stage_names.size(), frames = p.num_frames(),
+                joints = p.joint_names.size();
+  // 3 × J column-major storage is row-major [J][3].
+  std::vector<double> joints_mm, confidence;
+  joints_mm.reserve(stages * frames * joints * 3);
+  confidence.reserve(stages * frames * joints);
+  for (hsize_t s = 0; s < stages; ++s) {
+    for (hsize_t f = 0; f < frames; ++f) {
+      const Eigen::Matrix3Xd& pose = p.joints_mm[s][f];
+      joints_mm.insert(joints_mm.end(), pose.data(), pose.data() + pose.size());
+      const Eigen::VectorXd& c = p.confidence[s][f];
+      confidence.insert(confidence.end(), c.data(), c.data() + c.size());
+    }
+  }
+  ORPOSE_RETURN_IF_ERROR(WriteArray(file, kJoints, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                                    {stages, frames, joints, 3}, joints_mm.data(), path));
+  ORPOSE_RETURN_IF_ERROR(WriteArray(file, kConfidence, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                                    {stages, frames, joints}, confidence.data(), path));
+  if (p.ground_truth_mm.has_value()) {
+    std::vector<double> truth;
+    for (const Eigen::Matrix3Xd& pose : *p.ground_truth_mm) {
+      truth.insert(truth.end(), pose.data(), pose.data() + pose.size());
+    }
+    ORPOSE_RETURN_IF_ERROR(WriteArray(file, kGroundTruth, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                                      {frames, joints, 3}, truth.data(), path));
+  }
+  LabelTable sequences, subjects, actions;
+  std::vector<int32_t> sequence_ids, subject_ids, action_ids;
+  std::vector<int64_t> frame_in_sequence;
+  for (const FrameInfo& info : p.frame_info) {
+    sequence_ids.push_back(sequences.Id(info.sequence));
+    subject_ids.push_back(subjects.Id(info.subject));
+    action_ids.push_back(actions.Id(info.action));
+    frame_in_sequence.push_back(info.frame_in_sequence);
+  }
+  ORPOSE_RETURN_IF_ERROR(WriteArray(file, kFrameIndex, H5T_STD_I64LE, H5T_NATIVE_INT64,
+                                    {frames}, p.frame_index.data(), path));
+  ORPOSE_RETURN_IF_ERROR(WriteArray(file, kSequenceId, H5T_STD_I32LE, H5T_NATIVE_INT32,
+                                    {frames}, sequence_ids.data(), path));
+  ORPOSE_RETURN_IF_ERROR(WriteArray(file, kSubjectId, H5T_STD_I32LE, H5T_NATIVE_INT32,
+                                    {frames}, subject_ids.data(), path));
+  ORPOSE_RETURN_IF_ERROR(WriteArray(file, kActionId, H5T_STD_I32LE, H5T_NATIVE_INT32,
+                                    {frames}, action_ids.data(), path));
+  ORPOSE_RETURN_IF_ERROR(WriteArray(file, kFrameInSequence, H5T_STD_I64LE, H5T_NATIVE_INT64,
+                                    {frames}, frame_in_sequence.data(), path));
+  ORPOSE_RETURN_IF_ERROR(WriteStrings(file, kSequences, sequences.names, path));
+  ORPOSE_RETURN_IF_ERROR(WriteStrings(file, kSubjects, subjects.names, path));
+  ORPOSE_RETURN_IF_ERROR(WriteStrings(file, kActions, actions.names, path));
+  return absl::OkStatus();
+}
+
+// ----- Reading.
+
+class FileReader {
+ public:
+  FileReader(hid_t file, const std::string& path) : file_(file), path_(path) {}
+
+  // Opens `field`, a dataset of `type_class` whose shape must equal `expected`
+  // (-1 = any), and returns its shape.
+  absl::StatusOr<std::vector<hsize_t>> Shape(const char* field, H5T_class_t type_class,
+                                             const std::vector<int64_t>& expected,
+                                             Handle* dataset) const {
+    if (!Exists(field)) return Invalid(path_, field, "missing dataset");
+    *dataset = Handle(H5Dopen2(file_, field, H5P_DEFAULT), H5Dclose);
+    if (!dataset->valid()) return Invalid(path_, field, "not a dataset");
+    Handle type(H5Dget_type(dataset->get()), H5Tclose);
+    if (H5Tget_class(type.get()) != type_class) {
+      return Invalid(path_, field,
+                     type_class == H5T_FLOAT     ? "expected a floating-point dataset"
+                     : type_class == H5T_INTEGER ? "expected an integer dataset"
+                                                 : "expected a string dataset");
+    }
+    Handle space(H5Dget_space(dataset->get()), H5Sclose);
+    const int rank = H5Sget_simple_extent_ndims(space.get());
+    std::vector<hsize_t> dims(rank > 0 ? rank : 0);
+    if (rank > 0) H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+    bool matches = dims.size() == expected.size();
+    for (size_t i = 0; matches && i < dims.size(); ++i) {
+      matches = expected[i] < 0 || dims[i] == static_cast<hsize_t>(expected[i]);
+    }
+    if (!matches) {
+      std::vector<std::string> want;
+      for (int64_t e : expected) want.push_back(e < 0 ? "*" : absl::StrCat(e));
+      return Invalid(path_, field,
+                     absl::StrCat("expected shape [", absl::StrJoin(want, ","), "], found [",
+                                  absl::StrJoin(dims, ","), "]"));
+    }
+    return dims;
+  }
+
+  template <typename T>
+  absl::StatusOr<std::vector<T>> Array(const char* field, H5T_class_t type_class,
+                                       hid_t mem_type, const std::vector<int64_t>& expected) {
+    Handle dataset;
+    ORPOSE_ASSIGN_OR_RETURN(const std::vector<hsize_t> dims,
+                            Shape(field, type_class, expected, &dataset));
+    size_t elements = 1;
+    for (hsize_t d : dims) elements *= d;
+    std::vector<T> values(elements);
+    if (elements > 0 &&
+        H5Dread(dataset.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0) {
+      return Hdf5Failure(path_, field, "reading");
+    }
+    return values;
+  }
+
+  absl::StatusOr<std::vector<std::string>> Strings(const char* field, int64_t expected) {
+    Handle dataset;
+    ORPOSE_ASSIGN_OR_RETURN(const std::vector<hsize_t> dims,
+                            Shape(field, H5T_STRING, {expected}, &dataset));
+    Handle file_type(H5Dget_type(dataset.get()), H5Tclose);
+    if (H5Tis_variable_str(file_type.get()) <= 0) {
+      return Invalid(path_, field, "expected variable-length strings");
+    }
+    Handle mem_type(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(mem_type.get(), H5T_VARIABLE);
+    H5Tset_cset(mem_type.get(), H5Tget_cset(file_type.get()));
+    std::vector<char*> buffer(dims[0], nullptr);
+    std::vector<std::string> strings;
+    if (dims[0] == 0) return strings;
+    if (H5Dread(dataset.get(), mem_type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()) <
+        0) {
+      return Hdf5Failure(path_, field, "reading");
+    }
+    for (const char* s : buffer) strings.emplace_back(s == nullptr ? "" : s);
+    Handle space(H5Dget_space(dataset.get()), H5Sclose);
+    H5Dvlen_reclaim(mem_type.get(), space.get(), H5P_DEFAULT, buffer.data());
+    return strings;
+  }
+
+  absl::StatusOr<std::string> StringAttribute(const char* name) {
+    const std::string field = absl::StrCat("/ (attribute ", name, ")");
+    if (H5Aexists(file_, name) <= 0) return Invalid(path_, field, "missing");
+    Handle attribute(H5Aopen(file_, name, H5P_DEFAULT), H5Aclose);
+    Handle file_type(H5Aget_type(attribute.get()), H5Tclose);
+    if (H5Tget_class(file_type.get()) != H5T_STRING ||
+        H5Tis_variable_str(file_type.get()) <= 0) {
+      return Invalid(path_, field, "expected a variable-length string");
+    }
+    Handle mem_type(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(mem_type.get(), H5T_VARIABLE);
+    H5Tset_cset(mem_type.get(), H5Tget_cset(file_type.get()));
+    char* value = nullptr;
+    if (H5Aread(attribute.get(), mem_type.get(), &value) < 0) {
+      return Hdf5Failure(path_, field, "reading");
+    }
+    std::string result = value == nullptr ? "" : value;
+    H5free_memory(value);
+    return result;
+  }
+
+  absl::StatusOr<int64_t> IntAttribute(const char* name) {
+    const std::string field = absl::StrCat("/ (attribute ", name, ")");
+    if (H5Aexists(file_, name) <= 0) return Invalid(path_, field, "missing");
+    Handle attribute(H5Aopen(file_, name, H5P_DEFAULT), H5Aclose);
+    Handle file_type(H5Aget_type(attribute.get()), H5Tclose);
+    if (H5Tget_class(file_type.get()) != H5T_INTEGER) {
+      return Invalid(path_, field, "expected an integer");
+    }
+    int64_t value = 0;
+    if (H5Aread(attribute.get(), H5T_NATIVE_INT64, &value) < 0) {
+      return Hdf5Failure(path_, field, "reading");
+    }
+    return value;
+  }
+
+  bool Exists(const std::string& field) const {
+    size_t slash = 0;
+    while (true) {
+      slash = field.find('/', slash + 1);
+      if (H5Lexists(file_, field.substr(0, slash).c_str(), H5P_DEFAULT) <= 0) {
+        H5Eclear2(H5E_DEFAULT);
+        return false;
+      }
+      if (slash == std::string::npos) return true;
+    }
+  }
+
+ private:
+  hid_t file_;
+  const std::string& path_;
+};
+
+absl::StatusOr<std::vector<std::string>> ReadLabels(FileReader& reader, const char* id_field,
+                                                    const char* table_field, int64_t frames,
+                                                    const std::string& path) {
+  ORPOSE_ASSIGN_OR_RETURN(const std::vector<std::string> table,
+                          reader.Strings(table_field, -1));
+  ORPOSE_ASSIGN_OR_RETURN(
+      const std::vector<int32_t> ids,
+      reader.Array<int32_t>(id_field, H5T_INTEGER, H5T_NATIVE_INT32, {frames}));
+  std::vector<std::string> labels;
+  for (int64_t f = 0; f < frames; ++f) {
+    if (ids[f] < 0 || ids[f] >= static_cast<int64_t>(table.size())) {
+      return Invalid(path, id_field,
+                     absl::StrCat("frame ", f, ": index ", ids[f], " outside ", table_field));
+    }
+    labels.push_back(table[ids[f]]);
+  }
+  return labels;
+}
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<PredictionsWriter>> PredictionsWriter::Create(
+    const std::string& path, const std::vector<std::string>& joint_names,
+    const std::vector<std::string>& stage_names, int64_t num_frames) {
+  if (joint_names.empty()) return Invalid(path, kJointNames, "no joints");
+  std::set<std::string> seen;
+  for (const std::string& name : joint_names) {
+    if (name.empty() || !seen.insert(name).second) {
+      return Invalid(path, kJointNames, absl::StrCat("empty or duplicate joint name '", name, "'"));
+    }
+  }
+  for (const std::string& name : stage_names) {
+    if (name.empty()) return Invalid(path, kStageNames, "empty stage name");
+  }
+  if (num_frames < 0) {
+    return Invalid(path, kFrameIndex, absl::StrCat("negative frame count ", num_frames));
+  }
+  Predictions p;
+  p.joint_names = joint_names;
+  p.stage_names = stage_names;
+  const int joints = joint_names.size();
+  p.frame_index.assign(num_frames, -1);
+  p.frame_info.assign(num_frames, FrameInfo());
+  p.joints_mm.assign(stage_names.size(),
+                     std::vector<Eigen::Matrix3Xd>(num_frames,
+                                                   Eigen::Matrix3Xd::Constant(3, joints, kNaN)));
+  p.confidence.assign(stage_names.size(),
+                      std::vector<Eigen::VectorXd>(num_frames,
+                                                   Eigen::VectorXd::Constant(joints, kNaN)));
+  return std::unique_ptr<PredictionsWriter>(new PredictionsWriter(path, std::move(p)));
+}
+
+absl::Status PredictionsWriter::CheckRow(int64_t row) const {
+  if (closed_) return absl::FailedPreconditionError(absl::StrCat(path_, ": writer closed"));
+  if (row < 0 || row >= predictions_.num_frames()) {
+    return absl::OutOfRangeError(absl::StrCat(path_, ": row ", row, " outside [0, ",
+                                              predictions_.num_frames(), ")"));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status PredictionsWriter::SetFrame(int64_t row, int64_t dataset_frame,
+                                         const FrameInfo& info) {
+  ORPOSE_RETURN_IF_ERROR(CheckRow(row));
+  predictions_.frame_index[row] = dataset_frame;
+  predictions_.frame_info[row] = info;
+  return absl::OkStatus();
+}
+
+absl::Status PredictionsWriter::Set(int64_t row, int stage, const Eigen::Matrix3Xd& joints_mm,
+                                    const Eigen::VectorXd& confidence) {
+  ORPOSE_RETURN_IF_ERROR(CheckRow(row));
+  if (stage < 0 || stage >= static_cast<int>(predictions_.stage_names.size())) {
+    return absl::OutOfRangeError(absl::StrCat(path_, ": stage ", stage, " outside [0, ",
+                                              predictions_.stage_names.size(), ")"));
+  }
+  const int64_t joints = predictions_.joint_names.size();
+  if (joints_mm.cols() != joints || confidence.size() != joints) {
+    return Invalid(path_, kJoints,
+                   absl::StrCat("row ", row, " stage ", stage, ": expected ", joints,
+                                " joints and confidences, found ", joints_mm.cols(), " and ",
+                                confidence.size()));
+  }
+  predictions_.joints_mm[stage][row] = joints_mm;
+  predictions_.confidence[stage][row] = confidence;
+  return absl::OkStatus();
+}
+
+absl::Status PredictionsWriter::SetGroundTruth(int64_t row, const Eigen::Matrix3Xd& joints_mm) {
+  ORPOSE_RETURN_IF_ERROR(CheckRow(row));
+  const int64_t joints = predictions_.joint_names.size();
+  if (joints_mm.cols() != joints) {
+    return Invalid(path_, kGroundTruth,
+                   absl::StrCat("row ", row, ": expected ", joints, " joints, found ",
+                                joints_mm.cols()));
+  }
+  if (!predictions_.ground_truth_mm.has_value()) {
+    predictions_.ground_truth_mm.emplace(predictions_.num_frames(),
+                                         Eigen::Matrix3Xd::Constant(3, joints, kNaN));
+  }
+  (*predictions_.ground_truth_mm)[row] = joints_mm;
+  return absl::OkStatus();
+}
+
+absl::Status PredictionsWriter::Close() {
+  if (closed_) return absl::FailedPreconditionError(absl::StrCat(path_, ": writer closed"));
+  ScopedHdf5Silence silence;
+  const std::string temp_path = absl::StrCat(path_, ".tmp-", getpid());
+  absl::Status status;
+  {
+    Handle file(H5Fcreate(temp_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+    if (!file.valid()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(path_, ": cannot create ", temp_path, " (", TakeHdf5Error(), ")"));
+    }
+    status = WriteFile(predictions_, file.get(), path_);
+    if (file.Reset() < 0 && status.ok()) status = Hdf5Failure(path_, temp_path, "closing");
+  }
+  if (status.ok() && std::rename(temp_path.c_str(), path_.c_str()) != 0) {
+    status = absl::InvalidArgumentError(absl::StrCat(path_, ": cannot rename ", temp_path,
+                                                     " to it: ", std::strerror(errno)));
+  }
+  if (!status.ok()) {
+    std::remove(temp_path.c_str());
+    return status;
+  }
+  closed_ = true;
+  return absl::OkStatus();
+}
+
+absl::StatusOr<Predictions> ReadPredictionsFile(const std::string& path) {
+  ScopedHdf5Silence silence;
+  struct stat info;
+  if (stat(path.c_str(), &info) != 0) {
+    return absl::NotFoundError(absl::StrCat(path, ": no such file"));
+  }
+  if (H5Fis_hdf5(path.c_str()) <= 0) {
+    H5Eclear2(H5E_DEFAULT);
+    return absl::InvalidArgumentError(absl::StrCat(path, ": not an HDF5 file"));
+  }
+  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!file.valid()) {
+    return absl::DataLossError(absl::StrCat(
+        path, ": cannot open the HDF5 file: truncated or corrupt (", TakeHdf5Error(), ")"));
+  }
+  FileReader reader(file.get(), path);
+  ORPOSE_ASSIGN_OR_RETURN(const std::string format, reader.StringAttribute("format"));
+  if (format != kFormatName) {
+    return Invalid(path, "/ (attribute format)",
+                   absl::StrCat("expected '", kFormatName, "', found '", format, "'"));
+  }
+  ORPOSE_ASSIGN_OR_RETURN(const int64_t version, reader.IntAttribute("format_version"));
+  if (version != kPredictionsFormatVersion) {
+    return Invalid(path, "/ (attribute format_version)",
+                   absl::StrCat("expected ", kPredictionsFormatVersion, ", found ", version));
+  }
+  Predictions p;
+  ORPOSE_ASSIGN_OR_RETURN(p.dataset_path, reader.StringAttribute("dataset"));
+  ORPOSE_ASSIGN_OR_RETURN(p.joint_names, reader.Strings(kJointNames, -1));
+  ORPOSE_ASSIGN_OR_RETURN(p.stage_names, reader.Strings(kStageNames, -1));
+  const int64_t stages = p.stage_names.size(), joints = p.joint_names.size();
+  ORPOSE_ASSIGN_OR_RETURN(
+      p.frame_index, reader.Array<int64_t>(kFrameIndex, H5T_INTEGER, H5T_NATIVE_INT64, {-1}));
+  const int64_t frames = p.frame_index.size();
+  ORPOSE_ASSIGN_OR_RETURN(
+      const std::vector<double> joints_mm,
+      reader.Array<double>(kJoints, H5T_FLOAT, H5T_NATIVE_DOUBLE, {stages, frames, joints, 3}));
+  ORPOSE_ASSIGN_OR_RETURN(
+      const std::vector<double> confidence,
+      reader.Array<double>(kConfidence, H5T_FLOAT, H5T_NATIVE_DOUBLE, {stages, frames, joints}));
+  p.joints_mm.resize(stages);
+  p.confidence.resize(stages);
+  for (int64_t s = 0; s < stages; ++s) {
+    for (int64_t f = 0; f < frames; ++f) {
+      const size_t row = s * frames + f;
+      p.joints_mm[s].push_back(
+          Eigen::Map<const Eigen::Matrix3Xd>(joints_mm.data() + row * joints * 3, 3, joints));
+      p.confidence[s].push_back(
+          Eigen::Map<const Eigen::VectorXd>(confidence.data() + row * joints, joints));
+    }
+  }
+  if (reader.Exists(kGroundTruth)) {
+    ORPOSE_ASSIGN_OR_RETURN(
+        const std::vector<double> truth,
+        reader.Array<double>(kGroundTruth, H5T_FLOAT, H5T_NATIVE_DOUBLE, {frames, joints, 3}));
+    p.ground_truth_mm.emplace();
+    for (int64_t f = 0; f < frames; ++f) {
+      p.ground_truth_mm->push_back(
+          Eigen::Map<const Eigen::Matrix3Xd>(truth.data() + f * joints * 3, 3, joints));
+    }
+  }
+  ORPOSE_ASSIGN_OR_RETURN(const std::vector<std::string> sequences,
+                          ReadLabels(reader, kSequenceId, kSequences, frames, path));
+  ORPOSE_ASSIGN_OR_RETURN(const std::vector<std::string> subjects,
+                          ReadLabels(reader, kSubjectId, kSubjects, frames, path));
+  ORPOSE_ASSIGN_OR_RETURN(const std::vector<std::string> actions,
+                          ReadLabels(reader, kActionId, kActions, frames, path));
+  ORPOSE_ASSIGN_OR_RETURN(
+      const std::vector<int64_t> frame_in_sequence,
+      reader.Array<int64_t>(kFrameInSequence, H5T_INTEGER, H5T_NATIVE_INT64, {frames}));
+  for (int64_t f = 0; f < frames; ++f) {
+    p.frame_info.push_back({sequences[f], subjects[f], actions[f], frame_in_sequence[f]});
+  }
+  return p;
+}
+
+}  // namespace orpose
