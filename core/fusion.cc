@@ -1,0 +1,799 @@
+#include "core/fusion.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <utility>
+
+#include "Eigen/Geometry"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "core/status_macros.h"
+
+namespace orpose {
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+// One fusion term: the heatmap of `target_joint` (J1) is enhanced by that of
+// `source_joint` (J2) displaced by `offset_mm` = Q − P (±o·l).
+struct FusionTerm {
+  int target_joint = -1;
+  int source_joint = -1;
+  Eigen::Vector3d offset_mm = Eigen::Vector3d::Zero();
+};
+
+absl::Status ValidateInputs(const FusionOptions& options, const Skeleton& skeleton,
+                            const std::vector<Camera>& cameras,
+                            const std::vector<double>& bone_lengths_mm,
+                            const ImuDirections& imu_directions, const HeatmapStack* heatmaps) {
+  ORPOSE_RETURN_IF_ERROR(options.Validate());
+  if (heatmaps == nullptr) return absl::InvalidArgumentError("fusion: no heatmaps given");
+  if (options.type == FusionOptions::Type::kNone) return absl::OkStatus();
+  if (heatmaps->empty()) return absl::InvalidArgumentError("fusion: the heatmap stack is empty");
+  if (heatmaps->views() != static_cast<int>(cameras.size())) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "fusion: %d heatmap views but %d cameras", heatmaps->views(), cameras.size()));
+  }
+  if (heatmaps->joints() != skeleton.num_joints()) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("fusion: heatmaps have %d joints but skeleton '%s' has %d",
+                        heatmaps->joints(), skeleton.name, skeleton.num_joints()));
+  }
+  if (static_cast<int>(bone_lengths_mm.size()) != skeleton.num_bones()) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("fusion: %d bone lengths given but skeleton '%s' has %d bones",
+                        bone_lengths_mm.size(), skeleton.name, skeleton.num_bones()));
+  }
+  if (imu_directions.cols() != skeleton.num_imu_limbs()) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("fusion: %d IMU directions given but skeleton '%s' has %d IMU limbs",
+                        imu_directions.cols(), skeleton.name, skeleton.num_imu_limbs()));
+  }
+  if (static_cast<int>(skeleton.imu_limb_bones.size()) != skeleton.num_imu_limbs()) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "fusion: skeleton '%s' has %d IMU limbs but %d IMU limb bones", skeleton.name,
+        skeleton.num_imu_limbs(), skeleton.imu_limb_bones.size()));
+  }
+  for (int b = 0; b < skeleton.num_imu_limbs(); ++b) {
+    const int bone = skeleton.imu_limb_bones[b];
+    if (bone < 0 || bone >= skeleton.num_bones()) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "fusion: skeleton '%s': IMU limb %d refers to bone %d", skeleton.name, b, bone));
+    }
+    const double length = bone_lengths_mm[bone];
+    if (!std::isfinite(length) || length < 0.0) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "fusion: bone length of IMU limb %d (%s-%s) must be finite and >= 0, found %g", b,
+          skeleton.joint_names[skeleton.imu_limbs[b].parent],
+          skeleton.joint_names[skeleton.imu_limbs[b].child], length));
+    }
+  }
+  for (size_t v = 0; v < cameras.size(); ++v) {
+    ORPOSE_RETURN_IF_ERROR(cameras[v].Validate());
+    const Eigen::Matrix2d linear = heatmaps->heatmap_from_image(v).leftCols<2>();
+    if (!heatmaps->heatmap_from_image(v).allFinite() ||
+        !(std::abs(linear.determinant()) > 1e-12)) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "fusion: view %d: the crop affine heatmap_from_image is singular or not finite", v));
+    }
+  }
+  return absl::OkStatus();
+}
+
+// The terms of every IMU limb with a reading, in limb order, and per joint the number of
+// terms that enhance it.
+std::vector<FusionTerm> MakeTerms(const Skeleton& skeleton,
+                                  const std::vector<double>& bone_lengths_mm,
+                                  const ImuDirections& imu_directions,
+                                  std::vector<int>* terms_per_joint) {
+  std::vector<FusionTerm> terms;
+  terms_per_joint->assign(skeleton.num_joints(), 0);
+  for (int b = 0; b < skeleton.num_imu_limbs(); ++b) {
+    const Eigen::Vector3d direction = imu_directions.col(b);
+    if (IsMissing(direction) || !direction.allFinite()) continue;
+    const Bone& limb = skeleton.imu_limbs[b];
+    const Eigen::Vector3d limb_vector =
+        direction.normalized() * bone_lengths_mm[skeleton.imu_limb_bones[b]];
+    // The child from the parent: Q = P − o·l is where the parent is when the child is at P.
+    terms.push_back({limb.child, limb.parent, -limb_vector});
+    terms.push_back({limb.parent, limb.child, limb_vector});
+    ++(*terms_per_joint)[limb.child];
+    ++(*terms_per_joint)[limb.parent];
+  }
+  return terms;
+}
+
+std::vector<double> LogUniformDepths(const FusionOptions& options) {
+  std::vector<double> depths(options.depth_samples);
+  const double log_ratio = std::log(options.depth_max_mm / options.depth_min_mm);
+  for (int k = 0; k < options.depth_samples; ++k) {
+    depths[k] = options.depth_min_mm * std::exp(log_ratio * k / (options.depth_samples - 1));
+  }
+  return depths;
+}
+
+// λ H1 + (1 − λ) T̄ for every joint with at least one term; `term_sum` holds Σ over terms of
+// T at every pixel, [V][J][H·W].
+void Blend(const FusionOptions& options, const std::vector<int>& terms_per_joint,
+           const std::vector<float>& term_sum, HeatmapStack* heatmaps) {
+  const size_t pixels = static_cast<size_t>(heatmaps->height()) * heatmaps->width();
+  const float lambda = static_cast<float>(options.lambda);
+  for (int v = 0; v < heatmaps->views(); ++v) {
+    for (int j = 0; j < heatmaps->joints(); ++j) {
+      if (terms_per_joint[j] == 0) continue;
+      const float scale = (1.0f - lambda) / terms_per_joint[j];
+      float* map = heatmaps->map(v, j);
+      const float* sum = term_sum.data() + (static_cast<size_t>(v) * heatmaps->joints() + j) * pixels;
+      for (size_t p = 0; p < pixels; ++p) map[p] = lambda * map[p] + scale * sum[p];
+    }
+  }
+}
+
+// log2 to about 2e-4, for a sample index that is then widened by one on each side.
+inline float ApproxLog2(float x) {
+  uint32_t bits;
+  std::memcpy(&bits, &x, sizeof(bits));
+  const int exponent = static_cast<int>((bits >> 23) & 0xff) - 127;
+  bits = (bits & 0x007fffffu) | 0x3f800000u;  // mantissa in [1, 2)
+  float mantissa;
+  std::memcpy(&mantissa, &bits, sizeof(mantissa));
+  const float t = (mantissa - 1.0f) / (mantissa + 1.0f);
+  const float t2 = t * t;
+  return exponent + 2.8853900817779268f * t * (1.0f + t2 * (1.0f / 3.0f + t2 * 0.2f));
+}
+
+// The evaluation grid of one axis: 0, s, 2s, ... and the last index; for every index the
+// grid cell to its left and the interpolation weight of the cell's right node.
+struct AxisGrid {
+  std::vector<int> nodes;
+  std::vector<int> cell;
+  std::vector<float> weight;
+};
+
+AxisGrid MakeAxisGrid(int size, int stride) {
+  AxisGrid grid;
+  for (int i = 0; i < size; i += stride) grid.nodes.push_back(i);
+  if (grid.nodes.back() != size - 1) grid.nodes.push_back(size - 1);
+  grid.cell.resize(size);
+  grid.weight.resize(size);
+  int c = 0;
+  for (int i = 0; i < size; ++i) {
+    while (c + 1 < static_cast<int>(grid.nodes.size()) - 1 && grid.nodes[c + 1] <= i) ++c;
+    if (grid.nodes.size() == 1) {
+      grid.cell[i] = 0;
+      grid.weight[i] = 0.0f;
+      continue;
+    }
+    grid.cell[i] = c;
+    grid.weight[i] =
+        static_cast<float>(i - grid.nodes[c]) / static_cast<float>(grid.nodes[c + 1] - grid.nodes[c]);
+  }
+  return grid;
+}
+
+}  // namespace
+
+double LensValidRadius(const Camera& camera) {
+  if (camera.distortion == Distortion::kNone) return kInfinity;
+  double corner_radius = 0.0;
+  const double us[] = {0.0, camera.width - 1.0};
+  const double vs[] = {0.0, camera.height - 1.0};
+  for (double u : us) {
+    for (double v : vs) {
+      Eigen::Vector2d normalized = camera.UndistortPixel(Eigen::Vector2d(u, v));
+      if (!normalized.allFinite()) {
+        normalized = Eigen::Vector2d((u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy);
+      }
+      corner_radius = std::max(corner_radius, normalized.norm());
+    }
+  }
+  // d/dr [r (1 + k1 r² + k2 r⁴ + k3 r⁶)] = 1 + 3 k1 r² + 5 k2 r⁴ + 7 k3 r⁶ must stay > 0.
+  const double limit = 1.5 * corner_radius;
+  constexpr int kSteps = 4000;
+  for (int i = 1; i <= kSteps; ++i) {
+    const double r = limit * i / kSteps;
+    const double r2 = r * r;
+    const double slope = 1.0 + r2 * (3.0 * camera.k1 + r2 * (5.0 * camera.k2 + r2 * 7.0 * camera.k3));
+    if (!(slope > 0.0)) return limit * (i - 1) / kSteps;
+  }
+  return limit;
+}
+
+absl::StatusOr<FusionOptions> FusionOptions::FromConfig(const ConfigNode& node) {
+  FusionOptions options;
+  std::string type;
+  if (!node.Has("type")) return node.MissingKey("type");
+  ORPOSE_RETURN_IF_ERROR(node.GetEnum("type", {"none", "orn_same_view", "orn_cross_view"}, &type));
+  if (type == "none") {
+    options.type = Type::kNone;
+  } else if (type == "orn_same_view") {
+    options.type = Type::kOrnSameView;
+  } else {
+    options.type = Type::kOrnCrossView;
+  }
+  if (node.Has("lambda")) {
+    ORPOSE_RETURN_IF_ERROR(node.GetInRange("lambda", 0.0, 1.0, &options.lambda));
+  }
+  if (node.Has("depth_samples")) {
+    ORPOSE_RETURN_IF_ERROR(node.GetInRange("depth_samples", 2, 100000, &options.depth_samples));
+  }
+  if (node.Has("depth_range_mm")) {
+    std::vector<double> range;
+    ORPOSE_RETURN_IF_ERROR(node.Get("depth_range_mm", &range));
+    if (range.size() != 2) {
+      return node.Error("depth_range_mm",
+                        absl::StrCat("expected [min, max] (two numbers, mm), found ",
+                                     range.size(), " values"));
+    }
+    if (!(std::isfinite(range[0]) && std::isfinite(range[1]) && range[0] > 0.0 &&
+          range[1] > range[0])) {
+      return node.Error("depth_range_mm",
+                        absl::StrFormat("expected 0 < min < max (finite, mm), found [%g, %g]",
+                                        range[0], range[1]));
+    }
+    options.depth_min_mm = range[0];
+    options.depth_max_mm = range[1];
+  }
+  if (node.Has("stride")) {
+    ORPOSE_RETURN_IF_ERROR(node.GetInRange("stride", 1, 64, &options.stride));
+  }
+  ORPOSE_RETURN_IF_ERROR(node.CheckNoUnknownKeys());
+  return options;
+}
+
+absl::Status FusionOptions::Validate() const {
+  if (!(lambda >= 0.0 && lambda <= 1.0)) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("fusion.lambda: expected a number in [0, 1], found %g", lambda));
+  }
+  if (depth_samples < 2) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("fusion.depth_samples: expected an integer >= 2, found %d", depth_samples));
+  }
+  if (!(std::isfinite(depth_min_mm) && std::isfinite(depth_max_mm) && depth_min_mm > 0.0 &&
+        depth_max_mm > depth_min_mm)) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "fusion.depth_range_mm: expected 0 < min < max (finite, mm), found [%g, %g]",
+        depth_min_mm, depth_max_mm));
+  }
+  if (stride < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("fusion.stride: expected an integer >= 1, found %d", stride));
+  }
+  return absl::OkStatus();
+}
+
+std::string FusionOptions::TypeName() const {
+  switch (type) {
+    case Type::kNone:
+      return "none";
+    case Type::kOrnSameView:
+      return "orn_same_view";
+    case Type::kOrnCrossView:
+      return "orn_cross_view";
+  }
+  return "none";
+}
+
+// ---------------------------------------------------------------------------------------
+// The direct evaluation.
+
+absl::Status FuseHeatmapsDirect(const FusionOptions& options, const Skeleton& skeleton,
+                                const std::vector<Camera>& cameras,
+                                const std::vector<double>& bone_lengths_mm,
+                                const ImuDirections& imu_directions, HeatmapStack* heatmaps) {
+  ORPOSE_RETURN_IF_ERROR(
+      ValidateInputs(options, skeleton, cameras, bone_lengths_mm, imu_directions, heatmaps));
+  if (options.type == FusionOptions::Type::kNone) return absl::OkStatus();
+  std::vector<int> terms_per_joint;
+  const std::vector<FusionTerm> terms =
+      MakeTerms(skeleton, bone_lengths_mm, imu_directions, &terms_per_joint);
+  if (terms.empty()) return absl::OkStatus();
+
+  const HeatmapStack original = *heatmaps;
+  const int num_views = heatmaps->views(), width = heatmaps->width(), height = heatmaps->height();
+  const size_t pixels = static_cast<size_t>(width) * height;
+  const std::vector<double> depths = LogUniformDepths(options);
+  std::vector<double> valid_radius2(num_views);
+  for (int v = 0; v < num_views; ++v) {
+    const double r = LensValidRadius(cameras[v]);
+    valid_radius2[v] = r * r;
+  }
+  std::vector<float> term_sum(static_cast<size_t>(num_views) * heatmaps->joints() * pixels, 0.0f);
+  const bool cross_view = options.type == FusionOptions::Type::kOrnCrossView;
+  for (int u = 0; u < num_views; ++u) {
+    const Camera& source = cameras[u];
+    for (int y = 0; y < height; ++y) {
+      for (int x = 0; x < width; ++x) {
+        const Eigen::Vector2d pixel_in_image = original.HeatmapToImage(u, Eigen::Vector2d(x, y));
+        const Eigen::Vector2d normalized = source.UndistortPixel(pixel_in_image);
+        if (!normalized.allFinite()) continue;  // no ray: every sample is 0
+        const Eigen::Vector3d ray_in_world =
+            source.cam_from_world.transpose() * Eigen::Vector3d(normalized.x(), normalized.y(), 1.0);
+        for (const FusionTerm& term : terms) {
+          double sum = 0.0;
+          int targets = 0;
+          for (int v = 0; v < num_views; ++v) {
+            if (!cross_view && v != u) continue;
+            ++targets;
+            double best = -kInfinity;
+            for (double depth : depths) {
+              const Eigen::Vector3d q = source.center_in_world + depth * ray_in_world + term.offset_mm;
+              const Eigen::Vector3d q_in_cam = cameras[v].PointInCam(q);
+              double value = 0.0;
+              if (q_in_cam.z() >= Camera::kMinDepthMm &&
+                  q_in_cam.head<2>().squaredNorm() <= valid_radius2[v] * q_in_cam.z() * q_in_cam.z()) {
+                const std::optional<Eigen::Vector2d> projected = cameras[v].Project(q);
+                if (projected) value = original.SampleImage(v, term.source_joint, *projected);
+              }
+              best = std::max(best, value);
+            }
+            sum += best;
+          }
+          term_sum[(static_cast<size_t>(u) * heatmaps->joints() + term.target_joint) * pixels +
+                   static_cast<size_t>(y) * width + x] += static_cast<float>(sum / targets);
+        }
+      }
+    }
+  }
+  Blend(options, terms_per_joint, term_sum, heatmaps);
+  return absl::OkStatus();
+}
+
+// ---------------------------------------------------------------------------------------
+// The fast path.
+//
+// For source view u, target view v and a term with offset t, the samples of pixel Y are,
+// in camera v,  m_k = a + d_k b,  with a = R_v (C_u − C_v + t) (per frame and term) and
+// b = R_v R_uᵀ (x, y, 1) (per pixel). Every constraint that makes a sample land in the
+// target map — z ≥ 1 mm and four half-planes n·(m_x/m_z, m_y/m_z) ≤ c bounding the crop's
+// region in undistorted normalised coordinates — is linear in d_k:  d_k (n·b_xy − c b_z)
+// ≤ c a_z − n·a_xy.  So the samples that can be non-zero form one index interval, computed
+// per ray from per-pixel and per-term factors; only those samples are projected (exactly,
+// with the full lens model) and sampled. The samples outside the interval are exactly 0.
+
+namespace {
+
+// Projection of camera-frame points into one target heatmap, in float.
+struct TargetView {
+  std::array<float, 6> heatmap_from_distorted;  // heatmap = G (x', y', 1)
+  Distortion distortion = Distortion::kNone;
+  float k1 = 0, k2 = 0, k3 = 0, p1 = 0, p2 = 0;
+  float valid_radius2 = std::numeric_limits<float>::infinity();
+  std::array<std::array<float, 3>, 4> half_planes;  // (n_x, n_y, c): n·m ≤ c
+  int width = 0, height = 0;
+};
+
+// What a view's geometry was computed from; the cache key.
+struct ViewKey {
+  Affine2d heatmap_from_image = Affine2d::Zero();
+  Eigen::Matrix3d cam_from_world = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d center_in_world = Eigen::Vector3d::Zero();
+  std::array<double, 9> intrinsics{};  // fx fy cx cy k1 k2 k3 p1 p2
+  Distortion distortion = Distortion::kNone;
+  int width = 0, height = 0, image_width = 0, image_height = 0, stride = 0;
+
+  static ViewKey Of(const Camera& camera, const Affine2d& affine, int width, int height,
+                    int stride) {
+    ViewKey key;
+    key.heatmap_from_image = affine;
+    key.cam_from_world = camera.cam_from_world;
+    key.center_in_world = camera.center_in_world;
+    key.intrinsics = {camera.fx, camera.fy, camera.cx, camera.cy, camera.k1,
+                      camera.k2, camera.k3, camera.p1, camera.p2};
+    key.distortion = camera.distortion;
+    key.width = width;
+    key.height = height;
+    key.image_width = camera.width;
+    key.image_height = camera.height;
+    key.stride = stride;
+    return key;
+  }
+  bool operator==(const ViewKey& o) const {
+    return heatmap_from_image == o.heatmap_from_image && cam_from_world == o.cam_from_world &&
+           center_in_world == o.center_in_world && intrinsics == o.intrinsics &&
+           distortion == o.distortion && width == o.width && height == o.height &&
+           image_width == o.image_width && image_height == o.image_height && stride == o.stride;
+  }
+};
+
+// Per view: its role as a target and, as a source, the undistorted normalised coordinates
+// of the evaluation pixels (NaN when the undistortion fails).
+struct ViewGeometry {
+  ViewKey key;
+  bool valid = false;
+  TargetView target;
+  std::vector<float> ray_x, ray_y;  // per evaluation pixel
+  std::vector<uint8_t> has_ray;
+};
+
+TargetView MakeTargetView(const Camera& camera, const Affine2d& heatmap_from_image, int width,
+                          int height) {
+  TargetView view;
+  view.width = width;
+  view.height = height;
+  view.distortion = camera.distortion;
+  view.k1 = static_cast<float>(camera.k1);
+  view.k2 = static_cast<float>(camera.k2);
+  view.k3 = static_cast<float>(camera.k3);
+  view.p1 = static_cast<float>(camera.p1);
+  view.p2 = static_cast<float>(camera.p2);
+  const double valid_radius = LensValidRadius(camera);
+  view.valid_radius2 = std::isfinite(valid_radius)
+                           ? static_cast<float>(valid_radius * valid_radius)
+                           : std::numeric_limits<float>::infinity();
+  // heatmap = A (fx x' + cx, fy y' + cy) + a.
+  const Eigen::Matrix2d a = heatmap_from_image.leftCols<2>();
+  const Eigen::Vector2d offset = heatmap_from_image.col(2);
+  Eigen::Matrix<double, 2, 3> g;
+  g.col(0) = a.col(0) * camera.fx;
+  g.col(1) = a.col(1) * camera.fy;
+  g.col(2) = a * Eigen::Vector2d(camera.cx, camera.cy) + offset;
+  view.heatmap_from_distorted = {static_cast<float>(g(0, 0)), static_cast<float>(g(0, 1)),
+                                 static_cast<float>(g(0, 2)), static_cast<float>(g(1, 0)),
+                                 static_cast<float>(g(1, 1)), static_cast<float>(g(1, 2))};
+
+  // The support of the bilinear map, (−1, W) × (−1, H), in distorted normalised coordinates
+  // is a parallelogram; its corners and outward edge normals.
+  const Eigen::Matrix2d g_linear = g.leftCols<2>();
+  const Eigen::Matrix2d distorted_from_heatmap = g_linear.inverse();
+  const Eigen::Vector2d g_offset = g.col(2);
+  const std::array<Eigen::Vector2d, 4> corners_in_heatmap = {
+      Eigen::Vector2d(-1.0, -1.0), Eigen::Vector2d(width, -1.0), Eigen::Vector2d(width, height),
+      Eigen::Vector2d(-1.0, height)};
+  std::array<Eigen::Vector2d, 4> corners;
+  for (int i = 0; i < 4; ++i) corners[i] = distorted_from_heatmap * (corners_in_heatmap[i] - g_offset);
+  Eigen::Vector2d centroid = (corners[0] + corners[1] + corners[2] + corners[3]) / 4.0;
+  std::array<Eigen::Vector2d, 4> normals;
+  std::array<double, 4> offsets;
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Vector2d edge = corners[(i + 1) % 4] - corners[i];
+    Eigen::Vector2d normal(edge.y(), -edge.x());
+    normal.normalize();
+    if (normal.dot(corners[i] - centroid) < 0.0) normal = -normal;
+    normals[i] = normal;
+    offsets[i] = normal.dot(corners[i]);
+  }
+  if (camera.distortion != Distortion::kNone) {
+    // The undistorted region is bounded by the undistorted boundary; bound it with the same
+    // normals through the outermost undistorted boundary samples, plus a margin for the
+    // curvature between samples. If the boundary leaves the lens model's valid radius, the
+    // valid disk bounds the region instead (each sample checks the radius).
+    constexpr int kSamplesPerEdge = 64;
+    std::array<double, 4> undistorted_offsets;
+    undistorted_offsets.fill(-kInfinity);
+    bool inside_valid_radius = true;
+    double extent = 0.0;
+    for (int e = 0; e < 4 && inside_valid_radius; ++e) {
+      for (int s = 0; s < kSamplesPerEdge; ++s) {
+        const Eigen::Vector2d distorted =
+            corners[e] + (corners[(e + 1) % 4] - corners[e]) * (static_cast<double>(s) / kSamplesPerEdge);
+        const Eigen::Vector2d pixel(camera.fx * distorted.x() + camera.cx,
+                                    camera.fy * distorted.y() + camera.cy);
+        const Eigen::Vector2d undistorted = camera.UndistortPixel(pixel);
+        if (!undistorted.allFinite() || undistorted.norm() > valid_radius) {
+          inside_valid_radius = false;
+          break;
+        }
+        extent = std::max(extent, undistorted.norm());
+        for (int i = 0; i < 4; ++i) {
+          undistorted_offsets[i] = std::max(undistorted_offsets[i], normals[i].dot(undistorted));
+        }
+      }
+    }
+    for (int i = 0; i < 4; ++i) {
+      offsets[i] = inside_valid_radius ? undistorted_offsets[i] + 1e-3 * (extent + 1e-3)
+                                       : valid_radius * 1.0001;
+    }
+    (void)centroid;
+  }
+  for (int i = 0; i < 4; ++i) {
+    view.half_planes[i] = {static_cast<float>(normals[i].x()), static_cast<float>(normals[i].y()),
+                           static_cast<float>(offsets[i])};
+  }
+  return view;
+}
+
+// Samples one ray's interval [k0, k1] and returns the maximum, including 0 when any sample
+// of the K is outside the map or does not project.
+template <Distortion kDistortion>
+inline float SampleRay(const TargetView& view, const float* padded_map, const float* depths,
+                       int k0, int k1, bool some_outside, float ax, float ay, float az, float bx,
+                       float by, float bz) {
+  const std::array<float, 6>& g = view.heatmap_from_distorted;
+  const float max_x = static_cast<float>(view.width), max_y = static_cast<float>(view.height);
+  const int stride = view.width + 2;
+  float best = some_outside ? 0.0f : -std::numeric_limits<float>::infinity();
+  for (int k = k0; k <= k1; ++k) {
+    const float d = depths[k];
+    const float mz = az + d * bz;
+    if (!(mz >= static_cast<float>(Camera::kMinDepthMm))) {
+      best = std::max(best, 0.0f);
+      continue;
+    }
+    const float inv_z = 1.0f / mz;
+    float x = (ax + d * bx) * inv_z;
+    float y = (ay + d * by) * inv_z;
+    if constexpr (kDistortion != Distortion::kNone) {
+      const float r2 = x * x + y * y;
+      if (!(r2 <= view.valid_radius2)) {
+        best = std::max(best, 0.0f);
+        continue;
+      }
+      const float radial = 1.0f + r2 * (view.k1 + r2 * (view.k2 + r2 * view.k3));
+      float xd, yd;
+      if constexpr (kDistortion == Distortion::kOpenCv) {
+        xd = x * radial + 2.0f * view.p1 * x * y + view.p2 * (r2 + 2.0f * x * x);
+        yd = y * radial + view.p1 * (r2 + 2.0f * y * y) + 2.0f * view.p2 * x * y;
+      } else {
+        const float tangential = view.p1 * y + view.p2 * x;
+        xd = x * (radial + tangential) + view.p2 * r2;
+        yd = y * (radial + tangential) + view.p1 * r2;
+      }
+      x = xd;
+      y = yd;
+    }
+    const float hx = g[0] * x + g[1] * y + g[2];
+    const float hy = g[3] * x + g[4] * y + g[5];
+    if (!(hx > -1.0f && hx < max_x && hy > -1.0f && hy < max_y)) {
+      best = std::max(best, 0.0f);
+      continue;
+    }
+    // Padded map: index (row + 1, col + 1); hx + 1 > 0 so truncation is floor.
+    const float px = hx + 1.0f, py = hy + 1.0f;
+    const int cx = static_cast<int>(px), cy = static_cast<int>(py);
+    const float wx = px - cx, wy = py - cy;
+    const float* cell = padded_map + cy * stride + cx;
+    const float top = cell[0] + wx * (cell[1] - cell[0]);
+    const float bottom = cell[stride] + wx * (cell[stride + 1] - cell[stride]);
+    best = std::max(best, top + wy * (bottom - top));
+  }
+  return best;
+}
+
+}  // namespace
+
+struct HeatmapFuser::Impl {
+  std::vector<ViewGeometry> views;
+  std::vector<float> padded;    // [V][J][(H+2)(W+2)], zero border
+  std::vector<float> term_sum;  // [V][J][evaluation pixels]
+  std::vector<float> depths;
+  std::vector<float> full_sum;  // [V][J][H·W] when stride > 1
+  AxisGrid grid_x, grid_y;
+  int grid_width = -1, grid_height = -1, grid_stride = -1;
+};
+
+HeatmapFuser::HeatmapFuser(const FusionOptions& options) : options_(options), impl_(new Impl) {}
+HeatmapFuser::~HeatmapFuser() { delete impl_; }
+HeatmapFuser::HeatmapFuser(HeatmapFuser&& other) noexcept
+    : options_(other.options_), impl_(other.impl_) {
+  other.impl_ = nullptr;
+}
+HeatmapFuser& HeatmapFuser::operator=(HeatmapFuser&& other) noexcept {
+  if (this != &other) {
+    delete impl_;
+    options_ = other.options_;
+    impl_ = other.impl_;
+    other.impl_ = nullptr;
+  }
+  return *this;
+}
+
+absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton, const std::vector<Camera>& cameras,
+                                const std::vector<double>& bone_lengths_mm,
+                                const ImuDirections& imu_directions, HeatmapStack* heatmaps) {
+  ORPOSE_RETURN_IF_ERROR(
+      ValidateInputs(options_, skeleton, cameras, bone_lengths_mm, imu_directions, heatmaps));
+  if (options_.type == FusionOptions::Type::kNone) return absl::OkStatus();
+  if (impl_ == nullptr) impl_ = new Impl;
+  Impl& s = *impl_;
+  std::vector<int> terms_per_joint;
+  const std::vector<FusionTerm> terms =
+      MakeTerms(skeleton, bone_lengths_mm, imu_directions, &terms_per_joint);
+  if (terms.empty()) return absl::OkStatus();
+
+  const int num_views = heatmaps->views(), num_joints = heatmaps->joints();
+  const int width = heatmaps->width(), height = heatmaps->height();
+  const int K = options_.depth_samples;
+
+  // Depth table and the evaluation grid.
+  if (static_cast<int>(s.depths.size()) != K || s.depths.empty() ||
+      s.depths.front() != static_cast<float>(options_.depth_min_mm) ||
+      s.depths.back() != static_cast<float>(options_.depth_max_mm)) {
+    const std::vector<double> depths = LogUniformDepths(options_);
+    s.depths.assign(depths.begin(), depths.end());
+  }
+  const float log2_depth_min = std::log2(static_cast<float>(options_.depth_min_mm));
+  const float index_per_log2 =
+      static_cast<float>((K - 1) / std::log2(options_.depth_max_mm / options_.depth_min_mm));
+  if (s.grid_width != width || s.grid_height != height || s.grid_stride != options_.stride) {
+    s.grid_x = MakeAxisGrid(width, options_.stride);
+    s.grid_y = MakeAxisGrid(height, options_.stride);
+    s.grid_width = width;
+    s.grid_height = height;
+    s.grid_stride = options_.stride;
+  }
+  const int eval_width = static_cast<int>(s.grid_x.nodes.size());
+  const int eval_height = static_cast<int>(s.grid_y.nodes.size());
+  const size_t eval_pixels = static_cast<size_t>(eval_width) * eval_height;
+
+  // Per-view geometry, recomputed only when the camera or the crop changed.
+  s.views.resize(num_views);
+  for (int v = 0; v < num_views; ++v) {
+    const ViewKey key =
+        ViewKey::Of(cameras[v], heatmaps->heatmap_from_image(v), width, height, options_.stride);
+    ViewGeometry& view = s.views[v];
+    if (view.valid && view.key == key) continue;
+    view.key = key;
+    view.target = MakeTargetView(cameras[v], heatmaps->heatmap_from_image(v), width, height);
+    view.ray_x.resize(eval_pixels);
+    view.ray_y.resize(eval_pixels);
+    view.has_ray.resize(eval_pixels);
+    for (int ey = 0; ey < eval_height; ++ey) {
+      for (int ex = 0; ex < eval_width; ++ex) {
+        const size_t e = static_cast<size_t>(ey) * eval_width + ex;
+        const Eigen::Vector2d pixel_in_image = heatmaps->HeatmapToImage(
+            v, Eigen::Vector2d(s.grid_x.nodes[ex], s.grid_y.nodes[ey]));
+        const Eigen::Vector2d normalized = cameras[v].UndistortPixel(pixel_in_image);
+        view.has_ray[e] = normalized.allFinite();
+        view.ray_x[e] = static_cast<float>(normalized.x());
+        view.ray_y[e] = static_cast<float>(normalized.y());
+      }
+    }
+    view.valid = true;
+  }
+
+  // Zero-padded copies of the input maps (H2 is always the input).
+  const int padded_width = width + 2;
+  const size_t padded_size = static_cast<size_t>(padded_width) * (height + 2);
+  s.padded.assign(static_cast<size_t>(num_views) * num_joints * padded_size, 0.0f);
+  std::vector<bool> is_source(num_joints, false);
+  for (const FusionTerm& term : terms) is_source[term.source_joint] = true;
+  for (int v = 0; v < num_views; ++v) {
+    for (int j = 0; j < num_joints; ++j) {
+      if (!is_source[j]) continue;
+      float* padded = s.padded.data() + (static_cast<size_t>(v) * num_joints + j) * padded_size;
+      const float* map = heatmaps->map(v, j);
+      for (int y = 0; y < height; ++y) {
+        std::memcpy(padded + (y + 1) * padded_width + 1, map + static_cast<size_t>(y) * width,
+                    sizeof(float) * width);
+      }
+    }
+  }
+  s.term_sum.assign(static_cast<size_t>(num_views) * num_joints * eval_pixels, 0.0f);
+
+  const bool cross_view = options_.type == FusionOptions::Type::kOrnCrossView;
+  const int num_terms = static_cast<int>(terms.size());
+  std::vector<std::array<float, 3>> term_a(num_terms);
+  std::vector<std::array<float, 4>> term_beta(num_terms);
+  std::vector<float*> term_out(num_terms);
+  for (int u = 0; u < num_views; ++u) {
+    const Camera& source = cameras[u];
+    const ViewGeometry& source_view = s.views[u];
+    const int num_targets = cross_view ? num_views : 1;
+    const float target_weight = 1.0f / num_targets;
+    for (int t = 0; t < num_terms; ++t) {
+      term_out[t] = s.term_sum.data() +
+                    (static_cast<size_t>(u) * num_joints + terms[t].target_joint) * eval_pixels;
+    }
+    for (int v = 0; v < num_views; ++v) {
+      if (!cross_view && v != u) continue;
+      const Camera& target = cameras[v];
+      const TargetView& view = s.views[v].target;
+      const Eigen::Matrix3f target_from_source =
+          (target.cam_from_world * source.cam_from_world.transpose()).cast<float>();
+      for (int t = 0; t < num_terms; ++t) {
+        const Eigen::Vector3d a = target.cam_from_world *
+                                  (source.center_in_world - target.center_in_world + terms[t].offset_mm);
+        term_a[t] = {static_cast<float>(a.x()), static_cast<float>(a.y()), static_cast<float>(a.z())};
+        for (int i = 0; i < 4; ++i) {
+          const auto& h = view.half_planes[i];
+          term_beta[t][i] = static_cast<float>(h[2] * a.z() - h[0] * a.x() - h[1] * a.y());
+        }
+      }
+      for (size_t e = 0; e < eval_pixels; ++e) {
+        if (!source_view.has_ray[e]) continue;  // every sample 0: the sum gains 0
+        const Eigen::Vector3f b =
+            target_from_source * Eigen::Vector3f(source_view.ray_x[e], source_view.ray_y[e], 1.0f);
+        // d·α ≤ β per constraint; α depends on the pixel only.
+        std::array<float, 4> alpha;
+        for (int i = 0; i < 4; ++i) {
+          const auto& h = view.half_planes[i];
+          alpha[i] = h[0] * b.x() + h[1] * b.y() - h[2] * b.z();
+        }
+        for (int t = 0; t < num_terms; ++t) {
+          const std::array<float, 3>& a = term_a[t];
+          float lo = static_cast<float>(options_.depth_min_mm);
+          float hi = static_cast<float>(options_.depth_max_mm);
+          // z ≥ 1 mm:  −b_z d ≤ a_z − 1.
+          bool empty = false;
+          auto constrain = [&](float alpha_i, float beta_i) {
+            if (alpha_i > 0.0f) {
+              hi = std::min(hi, beta_i / alpha_i);
+            } else if (alpha_i < 0.0f) {
+              lo = std::max(lo, beta_i / alpha_i);
+            } else if (beta_i < 0.0f) {
+              empty = true;
+            }
+          };
+          constrain(-b.z(), a[2] - static_cast<float>(Camera::kMinDepthMm));
+          for (int i = 0; i < 4; ++i) constrain(alpha[i], term_beta[t][i]);
+          float best = 0.0f;
+          if (!empty && lo <= hi) {
+            const int k0 = std::max(
+                0, static_cast<int>(std::floor((ApproxLog2(lo) - log2_depth_min) * index_per_log2)) - 1);
+            const int k1 = std::min(
+                K - 1, static_cast<int>(std::ceil((ApproxLog2(hi) - log2_depth_min) * index_per_log2)) + 1);
+            if (k0 <= k1) {
+              const float* padded =
+                  s.padded.data() +
+                  (static_cast<size_t>(v) * num_joints + terms[t].source_joint) * padded_size;
+              const bool some_outside = k0 > 0 || k1 < K - 1;
+              switch (view.distortion) {
+                case Distortion::kNone:
+                  best = SampleRay<Distortion::kNone>(view, padded, s.depths.data(), k0, k1,
+                                                      some_outside, a[0], a[1], a[2], b.x(), b.y(), b.z());
+                  break;
+                case Distortion::kOpenCv:
+                  best = SampleRay<Distortion::kOpenCv>(view, padded, s.depths.data(), k0, k1,
+                                                        some_outside, a[0], a[1], a[2], b.x(), b.y(), b.z());
+                  break;
+                case Distortion::kH36m:
+                  best = SampleRay<Distortion::kH36m>(view, padded, s.depths.data(), k0, k1,
+                                                      some_outside, a[0], a[1], a[2], b.x(), b.y(), b.z());
+                  break;
+              }
+            }
+          }
+          term_out[t][e] += target_weight * best;
+        }
+      }
+    }
+  }
+
+  // Back to full resolution (a copy when stride is 1), then the blend.
+  const size_t pixels = static_cast<size_t>(width) * height;
+  if (options_.stride == 1) {
+    Blend(options_, terms_per_joint, s.term_sum, heatmaps);
+    return absl::OkStatus();
+  }
+  s.full_sum.assign(static_cast<size_t>(num_views) * num_joints * pixels, 0.0f);
+  for (int v = 0; v < num_views; ++v) {
+    for (int j = 0; j < num_joints; ++j) {
+      if (terms_per_joint[j] == 0) continue;
+      const float* coarse = s.term_sum.data() + (static_cast<size_t>(v) * num_joints + j) * eval_pixels;
+      float* full = s.full_sum.data() + (static_cast<size_t>(v) * num_joints + j) * pixels;
+      for (int y = 0; y < height; ++y) {
+        const int cy = s.grid_y.cell[y];
+        const float wy = s.grid_y.weight[y];
+        const int cy1 = std::min(cy + 1, eval_height - 1);
+        for (int x = 0; x < width; ++x) {
+          const int cx = s.grid_x.cell[x];
+          const float wx = s.grid_x.weight[x];
+          const int cx1 = std::min(cx + 1, eval_width - 1);
+          const float top = coarse[cy * eval_width + cx] +
+                            wx * (coarse[cy * eval_width + cx1] - coarse[cy * eval_width + cx]);
+          const float bottom = coarse[cy1 * eval_width + cx] +
+                               wx * (coarse[cy1 * eval_width + cx1] - coarse[cy1 * eval_width + cx]);
+          full[static_cast<size_t>(y) * width + x] = top + wy * (bottom - top);
+        }
+      }
+    }
+  }
+  Blend(options_, terms_per_joint, s.full_sum, heatmaps);
+  return absl::OkStatus();
+}
+
+absl::Status FuseHeatmaps(const FusionOptions& options, const Skeleton& skeleton,
+                          const std::vector<Camera>& cameras,
+                          const std::vector<double>& bone_lengths_mm,
+                          const ImuDirections& imu_directions, HeatmapStack* heatmaps) {
+  HeatmapFuser fuser(options);
+  return fuser.Fuse(skeleton, cameras, bone_lengths_mm, imu_directions, heatmaps);
+}
+
+}  // namespace orpose
