@@ -533,8 +533,7 @@ absl::Status ValidateHeader(const DatasetHeader& header, const std::string& path
   for (int v = 0; v < static_cast<int>(header.cameras.size()); ++v) {
     const absl::Status status = header.cameras[v].Validate();
     if (!status.ok()) {
-      return Invalid(path, absl::StrCat("/cameras (camera ", v, " '", header.cameras[v].name, "')"),
-                     status.message());
+      return Invalid(path, absl::StrCat("/cameras (camera ", v, ")"), status.message());
     }
   }
   if (header.heatmap_height <= 0 || header.heatmap_width <= 0) {
@@ -587,9 +586,9 @@ absl::Status ValidateFrameValues(const DatasetHeader& header, const Frame& frame
       const double det = affine(0, 0) * affine(1, 1) - affine(0, 1) * affine(1, 0);
       if (!affine.allFinite() || !(std::abs(det) > 1e-12)) {
         return Invalid(path, FrameField(kAffines, row),
-                       absl::StrCat("view ", v, ": expected a finite invertible 2×3 affine, found [",
-                                    absl::StrJoin(affine.data(), affine.data() + 6, ","),
-                                    "] (column-major)"));
+                       absl::StrCat("view ", v, ": expected a finite invertible 2×3 affine, found [[",
+                                    affine(0, 0), ",", affine(0, 1), ",", affine(0, 2), "],[",
+                                    affine(1, 0), ",", affine(1, 1), ",", affine(1, 2), "]]"));
       }
     }
   }
