@@ -1,0 +1,131 @@
+#ifndef ORPOSE_FACTORS_HEATMAP_FACTOR_H_
+#define ORPOSE_FACTORS_HEATMAP_FACTOR_H_
+
+#include <cmath>
+#include <vector>
+
+#include "ceres/autodiff_cost_function.h"
+#include "ceres/cubic_interpolation.h"
+#include "core/camera.h"
+#include "core/heatmap.h"
+
+namespace orpose {
+
+// One heatmap (H × W, heatmap pixel centres at integer coordinates) made continuous by
+// ceres::BiCubicInterpolator over a ceres::Grid2D. The map is copied with a border of
+// kPadding zeros on every side; Grid2D repeats its boundary values beyond that, so the
+// interpolated value is 0 everywhere outside the map's one-pixel band (DESIGN.md: outside
+// the map the value is 0), and it is C¹ across the map's edge.
+class HeatmapInterpolator {
+ public:
+  static constexpr int kPadding = 2;
+
+  // `map` holds height × width values row-major; `heatmap_from_image` is the view's crop.
+  HeatmapInterpolator(const float* map, int height, int width, const Affine2d& heatmap_from_image);
+  HeatmapInterpolator(const HeatmapStack& heatmaps, int view, int joint);
+  HeatmapInterpolator(const HeatmapInterpolator&) = delete;
+  HeatmapInterpolator& operator=(const HeatmapInterpolator&) = delete;
+
+  int height() const { return height_; }
+  int width() const { return width_; }
+  double max_value() const { return max_value_; }  // the map's largest value (>= 0)
+  const Affine2d& heatmap_from_image() const { return heatmap_from_image_; }
+
+  // The bicubic value at heatmap pixel (x, y); T is double or a ceres::Jet.
+  template <typename T>
+  T Sample(const T& x, const T& y) const {
+    T value;
+    interpolator_.Evaluate(y, x, &value);
+    return value;
+  }
+
+  // Image pixel → heatmap pixel through the crop affine.
+  template <typename T>
+  void ImageToHeatmap(const T* pixel_in_image, T* pixel_in_heatmap) const {
+    for (int r = 0; r < 2; ++r) {
+      pixel_in_heatmap[r] = T(heatmap_from_image_(r, 0)) * pixel_in_image[0] +
+                            T(heatmap_from_image_(r, 1)) * pixel_in_image[1] +
+                            T(heatmap_from_image_(r, 2));
+    }
+  }
+
+ private:
+  using Grid = ceres::Grid2D<float, 1>;
+
+  const int height_, width_;
+  const Affine2d heatmap_from_image_;
+  std::vector<float> padded_;  // (height + 2 kPadding) × (width + 2 kPadding), row-major
+  double max_value_ = 0.0;
+  Grid grid_;
+  ceres::BiCubicInterpolator<Grid> interpolator_;
+};
+
+// The continuous version of the PSM unary: the heatmap read at the joint's projection
+// through the full camera model (distortion included) and the crop affine.
+//
+//   h   = clamp(bicubic(A π(X)), 0, h_max)       A: heatmap_from_image, π: Camera projection
+//   u   = −2 log((h + ε) / (h_max + ε)),  ε = floor · h_max
+//   r   = sqrt(u + δ) − sqrt(δ),           δ = kDelta
+//
+// h_max is the map's maximum. For a Gaussian map h = h_max exp(−d²/2σ²) (d in heatmap
+// pixels) this gives u ≈ d²/σ², so r ≈ d/σ: a reprojection error in units of the blob's
+// width that never needs a peak to be extracted. r is 0 at the map's maximum, smooth there
+// (δ removes the square root's infinite slope) and bounded by sqrt(−2 log(floor) + δ) far
+// from the blob, outside the map and behind the camera: the term is robust by construction.
+// Behind the camera (no pixel) the residual is that bound with a zero Jacobian, so the
+// optimiser is never handed a failed evaluation. Parameter: the joint (3, world mm).
+class HeatmapFactor {
+ public:
+  static constexpr double kDelta = 1e-4;
+  static constexpr double kDefaultFloor = 1e-3;
+
+  // `camera` and `heatmap` must outlive the cost function; heatmap.max_value() > 0.
+  HeatmapFactor(const Camera* camera, const HeatmapInterpolator* heatmap,
+                double floor = kDefaultFloor)
+      : camera_(camera),
+        heatmap_(heatmap),
+        epsilon_(floor * heatmap->max_value()),
+        log_top_(std::log(heatmap->max_value() + floor * heatmap->max_value())),
+        bound_(std::sqrt(-2.0 * std::log(floor / (1.0 + floor)) + kDelta) - std::sqrt(kDelta)) {}
+
+  template <typename T>
+  bool operator()(const T* const joint_in_world, T* residual) const {
+    using std::log;
+    using std::sqrt;
+    T pixel_in_image[2];
+    if (!camera_->ProjectToPixel(joint_in_world, pixel_in_image)) {
+      residual[0] = T(bound_);
+      return true;
+    }
+    T pixel_in_heatmap[2];
+    heatmap_->ImageToHeatmap(pixel_in_image, pixel_in_heatmap);
+    T h = heatmap_->Sample(pixel_in_heatmap[0], pixel_in_heatmap[1]);
+    if (h < T(0.0)) h = T(0.0);
+    const T h_max(heatmap_->max_value());
+    if (h > h_max) h = h_max;
+    T u = T(-2.0) * (log(h + T(epsilon_)) - T(log_top_));
+    if (u < T(0.0)) u = T(0.0);
+    residual[0] = sqrt(u + T(kDelta)) - T(std::sqrt(kDelta));
+    return true;
+  }
+
+  // The residual far from the blob (also outside the map and behind the camera).
+  double bound() const { return bound_; }
+
+  static ceres::CostFunction* Create(const Camera* camera, const HeatmapInterpolator* heatmap,
+                                     double floor = kDefaultFloor) {
+    return new ceres::AutoDiffCostFunction<HeatmapFactor, 1, 3>(
+        new HeatmapFactor(camera, heatmap, floor));
+  }
+
+ private:
+  const Camera* const camera_;
+  const HeatmapInterpolator* const heatmap_;
+  const double epsilon_;  // ε = floor · h_max
+  const double log_top_;  // log(h_max + ε)
+  const double bound_;
+};
+
+}  // namespace orpose
+
+#endif  // ORPOSE_FACTORS_HEATMAP_FACTOR_H_

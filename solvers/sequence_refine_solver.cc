@@ -1,0 +1,267 @@
+#include "solvers/sequence_refine_solver.h"
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "ceres/manifold.h"
+#include "ceres/problem.h"
+#include "core/status_macros.h"
+#include "factors/imu_orientation_factor.h"
+#include "factors/keypoint_factor.h"
+#include "factors/limb_length_factor.h"
+#include "factors/temporal_factor.h"
+
+namespace orpose {
+namespace {
+
+constexpr double kRadiansPerDegree = 3.14159265358979323846 / 180.0;
+
+absl::Status ValidateSequence(const SequenceProblem& problem) {
+  const Skeleton& skeleton = problem.skeleton;
+  const int num_joints = skeleton.num_joints();
+  const int num_views = static_cast<int>(problem.cameras.size());
+  if (problem.initial.size() != problem.frames.size()) {
+    return absl::FailedPreconditionError(absl::StrFormat(
+        "sequence_refine: %d initial poses for %d frames; it refines the previous pipeline "
+        "stage's answers, so put a stage such as triangulate or orpsm before it",
+        problem.initial.size(), problem.frames.size()));
+  }
+  if (static_cast<int>(problem.bone_lengths_mm.size()) != skeleton.num_bones()) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("sequence_refine: %d bone lengths for the %d bones of skeleton '%s'",
+                        problem.bone_lengths_mm.size(), skeleton.num_bones(), skeleton.name));
+  }
+  for (size_t t = 0; t < problem.frames.size(); ++t) {
+    const Eigen::Matrix3Xd& seed = problem.initial[t].joints;
+    if (seed.cols() != num_joints || !seed.allFinite()) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "sequence_refine: initial pose %d has %d joints (skeleton '%s': %d) or non-finite "
+          "coordinates",
+          t, seed.cols(), skeleton.name, num_joints));
+    }
+    const FrameObservations& frame = problem.frames[t];
+    bool peaks_ok = static_cast<int>(frame.peaks.size()) == num_views;
+    for (const auto& view_peaks : frame.peaks) {
+      peaks_ok = peaks_ok && static_cast<int>(view_peaks.size()) == num_joints;
+    }
+    if (!peaks_ok) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "sequence_refine: frame %d (%s #%d) does not have peaks for %d views × %d joints", t,
+          frame.info.sequence, frame.info.frame_in_sequence, num_views, num_joints));
+    }
+    const int imu_columns = frame.imu_directions.cols();
+    if (imu_columns != 0 && imu_columns != skeleton.num_imu_limbs()) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "sequence_refine: frame %d has %d IMU directions; skeleton '%s' has %d IMU limbs", t,
+          imu_columns, skeleton.name, skeleton.num_imu_limbs()));
+    }
+  }
+  return absl::OkStatus();
+}
+
+// Frames between which the temporal chain continues: same clip, increasing frame number.
+// Returns the gap in frames, 0 where the chain breaks.
+int64_t FrameGap(const FrameInfo& previous, const FrameInfo& current) {
+  if (previous.sequence != current.sequence) return 0;
+  const int64_t gap = current.frame_in_sequence - previous.frame_in_sequence;
+  return gap > 0 ? gap : 0;
+}
+
+}  // namespace
+
+SequenceRefineOptions::SequenceRefineOptions() {
+  solver.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  solver.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  solver.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  solver.max_num_iterations = 50;
+  solver.num_threads = 1;
+  solver.logging_type = ceres::SILENT;
+}
+
+absl::StatusOr<SequenceRefineOptions> SequenceRefineOptions::FromConfig(const ConfigNode& node) {
+  SequenceRefineOptions options;
+  ORPOSE_RETURN_IF_ERROR(ReadTermOptions(node, "keypoint", "sigma_px", &options.keypoint));
+  ORPOSE_RETURN_IF_ERROR(node.GetInRange("min_confidence", 0.0, 1e12, &options.min_confidence));
+  ORPOSE_RETURN_IF_ERROR(ReadTermOptions(node, "limb_length", "sigma_mm", &options.limb_length));
+  options.imu_orientation.sigma /= kRadiansPerDegree;
+  ORPOSE_RETURN_IF_ERROR(
+      ReadTermOptions(node, "imu_orientation", "sigma_deg", &options.imu_orientation));
+  options.imu_orientation.sigma *= kRadiansPerDegree;
+  ORPOSE_RETURN_IF_ERROR(ReadTermOptions(
+      node, "temporal", "sigma_mm", &options.temporal, [&options](const ConfigNode& term) {
+        std::string model = "acceleration";
+        ORPOSE_RETURN_IF_ERROR(term.GetEnum("model", {"velocity", "acceleration"}, &model));
+        options.temporal_model =
+            model == "velocity" ? TemporalModel::kVelocity : TemporalModel::kAcceleration;
+        return absl::OkStatus();
+      }));
+  if (node.Has("imu_offset")) {
+    ORPOSE_ASSIGN_OR_RETURN(const ConfigNode offset, node.Child("imu_offset"));
+    ORPOSE_RETURN_IF_ERROR(offset.Get("enabled", &options.estimate_imu_offsets));
+    double prior_sigma_deg = options.imu_offset_prior_sigma / kRadiansPerDegree;
+    ORPOSE_RETURN_IF_ERROR(offset.GetInRange("prior_sigma_deg", 1e-6, 180.0, &prior_sigma_deg));
+    options.imu_offset_prior_sigma = prior_sigma_deg * kRadiansPerDegree;
+    ORPOSE_RETURN_IF_ERROR(offset.CheckNoUnknownKeys());
+  }
+  ORPOSE_RETURN_IF_ERROR(ReadCeresSolverOptions(node, &options.solver));
+  ORPOSE_RETURN_IF_ERROR(node.CheckNoUnknownKeys());
+  return options;
+}
+
+absl::StatusOr<std::vector<SolveResult>> SequenceRefineSolver::SolveSequence(
+    const SequenceProblem& problem) {
+  const auto start = std::chrono::steady_clock::now();
+  ORPOSE_RETURN_IF_ERROR(ValidateSequence(problem));
+  imu_offsets_.clear();
+  const Skeleton& skeleton = problem.skeleton;
+  const int num_joints = skeleton.num_joints();
+  const int num_views = static_cast<int>(problem.cameras.size());
+  const int num_frames = static_cast<int>(problem.frames.size());
+  if (num_frames == 0) return std::vector<SolveResult>{};
+
+  // Parameter blocks: frame t, joint j at poses[t].col(j); per IMU limb an offset (x, y, z, w).
+  std::vector<Eigen::Matrix3Xd> poses(num_frames);
+  for (int t = 0; t < num_frames; ++t) poses[t] = problem.initial[t].joints;
+  std::vector<Eigen::Vector4d> offsets(
+      options_.estimate_imu_offsets ? skeleton.num_imu_limbs() : 0, Eigen::Vector4d(0, 0, 0, 1));
+
+  LossPool losses;
+  ceres::EigenQuaternionManifold quaternion_manifold;
+  ceres::Problem::Options problem_options;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem ceres_problem(problem_options);
+  for (int t = 0; t < num_frames; ++t) {
+    for (int j = 0; j < num_joints; ++j) ceres_problem.AddParameterBlock(poses[t].col(j).data(), 3);
+  }
+  for (Eigen::Vector4d& offset : offsets) {
+    ceres_problem.AddParameterBlock(offset.data(), 4, &quaternion_manifold);
+    ceres_problem.AddResidualBlock(RotationPriorFactor::Create(options_.imu_offset_prior_sigma),
+                                   nullptr, offset.data());
+  }
+
+  ceres::LossFunction* limb_loss =
+      losses.Get(options_.limb_length.loss, options_.limb_length.weight);
+  ceres::LossFunction* imu_loss =
+      losses.Get(options_.imu_orientation.loss, options_.imu_orientation.weight);
+  for (int t = 0; t < num_frames; ++t) {
+    const FrameObservations& frame = problem.frames[t];
+    Eigen::Matrix3Xd& pose = poses[t];
+    if (options_.keypoint.weight > 0.0) {
+      for (int v = 0; v < num_views; ++v) {
+        const Camera& camera = problem.cameras[v];
+        for (int j = 0; j < num_joints; ++j) {
+          const HeatmapPeak& peak = frame.peaks[v][j];
+          if (!(peak.value > 0.0) || peak.value < options_.min_confidence ||
+              !peak.pixel_in_image.allFinite()) {
+            continue;
+          }
+          if (!camera.Project(pose.col(j)).has_value()) continue;
+          ceres_problem.AddResidualBlock(
+              KeypointFactor::Create(&camera, peak.pixel_in_image, options_.keypoint.sigma),
+              losses.Get(options_.keypoint.loss, options_.keypoint.weight * peak.value),
+              pose.col(j).data());
+        }
+      }
+    }
+    if (options_.limb_length.weight > 0.0) {
+      for (int b = 0; b < skeleton.num_bones(); ++b) {
+        const Bone& bone = skeleton.bones[b];
+        ceres_problem.AddResidualBlock(
+            LimbLengthFactor::Create(problem.bone_lengths_mm[b], options_.limb_length.sigma),
+            limb_loss, pose.col(bone.parent).data(), pose.col(bone.child).data());
+      }
+    }
+    if (options_.imu_orientation.weight > 0.0 && frame.imu_directions.cols() > 0) {
+      for (int b = 0; b < skeleton.num_imu_limbs(); ++b) {
+        const Eigen::Vector3d direction = frame.imu_directions.col(b);
+        if (IsMissing(direction) || !(direction.norm() > 0.0)) continue;
+        const Bone& limb = skeleton.imu_limbs[b];
+        double* parent = pose.col(limb.parent).data();
+        double* child = pose.col(limb.child).data();
+        if (options_.estimate_imu_offsets) {
+          ceres_problem.AddResidualBlock(
+              ImuOrientationOffsetFactor::Create(direction.normalized(),
+                                                 options_.imu_orientation.sigma),
+              imu_loss, parent, child, offsets[b].data());
+        } else {
+          ceres_problem.AddResidualBlock(
+              ImuOrientationFactor::Create(direction.normalized(), options_.imu_orientation.sigma),
+              imu_loss, parent, child);
+        }
+      }
+    }
+  }
+
+  // Temporal terms.
+  if (options_.temporal.weight > 0.0) {
+    ceres::LossFunction* loss = losses.Get(options_.temporal.loss, options_.temporal.weight);
+    for (int t = 1; t < num_frames; ++t) {
+      const int64_t gap = FrameGap(problem.frames[t - 1].info, problem.frames[t].info);
+      if (gap == 0) continue;
+      if (options_.temporal_model == SequenceRefineOptions::TemporalModel::kVelocity) {
+        for (int j = 0; j < num_joints; ++j) {
+          ceres_problem.AddResidualBlock(
+              VelocityFactor::Create(options_.temporal.sigma * gap), loss,
+              poses[t - 1].col(j).data(), poses[t].col(j).data());
+        }
+        continue;
+      }
+      if (t + 1 >= num_frames) continue;
+      const int64_t next_gap = FrameGap(problem.frames[t].info, problem.frames[t + 1].info);
+      if (next_gap != gap) continue;
+      for (int j = 0; j < num_joints; ++j) {
+        ceres_problem.AddResidualBlock(
+            AccelerationFactor::Create(options_.temporal.sigma * gap * gap), loss,
+            poses[t - 1].col(j).data(), poses[t].col(j).data(), poses[t + 1].col(j).data());
+      }
+    }
+  }
+
+  ceres::Solver::Summary summary;
+  ceres::Solve(options_.solver, &ceres_problem, &summary);
+  if (!summary.IsSolutionUsable()) {
+    return absl::InternalError(absl::StrCat("sequence_refine: Ceres failed: ", summary.message));
+  }
+  for (const Eigen::Vector4d& offset : offsets) {
+    imu_offsets_.push_back(Eigen::Quaterniond(offset[3], offset[0], offset[1], offset[2]));
+  }
+
+  const double time_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  const SolveSummary shared = ToSolveSummary(summary, time_ms / num_frames);
+  std::vector<SolveResult> results(num_frames);
+  const double sigma_px = options_.keypoint.sigma;
+  for (int t = 0; t < num_frames; ++t) {
+    SolveResult& result = results[t];
+    result.pose.joints = poses[t];
+    result.pose.confidence = Eigen::VectorXd::Zero(num_joints);
+    for (int j = 0; j < num_joints; ++j) {
+      double sum = 0.0;
+      for (int v = 0; v < num_views; ++v) {
+        const HeatmapPeak& peak = problem.frames[t].peaks[v][j];
+        const std::optional<Eigen::Vector2d> pixel = problem.cameras[v].Project(poses[t].col(j));
+        if (!pixel.has_value() || !(peak.value > 0.0)) continue;
+        const double error = (*pixel - peak.pixel_in_image).norm();
+        sum += peak.value * std::exp(-error * error / (2.0 * sigma_px * sigma_px));
+      }
+      result.pose.confidence[j] = num_views > 0 ? sum / num_views : 0.0;
+    }
+    result.summary = shared;
+  }
+  return results;
+}
+
+absl::StatusOr<std::unique_ptr<SequenceSolver>> CreateSequenceRefineSolver(
+    const ConfigNode& options) {
+  ORPOSE_ASSIGN_OR_RETURN(const SequenceRefineOptions parsed,
+                          SequenceRefineOptions::FromConfig(options));
+  return std::make_unique<SequenceRefineSolver>(parsed);
+}
+
+}  // namespace orpose

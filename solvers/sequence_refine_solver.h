@@ -1,0 +1,76 @@
+#ifndef ORPOSE_SOLVERS_SEQUENCE_REFINE_SOLVER_H_
+#define ORPOSE_SOLVERS_SEQUENCE_REFINE_SOLVER_H_
+
+#include <memory>
+#include <vector>
+
+#include "Eigen/Geometry"
+#include "absl/status/statusor.h"
+#include "ceres/solver.h"
+#include "core/config.h"
+#include "solvers/ceres_options.h"
+#include "solvers/pose_solver.h"
+
+namespace orpose {
+
+// `sequence_refine`: every frame of a clip in one least-squares problem, seeded by the
+// previous stage's poses. Per frame the keypoint, limb-length and IMU-orientation terms of
+// `ceres_refine` (the data term is the keypoint term: a whole clip keeps only its heatmap
+// peaks, FrameObservations, not its heatmaps), plus a temporal term per joint between
+// consecutive frames (factors/temporal_factor.h):
+//
+//   ½ Σ_t [frame terms of t] + ½ Σ_tj w_t ρ_t(‖r_temporal(X_j^{t−1}, X_j^t[, X_j^{t+1}])‖²)
+//   [+ ½ Σ_b ‖r_prior(q_b)‖² with r_ori using the offset q_b when imu_offset is on]
+//
+// The temporal chain breaks where the sequence name changes or frame_in_sequence does not
+// increase; over a gap of g frames the velocity σ grows to g σ and an acceleration term is
+// kept only when both gaps are equal (σ g²). Solved with SPARSE_NORMAL_CHOLESKY (SuiteSparse):
+// the normal equations are block-banded in time, so the cost per iteration is linear in the
+// number of frames. Optionally one constant rotation offset per IMU limb for the whole call
+// (ceres::EigenQuaternionManifold, with a prior keeping it small) is estimated with the
+// poses. The output confidence of a joint is the mean over views of c · exp(−e² / 2σ_px²),
+// c the peak value and e the refined reprojection error in pixels. Every frame's summary
+// holds the whole problem's figures, with time_ms the total divided by the frame count.
+struct SequenceRefineOptions {
+  // keypoint: {weight, sigma_px, loss, loss_scale}; default sigma 4 px, huber at 2 σ.
+  TermOptions keypoint{1.0, 4.0, {LossOptions::Type::kHuber, 2.0}};
+  double min_confidence = 0.0;  // a peak below this drops its term; default 0
+  // limb_length: {weight, sigma_mm, loss, loss_scale}; default σ 20 mm.
+  TermOptions limb_length{1.0, 20.0, {}};
+  // imu_orientation: {weight, sigma_deg, loss, loss_scale}; default σ 10°, held in radians.
+  TermOptions imu_orientation{1.0, 0.17453292519943295, {}};
+  // temporal: {model, weight, sigma_mm, loss, loss_scale}; default acceleration, σ 10 mm/frame².
+  enum class TemporalModel { kVelocity, kAcceleration };
+  TemporalModel temporal_model = TemporalModel::kAcceleration;
+  TermOptions temporal{1.0, 10.0, {}};
+  // imu_offset: {enabled, prior_sigma_deg}; default off, prior σ 5° (held in radians).
+  bool estimate_imu_offsets = false;
+  double imu_offset_prior_sigma = 0.08726646259971647;
+  // ceres: {...} (solvers/ceres_options.h); defaults SPARSE_NORMAL_CHOLESKY with
+  // SUITE_SPARSE, LEVENBERG_MARQUARDT, 50 iterations, one thread.
+  ceres::Solver::Options solver;
+
+  SequenceRefineOptions();
+  static absl::StatusOr<SequenceRefineOptions> FromConfig(const ConfigNode& node);
+};
+
+class SequenceRefineSolver : public SequenceSolver {
+ public:
+  explicit SequenceRefineSolver(const SequenceRefineOptions& options) : options_(options) {}
+  absl::StatusOr<std::vector<SolveResult>> SolveSequence(const SequenceProblem& problem) override;
+
+  // The IMU offsets (world_from_measured, one per IMU limb) of the last SolveSequence call;
+  // empty unless imu_offset is enabled.
+  const std::vector<Eigen::Quaterniond>& imu_offsets() const { return imu_offsets_; }
+
+ private:
+  const SequenceRefineOptions options_;
+  std::vector<Eigen::Quaterniond> imu_offsets_;
+};
+
+absl::StatusOr<std::unique_ptr<SequenceSolver>> CreateSequenceRefineSolver(
+    const ConfigNode& options);
+
+}  // namespace orpose
+
+#endif  // ORPOSE_SOLVERS_SEQUENCE_REFINE_SOLVER_H_
