@@ -3,6 +3,9 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "core/status_macros.h"
+#include "solvers/ceres_refine_solver.h"
+#include "solvers/psm_solver.h"
+#include "solvers/sequence_refine_solver.h"
 #include "solvers/triangulate_solver.h"
 
 namespace orpose {
@@ -10,6 +13,10 @@ namespace orpose {
 const std::vector<SolverRegistryEntry>& SolverRegistry() {
   static const std::vector<SolverRegistryEntry> kEntries = {
       {"triangulate", &CreateTriangulateSolver, nullptr},
+      {"psm", &CreatePsmSolver, nullptr},
+      {"orpsm", &CreateOrpsmSolver, nullptr},
+      {"ceres_refine", &CreateCeresRefineSolver, nullptr},
+      {"sequence_refine", nullptr, &CreateSequenceRefineSolver},
   };
   return kEntries;
 }

@@ -1,0 +1,192 @@
+// The `orpose` command line end to end: a small dataset rendered from a known pose, the
+// `run` command over it, and the exit code and message of each kind of bad input.
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "core/dataset.h"
+#include "core/skeleton.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "tests/testing/scene.h"
+
+namespace orpose {
+namespace {
+
+using ::testing::HasSubstr;
+namespace fs = std::filesystem;
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+CommandResult RunCli(const std::string& arguments) {
+  const std::string command = std::string(ORPOSE_CLI_PATH) + " " + arguments + " 2>&1";
+  CommandResult result;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return result;
+  char buffer[4096];
+  while (fgets(buffer, sizeof(buffer), pipe) != nullptr) result.output += buffer;
+  const int status = pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return result;
+}
+
+void WriteFile(const fs::path& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+}
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+class CliTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(fs::temp_directory_path() / ("orpose_cli_test_" +
+                                                     std::to_string(::getpid())));
+    fs::create_directories(*dir_);
+    absl::StatusOr<Skeleton> skeleton = LoadSkeletonPreset("totalcapture16");
+    ASSERT_TRUE(skeleton.ok()) << skeleton.status();
+    DatasetHeader header;
+    header.skeleton_name = skeleton->name;
+    header.joint_names = skeleton->joint_names;
+    for (const Bone& limb : skeleton->imu_limbs) {
+      header.imu_limb_names.push_back(skeleton->joint_names[limb.parent] + "-" +
+                                      skeleton->joint_names[limb.child]);
+    }
+    header.cameras = testing::RingCameras(4);
+    header.heatmap_height = header.heatmap_width = 64;
+    header.has_ground_truth = true;
+    std::vector<Eigen::Matrix3Xd> poses;
+    for (int f = 0; f < 6; ++f) {
+      poses.push_back(testing::StandingPose(*skeleton, Eigen::Vector3d(100.0 * f, 0, 950), 0.3 * f));
+    }
+    absl::StatusOr<std::vector<double>> lengths = MeanBoneLengths(*skeleton, poses);
+    ASSERT_TRUE(lengths.ok());
+    header.bone_length_template_mm = *lengths;
+    absl::StatusOr<std::unique_ptr<DatasetWriter>> writer =
+        DatasetWriter::Create((*dir_ / "scene.h5").string(), header);
+    ASSERT_TRUE(writer.ok()) << writer.status();
+    for (int f = 0; f < 6; ++f) {
+      Frame frame = testing::RenderFrame(*skeleton, header.cameras, poses[f]);
+      frame.index = f;
+      frame.info.sequence = "scene";
+      frame.info.subject = "s1";
+      frame.info.action = "stand";
+      frame.info.frame_in_sequence = f;
+      ASSERT_TRUE((*writer)->Append(frame).ok());
+    }
+    ASSERT_TRUE((*writer)->Close().ok());
+    WriteFile(*dir_ / "run.yaml",
+              "dataset: " + (*dir_ / "scene.h5").string() +
+                  "\n"
+                  "bone_lengths: dataset\n"
+                  "fusion: {type: none}\n"
+                  "pipeline:\n"
+                  "  - type: triangulate\n"
+                  "    inlier_threshold_px: 25\n");
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+  }
+  static fs::path* dir_;
+};
+fs::path* CliTest::dir_ = nullptr;
+
+TEST_F(CliTest, RunWritesEveryOutputWithTheDocumentedKeys) {
+  const fs::path out = *dir_ / "out";
+  const CommandResult result =
+      RunCli("run --config " + (*dir_ / "run.yaml").string() + " --out " + out.string());
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  EXPECT_THAT(result.output, HasSubstr("Mean (All)"));
+  for (const char* name : {"predictions.h5", "metrics.json", "metrics.md",
+                           "config.resolved.yaml", "solver_summary.json"}) {
+    EXPECT_TRUE(fs::exists(out / name)) << name;
+  }
+  const std::string json = ReadFile(out / "metrics.json");
+  for (const char* key : {"\"frames\": 6", "\"pipeline\": [\"triangulate\"]", "\"mpjpe_mm\"",
+                          "\"pa_mpjpe_mm\"", "\"pckh\"", "\"1/2\"", "\"1/6\"", "\"1/12\"",
+                          "\"time_ms_per_frame\"", "\"fusion\"", "\"total\"", "\"Mean (Six)\""}) {
+    EXPECT_THAT(json, HasSubstr(key));
+  }
+  // Noise-free heatmaps: the triangulated joints are within a few millimetres.
+  const std::size_t at = json.find("\"mpjpe_mm\": {\"Hip\": ");
+  ASSERT_NE(at, std::string::npos);
+  const std::size_t mean_all = json.find("\"Mean (All)\": ", at);
+  const double mpjpe = std::stod(json.substr(mean_all + 14));
+  EXPECT_LT(mpjpe, 5.0);
+  // No temporary file is left beside the outputs.
+  for (const auto& entry : fs::directory_iterator(out)) {
+    EXPECT_THAT(entry.path().filename().string(), ::testing::Not(HasSubstr(".tmp")));
+  }
+}
+
+TEST_F(CliTest, OverridesAreAppliedAndRecordedInTheResolvedConfig) {
+  const fs::path out = *dir_ / "out_set";
+  const CommandResult result = RunCli("run --config " + (*dir_ / "run.yaml").string() +
+                                      " --out " + out.string() +
+                                      " --set pipeline[0].inlier_threshold_px=40" +
+                                      " --set frames={start: 2, count: 3}");
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  EXPECT_THAT(ReadFile(out / "metrics.json"), HasSubstr("\"frames\": 3"));
+  const std::string resolved = ReadFile(out / "config.resolved.yaml");
+  EXPECT_THAT(resolved, HasSubstr("inlier_threshold_px: 40"));
+}
+
+TEST_F(CliTest, MisspelledKeyExitsTwoNamingKeyAndLine) {
+  WriteFile(*dir_ / "typo.yaml", "dataset: " + (*dir_ / "scene.h5").string() +
+                                     "\npipeline:\n  - type: triangulate\n"
+                                     "    inlier_treshold_px: 25\n");
+  const CommandResult result = RunCli("run --config " + (*dir_ / "typo.yaml").string());
+  EXPECT_EQ(result.exit_code, 2);
+  EXPECT_THAT(result.output, HasSubstr("typo.yaml:4: pipeline[0].inlier_treshold_px"));
+}
+
+TEST_F(CliTest, UnknownSolverListsTheKnownOnes) {
+  const CommandResult result = RunCli("run --config " + (*dir_ / "run.yaml").string() +
+                                      " --set pipeline[0]={type: triangulat}");
+  EXPECT_EQ(result.exit_code, 2);
+  EXPECT_THAT(result.output, HasSubstr("unknown solver 'triangulat'; known: triangulate"));
+}
+
+TEST_F(CliTest, TruncatedDatasetExitsTwoNamingTheFile) {
+  const fs::path truncated = *dir_ / "truncated.h5";
+  const std::string bytes = ReadFile(*dir_ / "scene.h5");
+  {
+    std::ofstream out(truncated, std::ios::binary);
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size() / 2));
+  }
+  const CommandResult result = RunCli("run --config " + (*dir_ / "run.yaml").string() +
+                                      " --data " + truncated.string() + " --out " +
+                                      (*dir_ / "out_truncated").string());
+  EXPECT_EQ(result.exit_code, 2);
+  EXPECT_THAT(result.output, HasSubstr(truncated.string()));
+  EXPECT_FALSE(fs::exists(*dir_ / "out_truncated" / "metrics.json"));
+}
+
+TEST_F(CliTest, MissingFilesAndFlagsExitTwo) {
+  EXPECT_EQ(RunCli("run --config /nonexistent.yaml").exit_code, 2);
+  EXPECT_EQ(RunCli("run").exit_code, 2);
+  EXPECT_EQ(RunCli("run --config " + (*dir_ / "run.yaml").string() + " --set nonsense").exit_code,
+            2);
+  EXPECT_EQ(RunCli("run --confg x.yaml").exit_code, 2);
+  EXPECT_EQ(RunCli("frobnicate").exit_code, 2);
+  const CommandResult help = RunCli("--help");
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_THAT(help.output, HasSubstr("orpose run"));
+}
+
+}  // namespace
+}  // namespace orpose
