@@ -705,8 +705,11 @@ absl::Status Hdf5DatasetReader::ReadHeader() {
     return Invalid(path_, "/ (attribute format_version)",
                    absl::StrCat("expected ", kDatasetFormatVersion, ", found ", version));
   }
-  ORPOSE_ASSIGN_OR_RETURN(header_.generator_config,
-                          ReadStringAttribute(file, path_, "/", "generator_config"));
+  if (H5Aexists(file, "generator_config") > 0) {
+    ORPOSE_ASSIGN_OR_RETURN(header_.generator_config,
+                            ReadStringAttribute(file, path_, "/", "generator_config"));
+  }
+  H5Eclear2(H5E_DEFAULT);
   if (!LinkExists(file, "/skeleton")) return Invalid(path_, "/skeleton", "missing group");
   Handle skeleton(H5Gopen2(file, "/skeleton", H5P_DEFAULT), H5Gclose);
   if (!skeleton.valid()) return Invalid(path_, "/skeleton", "not a group");
@@ -852,6 +855,18 @@ absl::Status Hdf5DatasetReader::OpenFrames() {
                                    {{num_frames_, "F"}, {joints, "J"}, {3, ""}}, note));
   }
   ORPOSE_RETURN_IF_ERROR(ReadLabels(kSequenceId, kSequences, &sequences_, &sequence_ids_));
+  // Frames of one sequence are consecutive (the temporal solvers rely on it).
+  std::vector<bool> finished(sequences_.size(), false);
+  for (int64_t f = 1; f < num_frames_; ++f) {
+    if (sequence_ids_[f] == sequence_ids_[f - 1]) continue;
+    finished[sequence_ids_[f - 1]] = true;
+    if (finished[sequence_ids_[f]]) {
+      return Invalid(path_, kSequenceId,
+                     absl::StrCat("frame ", f, ": sequence '", sequences_[sequence_ids_[f]],
+                                  "' resumes after another one; the frames of a sequence must "
+                                  "be consecutive"));
+    }
+  }
   ORPOSE_RETURN_IF_ERROR(ReadLabels(kSubjectId, kSubjects, &subjects_, &subject_ids_));
   ORPOSE_RETURN_IF_ERROR(ReadLabels(kActionId, kActions, &actions_, &action_ids_));
   ORPOSE_ASSIGN_OR_RETURN(
@@ -958,6 +973,7 @@ class Hdf5DatasetWriter : public DatasetWriter {
   Handle heatmaps_, affines_, imu_, ground_truth_;
   Handle sequence_ids_, subject_ids_, action_ids_, frame_in_sequence_;
   LabelTable sequences_, subjects_, actions_;
+  std::string last_sequence_;
   int64_t rows_ = 0;
   bool failed_ = false;  // an HDF5 write failed: the file cannot be completed
   bool closed_ = false;
@@ -1101,6 +1117,13 @@ absl::Status Hdf5DatasetWriter::Append(const Frame& frame) {
         absl::StrCat(path_, ": an earlier write failed; the file cannot be completed"));
   }
   ORPOSE_RETURN_IF_ERROR(CheckFrameShape(frame));
+  if (rows_ > 0 && frame.info.sequence != last_sequence_ &&
+      sequences_.ids.count(frame.info.sequence) > 0) {
+    return Invalid(path_, FrameField(kSequenceId, rows_),
+                   absl::StrCat("sequence '", frame.info.sequence,
+                                "' resumes after another one; the frames of a sequence must be "
+                                "consecutive"));
+  }
   ORPOSE_RETURN_IF_ERROR(ValidateFrameValues(header_, frame, rows_, true, path_));
 
   const hsize_t views = header_.cameras.size(), joints = header_.joint_names.size();
@@ -1113,6 +1136,7 @@ absl::Status Hdf5DatasetWriter::Append(const Frame& frame) {
     }
   }
   const int32_t sequence = sequences_.Id(frame.info.sequence);
+  last_sequence_ = frame.info.sequence;
   const int32_t subject = subjects_.Id(frame.info.subject);
   const int32_t action = actions_.Id(frame.info.action);
   const int64_t frame_in_sequence = frame.info.frame_in_sequence;

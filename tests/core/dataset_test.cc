@@ -382,14 +382,21 @@ TEST(DatasetTest, WriterRejectsBadFramesAndHeaders) {
   EXPECT_THAT(status.message(),
               AllOf(HasSubstr(path), HasSubstr("/frames/imu_directions"), HasSubstr("root-hip")));
 
+  Frame resumed = TestFrame(0);
+  resumed.info.sequence = "other";
+  ASSERT_TRUE((*writer)->Append(TestFrame(0)).ok());
+  ASSERT_TRUE((*writer)->Append(resumed).ok());
+  EXPECT_THAT((*writer)->Append(TestFrame(0)).message(),
+              AllOf(HasSubstr(path), HasSubstr("/frames/sequence_id"), HasSubstr("consecutive")));
+
   Frame no_truth = TestFrame(0, false);
   EXPECT_THAT((*writer)->Append(no_truth).message(), HasSubstr("/frames/ground_truth_mm"));
   // The writer is still usable after rejected frames.
-  ASSERT_TRUE((*writer)->Append(TestFrame(0)).ok());
+  ASSERT_TRUE((*writer)->Append(resumed).ok());
   ASSERT_TRUE((*writer)->Close().ok());
   auto reader = DatasetReader::Open(path);
   ASSERT_TRUE(reader.ok()) << reader.status();
-  EXPECT_EQ((*reader)->num_frames(), 1);
+  EXPECT_EQ((*reader)->num_frames(), 3);
 
   DatasetHeader bad_camera = TestHeader();
   bad_camera.cameras[1].fx = -3.0;
@@ -613,6 +620,25 @@ TEST_F(MalformedFileTest, LabelIndexOutOfRange) {
   H5Dclose(dataset);
   EXPECT_THAT(OpenStatus().message(),
               AllOf(HasSubstr(path_), HasSubstr("/frames/action_id"), HasSubstr("frame 6")));
+}
+
+TEST_F(MalformedFileTest, SequenceNotConsecutive) {
+  const hid_t dataset = H5Dopen2(file_, "/frames/sequence_id", H5P_DEFAULT);
+  ASSERT_GE(dataset, 0);
+  const std::vector<int32_t> ids = {0, 0, 1, 1, 0, 1, 1};
+  ASSERT_GE(H5Dwrite(dataset, H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, ids.data()), 0);
+  H5Dclose(dataset);
+  EXPECT_THAT(OpenStatus().message(),
+              AllOf(HasSubstr(path_), HasSubstr("/frames/sequence_id"), HasSubstr("frame 4"),
+                    HasSubstr("consecutive")));
+}
+
+TEST_F(MalformedFileTest, GeneratorConfigIsOptional) {
+  ASSERT_GE(H5Adelete(file_, "generator_config"), 0);
+  CloseFile();
+  auto reader = DatasetReader::Open(path_);
+  ASSERT_TRUE(reader.ok()) << reader.status();
+  EXPECT_EQ((*reader)->header().generator_config, "");
 }
 
 TEST_F(MalformedFileTest, ReadsFixedLengthStrings) {
