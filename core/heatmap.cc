@@ -1,5 +1,8 @@
 #include "core/heatmap.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "Eigen/Dense"
 
 namespace orpose {
@@ -17,7 +20,24 @@ Eigen::Vector2d HeatmapStack::HeatmapToImage(int view, const Eigen::Vector2d& pi
   return a.leftCols<2>().inverse() * (pixel_in_heatmap - a.col(2));
 }
 
-HeatmapPeak FindPeak(const HeatmapStack& heatmaps, int view, int joint) {
+namespace {
+
+// Shift of the peak at `center` given its neighbours `before` and `after` along one axis.
+double Refine(double before, double center, double after, PeakRefinement refinement) {
+  if (refinement == PeakRefinement::kGaussian && before > 0.0 && after > 0.0 && center > 0.0) {
+    // Parabola through (−1, ln b), (0, ln c), (1, ln a): vertex at (ln b − ln a) / (2 curvature).
+    const double lb = std::log(before), lc = std::log(center), la = std::log(after);
+    const double curvature = lb - 2.0 * lc + la;
+    if (curvature < 0.0) return std::clamp(0.5 * (lb - la) / curvature, -0.5, 0.5);
+  }
+  const double diff = after - before;
+  return diff > 0.0 ? 0.25 : (diff < 0.0 ? -0.25 : 0.0);
+}
+
+}  // namespace
+
+HeatmapPeak FindPeak(const HeatmapStack& heatmaps, int view, int joint,
+                     PeakRefinement refinement) {
   const int width = heatmaps.width(), height = heatmaps.height();
   const float* m = heatmaps.map(view, joint);
   const int size = width * height;
@@ -28,13 +48,11 @@ HeatmapPeak FindPeak(const HeatmapStack& heatmaps, int view, int joint) {
   }
   const int px = best % width, py = best / width;
   Eigen::Vector2d peak(px, py);
-  // SimpleBaseline's get_final_preds: a quarter pixel towards the larger neighbour.
-  auto sign = [](double v) { return v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0); };
   if (px > 0 && px < width - 1) {
-    peak.x() += 0.25 * sign(static_cast<double>(m[best + 1]) - m[best - 1]);
+    peak.x() += Refine(m[best - 1], m[best], m[best + 1], refinement);
   }
   if (py > 0 && py < height - 1) {
-    peak.y() += 0.25 * sign(static_cast<double>(m[best + width]) - m[best - width]);
+    peak.y() += Refine(m[best - width], m[best], m[best + width], refinement);
   }
   HeatmapPeak result;
   result.pixel_in_heatmap = peak;

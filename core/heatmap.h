@@ -55,15 +55,25 @@ class HeatmapStack {
   std::vector<Affine2d> heatmap_from_image_;
 };
 
+// How FindPeak refines the integer argmax along each axis (only where both neighbours exist).
+enum class PeakRefinement {
+  // A quarter pixel towards the larger neighbour, as SimpleBaseline's get_final_preds does
+  // (the reference's evaluation; PCKh uses it).
+  kQuarterPixel,
+  // The vertex of the parabola through the logarithms of the peak and its two neighbours:
+  // exact for a Gaussian blob; falls back to kQuarterPixel where a neighbour is <= 0.
+  kGaussian,
+};
+
 // The 2D maximum of one map: integer argmax (first in row-major order on ties), then the
-// quarter-pixel shift towards the larger neighbour along x and y as SimpleBaseline's
-// get_final_preds does (only where both neighbours exist), mapped back to image pixels.
+// sub-pixel refinement, mapped back to image pixels.
 struct HeatmapPeak {
   Eigen::Vector2d pixel_in_heatmap;
   Eigen::Vector2d pixel_in_image;
   double value = 0.0;  // the map's maximum value
 };
-HeatmapPeak FindPeak(const HeatmapStack& heatmaps, int view, int joint);
+HeatmapPeak FindPeak(const HeatmapStack& heatmaps, int view, int joint,
+                     PeakRefinement refinement = PeakRefinement::kQuarterPixel);
 
 // Inline: the grid solvers and the fusion call these in their inner loops.
 inline Eigen::Vector2d HeatmapStack::ImageToHeatmap(int view,

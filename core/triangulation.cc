@@ -206,10 +206,11 @@ absl::StatusOr<TriangulatedPoint> TriangulateRobust(
   return result;
 }
 
-std::vector<Observation2D> PeakObservations(const HeatmapStack& heatmaps, int joint) {
+std::vector<Observation2D> PeakObservations(const HeatmapStack& heatmaps, int joint,
+                                            PeakRefinement refinement) {
   std::vector<Observation2D> observations;
   for (int v = 0; v < heatmaps.views(); ++v) {
-    const HeatmapPeak peak = FindPeak(heatmaps, v, joint);
+    const HeatmapPeak peak = FindPeak(heatmaps, v, joint, refinement);
     if (!std::isfinite(peak.value) || !(peak.value > 0.0) || !peak.pixel_in_image.allFinite()) {
       continue;
     }

@@ -41,7 +41,9 @@ absl::StatusOr<TriangulatedPoint> TriangulateRobust(
 
 // The heatmap peak of `joint` in every view, weighted by the peak value; views whose peak
 // value is 0 (or not finite) are left out.
-std::vector<Observation2D> PeakObservations(const HeatmapStack& heatmaps, int joint);
+std::vector<Observation2D> PeakObservations(
+    const HeatmapStack& heatmaps, int joint,
+    PeakRefinement refinement = PeakRefinement::kQuarterPixel);
 
 }  // namespace orpose
 
