@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <deque>
 #include <limits>
+#include <memory>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
@@ -14,23 +15,31 @@ namespace {
 
 constexpr float kNegInf = -std::numeric_limits<float>::infinity();
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-constexpr int kLanes = 8;  // x-chunk of the stencil kernel; the padded volumes get this slack
+constexpr int kWidth = 16;  // x-extent of one kernel accumulator (floats)
+constexpr int kRows = 4;    // y-rows sharing one pass over the stencil
+constexpr int kSlack = 2 * kWidth;  // the kernel reads whole accumulators past a row's end
 
 // The padded copy of a volume: n³ values inside, `pad` bins of `fill` around each face and
-// kLanes values of `fill` at the end (the kernel reads whole chunks).
+// kSlack values of `fill` at the end. Reset() keeps the buffer (and its border) when the
+// shape and fill do not change.
 class PaddedVolume {
  public:
   void Reset(int n, int pad, float fill) {
+    if (n == n_ && pad == pad_ && (fill == fill_ || (std::isnan(fill) && std::isnan(fill_)))) {
+      return;
+    }
     n_ = n;
     pad_ = pad;
     np_ = n + 2 * pad;
-    const size_t size = static_cast<size_t>(np_) * np_ * np_ + kLanes;
+    fill_ = fill;
+    const size_t size = static_cast<size_t>(np_) * np_ * np_ + kSlack;
     data_.assign(size, fill);
   }
   void Fill(const float* volume) {
     for (int z = 0; z < n_; ++z) {
       for (int y = 0; y < n_; ++y) {
-        std::copy_n(volume + (static_cast<size_t>(z) * n_ + y) * n_, n_, data_.data() + Index(0, y, z));
+        std::copy_n(volume + (static_cast<size_t>(z) * n_ + y) * n_, n_,
+                    data_.data() + Index(0, y, z));
       }
     }
   }
@@ -40,51 +49,80 @@ class PaddedVolume {
   int64_t LinearOffset(const Eigen::Vector3i& d) const {
     return (static_cast<int64_t>(d.z()) * np_ + d.y()) * np_ + d.x();
   }
+  int row_stride() const { return np_; }
   const float* data() const { return data_.data(); }
 
  private:
-  int n_ = 0, pad_ = 0, np_ = 0;
+  int n_ = -1, pad_ = -1, np_ = 0;
+  float fill_ = 0.0f;
   std::vector<float> data_;
 };
 
+// GCC/Clang vector of kWidth floats; lowered to the widest registers of each target clone.
+typedef float FloatBlock __attribute__((vector_size(kWidth * sizeof(float))));
+
 // out[p] = max_k (src[p + offset_k] ⊕ value_k) over the n³ bins p, with ⊕ = + or ×. NaN
-// terms (the padding of the product domain) never win: `v > acc` is false for NaN.
+// terms (the padding of the product domain) never win: `v > acc` is false for NaN. Blocks
+// of kRows rows × kWidth bins keep their maxima in registers over the whole stencil.
+template <bool kMultiply, int kBlockRows>
+inline __attribute__((always_inline)) void StencilBlock(const float* chunk, int stride,
+                                                        const int64_t* offsets,
+                                                        const float* values, int count,
+                                                        FloatBlock* acc) {
+  for (int r = 0; r < kBlockRows; ++r) {
+    for (int i = 0; i < kWidth; ++i) acc[r][i] = kNegInf;
+  }
+  for (int k = 0; k < count; ++k) {
+    const float* s = chunk + offsets[k];
+    const float w = values[k];
+    for (int r = 0; r < kBlockRows; ++r) {
+      FloatBlock v;
+      __builtin_memcpy(&v, s + static_cast<int64_t>(r) * stride, sizeof(v));
+      v = kMultiply ? v * w : v + w;
+      acc[r] = v > acc[r] ? v : acc[r];
+    }
+  }
+}
+
 template <bool kMultiply>
 inline __attribute__((always_inline)) void StencilMaxBody(const PaddedVolume& src, int n,
                                                           const int64_t* offsets,
                                                           const float* values, int count,
                                                           float* out) {
-  const float* base_data = src.data();
+  const int stride = src.row_stride();
+  FloatBlock acc[kRows];
   for (int z = 0; z < n; ++z) {
-    for (int y = 0; y < n; ++y) {
-      const float* row = base_data + src.Index(0, y, z);
-      float* out_row = out + (static_cast<size_t>(z) * n + y) * n;
-      for (int x0 = 0; x0 < n; x0 += kLanes) {
-        float acc[kLanes];
-        for (int i = 0; i < kLanes; ++i) acc[i] = kNegInf;
-        const float* chunk = row + x0;
-        for (int k = 0; k < count; ++k) {
-          const float* s = chunk + offsets[k];
-          const float w = values[k];
-          for (int i = 0; i < kLanes; ++i) {
-            const float v = kMultiply ? s[i] * w : s[i] + w;
-            acc[i] = v > acc[i] ? v : acc[i];
-          }
+    int y = 0;
+    for (; y + kRows <= n; y += kRows) {
+      for (int x0 = 0; x0 < n; x0 += kWidth) {
+        StencilBlock<kMultiply, kRows>(src.data() + src.Index(x0, y, z), stride, offsets, values,
+                                       count, acc);
+        const int lanes = std::min(kWidth, n - x0);
+        for (int r = 0; r < kRows; ++r) {
+          float* o = out + (static_cast<size_t>(z) * n + y + r) * n + x0;
+          for (int i = 0; i < lanes; ++i) o[i] = acc[r][i];
         }
-        const int lanes = std::min(kLanes, n - x0);
-        for (int i = 0; i < lanes; ++i) out_row[x0 + i] = acc[i];
+      }
+    }
+    for (; y < n; ++y) {
+      for (int x0 = 0; x0 < n; x0 += kWidth) {
+        StencilBlock<kMultiply, 1>(src.data() + src.Index(x0, y, z), stride, offsets, values,
+                                   count, acc);
+        const int lanes = std::min(kWidth, n - x0);
+        float* o = out + (static_cast<size_t>(z) * n + y) * n + x0;
+        for (int i = 0; i < lanes; ++i) o[i] = acc[0][i];
       }
     }
   }
 }
 
-__attribute__((target_clones("avx2", "default"))) void StencilMaxAdd(
+__attribute__((target_clones("avx512f", "avx2", "default"))) void StencilMaxAdd(
     const PaddedVolume& src, int n, const int64_t* offsets, const float* values, int count,
     float* out) {
   StencilMaxBody<false>(src, n, offsets, values, count, out);
 }
 
-__attribute__((target_clones("avx2", "default"))) void StencilMaxMultiply(
+__attribute__((target_clones("avx512f", "avx2", "default"))) void StencilMaxMultiply(
     const PaddedVolume& src, int n, const int64_t* offsets, const float* values, int count,
     float* out) {
   StencilMaxBody<true>(src, n, offsets, values, count, out);
@@ -100,12 +138,32 @@ Eigen::Vector3i BinOf(int index, int n) {
 
 int IndexOf(const Eigen::Vector3i& p, int n) { return (p.z() * n + p.y()) * n + p.x(); }
 
-// The grid DP with its buffers.
+}  // namespace
+
+struct GridWorkspace {
+  PaddedVolume padded;
+  std::vector<int64_t> linear_offsets;
+  std::vector<std::vector<float>> energy, message, outside;
+  std::vector<float> rest;
+};
+
+std::shared_ptr<GridWorkspace> NewGridWorkspace() { return std::make_shared<GridWorkspace>(); }
+
+namespace {
+
+// The grid DP over a workspace's buffers.
 class GridTreeSolver {
  public:
   GridTreeSolver(int n, const std::vector<int>& parents, const std::vector<Stencil>& stencils,
-                 Domain domain)
-      : n_(n), n3_(n * n * n), parents_(parents), stencils_(stencils), domain_(domain) {
+                 Domain domain, GridWorkspace* workspace)
+      : n_(n),
+        n3_(n * n * n),
+        parents_(parents),
+        stencils_(stencils),
+        domain_(domain),
+        padded_(workspace->padded),
+        linear_offsets_(workspace->linear_offsets),
+        ws_(*workspace) {
     pad_ = 0;
     for (size_t j = 1; j < stencils.size(); ++j) pad_ = std::max(pad_, stencils[j].Radius());
     children_.resize(parents.size());
@@ -136,8 +194,9 @@ class GridTreeSolver {
   const Domain domain_;
   int pad_ = 0;
   std::vector<std::vector<int>> children_;
-  PaddedVolume padded_;
-  std::vector<int64_t> linear_offsets_;
+  PaddedVolume& padded_;
+  std::vector<int64_t>& linear_offsets_;
+  GridWorkspace& ws_;
 };
 
 bool GridTreeSolver::SomeStateUncovered(const Stencil& stencil, int sign, int state) const {
@@ -177,7 +236,10 @@ absl::StatusOr<TreeResult> GridTreeSolver::Solve(const std::vector<std::vector<f
   if (order.empty()) return absl::InvalidArgumentError("psm: the joints do not form a tree");
 
   // Upward pass: energy[j] = unary[j] ⊗ (⊗ over children c of message[c]).
-  std::vector<std::vector<float>> energy(num_joints), message(num_joints);
+  std::vector<std::vector<float>>& energy = ws_.energy;
+  std::vector<std::vector<float>>& message = ws_.message;
+  energy.resize(num_joints);
+  message.resize(num_joints);
   for (int i = num_joints - 1; i >= 0; --i) {
     const int j = order[i];
     energy[j] = unary[j];
@@ -256,9 +318,10 @@ absl::StatusOr<TreeResult> GridTreeSolver::Solve(const std::vector<std::vector<f
 
   // Downward pass: outside[c][q] = max_{parent state p} ψ(q − p) ⊕ rest_parent(p), with
   // rest_parent = unary ⊗ outside ⊗ the messages of the parent's other children.
-  std::vector<std::vector<float>> outside(num_joints);
+  std::vector<std::vector<float>>& outside = ws_.outside;
+  outside.resize(num_joints);
   outside[0].assign(n3_, Identity());
-  std::vector<float> rest(n3_);
+  std::vector<float>& rest = ws_.rest;
   for (int i = 0; i < num_joints; ++i) {
     const int j = order[i];
     for (int c : children_[j]) {
@@ -342,7 +405,7 @@ std::vector<int> TopologicalOrder(const std::vector<int>& parents) {
 absl::StatusOr<TreeResult> SolveGridTree(int n, const std::vector<int>& parents,
                                          const std::vector<std::vector<float>>& unary,
                                          const std::vector<Stencil>& stencils, Domain domain,
-                                         bool with_confidence) {
+                                         bool with_confidence, GridWorkspace* workspace) {
   const size_t n3 = static_cast<size_t>(n) * n * n;
   if (n < 1 || unary.size() != parents.size() || stencils.size() != parents.size()) {
     return absl::InvalidArgumentError(
@@ -355,7 +418,12 @@ absl::StatusOr<TreeResult> SolveGridTree(int n, const std::vector<int>& parents,
                                                      " bins, expected ", n3));
     }
   }
-  GridTreeSolver solver(n, parents, stencils, domain);
+  std::shared_ptr<GridWorkspace> local;
+  if (workspace == nullptr) {
+    local = NewGridWorkspace();
+    workspace = local.get();
+  }
+  GridTreeSolver solver(n, parents, stencils, domain, workspace);
   return solver.Solve(unary, with_confidence);
 }
 

@@ -19,6 +19,7 @@
 //
 // Ties are broken towards the lowest state index (linear bin index (z·n + y)·n + x).
 
+#include <memory>
 #include <vector>
 
 #include "Eigen/Core"
@@ -56,13 +57,18 @@ struct TreeResult {
                                    // empty when not asked for
 };
 
+// Buffers of SolveGridTree kept between calls (not shared between threads).
+struct GridWorkspace;
+std::shared_ptr<GridWorkspace> NewGridWorkspace();
+
 // Regular-grid tree DP. unary[j] has n³ scores; stencils[j] is the limb parents[j] → j
 // (stencils[0] unused). NotFound when no configuration has a finite (kLog) or positive
 // (kSignedProduct) score.
 absl::StatusOr<TreeResult> SolveGridTree(int n, const std::vector<int>& parents,
                                          const std::vector<std::vector<float>>& unary,
                                          const std::vector<Stencil>& stencils, Domain domain,
-                                         bool with_confidence);
+                                         bool with_confidence,
+                                         GridWorkspace* workspace = nullptr);
 
 // Candidate-set tree DP. unary[j] has K_j scores; pairwise[j] is the K_parent × K_j table of
 // limb parents[j] → j, row-major by parent state (pairwise[0] unused). In kLog NotFound when

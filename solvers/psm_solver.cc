@@ -136,6 +136,7 @@ struct PsmSolver::Impl {
   std::vector<float> transposed;  // per view: (H+2)·(W+2)·J, joint-interleaved, zero border
   std::vector<float> accumulator;  // N³ · J
   std::vector<std::vector<float>> unary;
+  std::shared_ptr<psm::GridWorkspace> workspace = psm::NewGridWorkspace();
 
   // unary[j][bin] = mean over views of the heatmap of j at the bin centre (log in kLog).
   void GridUnary(const std::vector<Camera>& cameras, const HeatmapStack& heatmaps,
@@ -348,7 +349,8 @@ absl::StatusOr<SolveResult> PsmSolver::Solve(const PoseProblem& problem) {
     stencils[j] = psm::MakeLimbStencil(spacing, bone_lengths[bone_of_joint[j]], tolerance, domain,
                                        oriented ? &StencilPotential : nullptr, &contexts[j]);
   }
-  auto first = psm::SolveGridTree(n, skeleton.parents, impl_->unary, stencils, domain, true);
+  auto first = psm::SolveGridTree(n, skeleton.parents, impl_->unary, stencils, domain, true,
+                                  impl_->workspace.get());
   if (!first.ok()) {
     return absl::Status(first.status().code(), absl::StrCat(where, ": ", first.status().message()));
   }
