@@ -359,5 +359,28 @@ TEST_F(PsmSceneTest, InconsistentProblemsAreInvalidArguments) {
   EXPECT_THAT(std::string(r4.status().message()), HasSubstr("IMU"));
 }
 
+// Every stage of the psm / orpsm experiment configs builds.
+TEST(PsmConfigsTest, ExperimentConfigStagesAreValid) {
+  int stages = 0;
+  for (const std::string name :
+       {"tc_psm", "tc_psm_reference", "tc_psm_ideal", "tc_psm_ideal_reference", "tc_orpsm",
+        "tc_orpsm_reference", "tc_orpsm_ideal", "tc_orpsm_ideal_reference", "tc_orpsm_authors"}) {
+    absl::StatusOr<ConfigNode> config =
+        ConfigNode::LoadFile(ConfigDir() + "/experiments/" + name + ".yaml");
+    ASSERT_TRUE(config.ok()) << config.status();
+    absl::StatusOr<std::vector<ConfigNode>> pipeline = config->ChildList("pipeline");
+    ASSERT_TRUE(pipeline.ok()) << pipeline.status();
+    for (const ConfigNode& stage : *pipeline) {
+      std::string type;
+      ASSERT_TRUE(stage.GetRequired("type", &type).ok());
+      if (type != "psm" && type != "orpsm") continue;
+      auto solver = type == "psm" ? CreatePsmSolver(stage) : CreateOrpsmSolver(stage);
+      EXPECT_TRUE(solver.ok()) << name << ": " << solver.status();
+      ++stages;
+    }
+  }
+  EXPECT_EQ(stages, 9);
+}
+
 }  // namespace
 }  // namespace orpose
