@@ -121,12 +121,13 @@ TEST_F(CliTest, RunWritesEveryOutputWithTheDocumentedKeys) {
                           "\"time_ms_per_frame\"", "\"fusion\"", "\"total\"", "\"Mean (Six)\""}) {
     EXPECT_THAT(json, HasSubstr(key));
   }
-  // Noise-free heatmaps: the triangulated joints are within a few millimetres.
+  // Noise-free heatmaps: the joints are within the quarter-pixel quantisation of the peaks
+  // (a heatmap pixel is about 30 mm here), well under a centimetre.
   const std::size_t at = json.find("\"mpjpe_mm\": {\"Hip\": ");
   ASSERT_NE(at, std::string::npos);
   const std::size_t mean_all = json.find("\"Mean (All)\": ", at);
   const double mpjpe = std::stod(json.substr(mean_all + 14));
-  EXPECT_LT(mpjpe, 5.0);
+  EXPECT_LT(mpjpe, 8.0);
   // No temporary file is left beside the outputs.
   for (const auto& entry : fs::directory_iterator(out)) {
     EXPECT_THAT(entry.path().filename().string(), ::testing::Not(HasSubstr(".tmp")));
@@ -138,7 +139,7 @@ TEST_F(CliTest, OverridesAreAppliedAndRecordedInTheResolvedConfig) {
   const CommandResult result = RunCli("run --config " + (*dir_ / "run.yaml").string() +
                                       " --out " + out.string() +
                                       " --set pipeline[0].inlier_threshold_px=40" +
-                                      " --set frames={start: 2, count: 3}");
+                                      " --set 'frames={start: 2, count: 3}'");
   ASSERT_EQ(result.exit_code, 0) << result.output;
   EXPECT_THAT(ReadFile(out / "metrics.json"), HasSubstr("\"frames\": 3"));
   const std::string resolved = ReadFile(out / "config.resolved.yaml");
@@ -156,7 +157,7 @@ TEST_F(CliTest, MisspelledKeyExitsTwoNamingKeyAndLine) {
 
 TEST_F(CliTest, UnknownSolverListsTheKnownOnes) {
   const CommandResult result = RunCli("run --config " + (*dir_ / "run.yaml").string() +
-                                      " --set pipeline[0]={type: triangulat}");
+                                      " --set 'pipeline[0]={type: triangulat}'");
   EXPECT_EQ(result.exit_code, 2);
   EXPECT_THAT(result.output, HasSubstr("unknown solver 'triangulat'; known: triangulate"));
 }
