@@ -7,3 +7,6 @@ else()
   target_link_libraries(orpose_sim INTERFACE orpose::core)
 endif()
 add_library(orpose::sim ALIAS orpose_sim)
+# Where "$SHARED_DATA/..." paths of simulation configs point when ORPOSE_SHARED_DATA_DIR is unset.
+target_compile_definitions(orpose_sim PRIVATE
+  ORPOSE_SHARED_DATA_DIR_DEFAULT="${ORPOSE_ROOT}/../shared/data")

@@ -1,11 +1,17 @@
 #ifndef ORPOSE_SIM_SYNTHESIZE_H_
 #define ORPOSE_SIM_SYNTHESIZE_H_
 
+#include <array>
+#include <cstdint>
+#include <memory>
 #include <ostream>
 #include <string>
 #include <vector>
 
 #include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "core/metrics.h"
+#include "sim/detector.h"
 
 namespace orpose::sim {
 
@@ -14,6 +20,48 @@ namespace orpose::sim {
 // table beside the paper's SimpleNet row) to `report`.
 absl::Status Synthesize(const std::string& config_path, const std::vector<std::string>& overrides,
                         const std::string& out_path, std::ostream& report);
+
+// The paper's SimpleNet PCKh rows on Total Capture (Table 1), per threshold (1/2, 1/6, 1/12),
+// in the kGroupColumns layout, percent.
+const std::array<GroupTable, 3>& PaperSimpleNetPckh();
+
+// What a synthesis measured.
+struct SynthesisSummary {
+  int64_t frames = 0;
+  int sequences = 0;
+  std::array<GroupTable, 3> pckh{};               // percent, per threshold
+  std::array<double, kNumGroups> occluded_share{};  // share of (view, joint) with degree > 0
+  std::vector<std::string> imu_limb_names;
+  std::vector<double> imu_mean_error_deg;  // per sensor, mean angle to the truth
+  std::string template_source;             // where bone_length_template_mm came from
+};
+
+// A loaded simulation (config parsed, motion loaded and mapped, rig built), reusable for
+// several detector evaluations (the calibration loop).
+class Simulation {
+ public:
+  static absl::StatusOr<std::unique_ptr<Simulation>> Load(
+      const std::string& config_path, const std::vector<std::string>& overrides);
+  virtual ~Simulation() = default;
+
+  virtual const DetectorOptions& detector_options() const = 0;
+  virtual int64_t num_frames() const = 0;
+  // Generates everything; writes the dataset when `out_path` is not empty.
+  virtual absl::StatusOr<SynthesisSummary> Run(const std::string& out_path) = 0;
+  // Renders the heatmaps of every frame with `detector` and returns only the PCKh and the
+  // occlusion shares (no IMU, no file): the calibration loop's evaluation.
+  virtual SynthesisSummary EvaluateDetector(const DetectorOptions& detector) const = 0;
+};
+
+// Prints the measured PCKh table beside the paper's (and the differences).
+void PrintPckhReport(const SynthesisSummary& summary, std::ostream& out);
+void PrintImuReport(const SynthesisSummary& summary, std::ostream& out);
+
+// The calibration loop: adjusts each group's noise_visible_px (for @1/12), noise_occluded_px
+// (for @1/6) and the wrong-peak probabilities (for @1/2) towards the paper's SimpleNet row,
+// `iterations` times, printing each step; returns the fitted options.
+DetectorOptions FitDetectorToPaper(const Simulation& simulation, int iterations,
+                                   std::ostream& log);
 
 }  // namespace orpose::sim
 

@@ -1,0 +1,474 @@
+#include "sim/detector.h"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "core/status_macros.h"
+
+namespace orpose::sim {
+namespace {
+
+absl::Status GetProbability(const ConfigNode& node, absl::string_view key, double* value) {
+  return node.GetInRange(key, 0.0, 1.0, value);
+}
+
+absl::Status GetNonNegative(const ConfigNode& node, absl::string_view key, double* value) {
+  return node.GetInRange(key, 0.0, 1e9, value);
+}
+
+}  // namespace
+
+DetectorOptions DefaultDetectorOptions() {
+  DetectorOptions options;
+  // Calibrated on configs/sim/totalcapture_like.yaml (docs/simulator.md).
+  // {noise_visible, noise_occluded, peak_visible, peak_occluded, wrong_visible,
+  //  wrong_occluded, swap}
+  options.groups[0] = {0.194, 0.631, 0.95, 0.55, 0.0049, 0.062, 0.002};  // hip
+  options.groups[1] = {0.463, 1.315, 0.92, 0.45, 0.0097, 0.194, 0.004};  // knee
+  options.groups[2] = {0.418, 1.263, 0.92, 0.45, 0.0084, 0.168, 0.004};  // ankle
+  options.groups[3] = {0.561, 3.176, 0.92, 0.50, 0.0099, 0.148, 0.002};  // shoulder
+  options.groups[4] = {0.548, 2.760, 0.90, 0.45, 0.0213, 0.255, 0.004};  // elbow
+  options.groups[5] = {0.563, 3.283, 0.88, 0.40, 0.0247, 0.309, 0.004};  // wrist
+  options.groups[6] = {0.288, 0.851, 0.95, 0.55, 0.0019, 0.038, 0.0};    // other
+  return options;
+}
+
+absl::Status ParseCropOptions(const ConfigNode& node, CropOptions* options) {
+  ORPOSE_RETURN_IF_ERROR(node.GetInRange("half_width_mm", 1.0, 1e5, &options->half_width_mm));
+  ORPOSE_RETURN_IF_ERROR(node.GetInRange("below_mm", -1e5, 1e5, &options->below_mm));
+  ORPOSE_RETURN_IF_ERROR(node.GetInRange("above_mm", -1e5, 1e5, &options->above_mm));
+  ORPOSE_RETURN_IF_ERROR(node.GetInRange("crop_size", 1, 4096, &options->crop_size));
+  ORPOSE_RETURN_IF_ERROR(node.GetInRange("heatmap_size", 4, 1024, &options->heatmap_size));
+  ORPOSE_RETURN_IF_ERROR(node.GetInRange("jitter_shift", 0.0, 0.5, &options->jitter_shift));
+  ORPOSE_RETURN_IF_ERROR(node.GetInRange("jitter_scale", 0.0, 0.5, &options->jitter_scale));
+  if (!(options->below_mm + options->above_mm > 0)) {
+    return node.Error("above_mm", "below_mm + above_mm must be > 0");
+  }
+  return node.CheckNoUnknownKeys();
+}
+
+YAML::Node CropOptionsToYaml(const CropOptions& options) {
+  YAML::Node node;
+  node["half_width_mm"] = options.half_width_mm;
+  node["below_mm"] = options.below_mm;
+  node["above_mm"] = options.above_mm;
+  node["crop_size"] = options.crop_size;
+  node["heatmap_size"] = options.heatmap_size;
+  node["jitter_shift"] = options.jitter_shift;
+  node["jitter_scale"] = options.jitter_scale;
+  return node;
+}
+
+absl::Status ParseDetectorOptions(const ConfigNode& node, DetectorOptions* options) {
+  std::string mode = options->ideal ? "ideal" : "sn";
+  ORPOSE_RETURN_IF_ERROR(node.GetEnum("mode", {"sn", "ideal"}, &mode));
+  options->ideal = mode == "ideal";
+  ORPOSE_RETURN_IF_ERROR(node.GetInRange("blob_sigma_px", 0.1, 100.0, &options->blob_sigma_px));
+  ORPOSE_RETURN_IF_ERROR(node.GetInRange("truncate_sigmas", 1.0, 20.0, &options->truncate_sigmas));
+  ORPOSE_RETURN_IF_ERROR(node.GetInRange("noise_limit_px", 0.1, 1000.0, &options->noise_limit_px));
+  ORPOSE_RETURN_IF_ERROR(GetProbability(node, "wrong_mirror_fraction",
+                                        &options->wrong_mirror_fraction));
+  ORPOSE_RETURN_IF_ERROR(GetProbability(node, "wrong_true_fraction", &options->wrong_true_fraction));
+  if (node.Has("groups")) {
+    ORPOSE_ASSIGN_OR_RETURN(const ConfigNode groups, node.Child("groups"));
+    for (int g = 0; g < kNumGroups; ++g) {
+      if (!groups.Has(kGroupKeys[g])) continue;
+      ORPOSE_ASSIGN_OR_RETURN(const ConfigNode group, groups.Child(kGroupKeys[g]));
+      GroupDetectorOptions& o = options->groups[g];
+      ORPOSE_RETURN_IF_ERROR(GetNonNegative(group, "noise_visible_px", &o.noise_visible_px));
+      ORPOSE_RETURN_IF_ERROR(GetNonNegative(group, "noise_occluded_px", &o.noise_occluded_px));
+      ORPOSE_RETURN_IF_ERROR(GetProbability(group, "peak_visible", &o.peak_visible));
+      ORPOSE_RETURN_IF_ERROR(GetProbability(group, "peak_occluded", &o.peak_occluded));
+      ORPOSE_RETURN_IF_ERROR(GetProbability(group, "wrong_visible", &o.wrong_visible));
+      ORPOSE_RETURN_IF_ERROR(GetProbability(group, "wrong_occluded", &o.wrong_occluded));
+      ORPOSE_RETURN_IF_ERROR(GetProbability(group, "swap", &o.swap));
+      ORPOSE_RETURN_IF_ERROR(group.CheckNoUnknownKeys());
+    }
+    ORPOSE_RETURN_IF_ERROR(groups.CheckNoUnknownKeys());
+  }
+  if (node.Has("occlusion")) {
+    ORPOSE_ASSIGN_OR_RETURN(const ConfigNode occlusion, node.Child("occlusion"));
+    OcclusionOptions& o = options->occlusion;
+    ORPOSE_RETURN_IF_ERROR(occlusion.Get("enabled", &o.enabled));
+    if (occlusion.Has("bone_radius_mm")) {
+      ORPOSE_ASSIGN_OR_RETURN(const ConfigNode radii, occlusion.Child("bone_radius_mm"));
+      for (int g = 0; g < kNumGroups; ++g) {
+        ORPOSE_RETURN_IF_ERROR(radii.GetInRange(kGroupKeys[g], 0.0, 1000.0, &o.bone_radius_mm[g]));
+      }
+      ORPOSE_RETURN_IF_ERROR(radii.CheckNoUnknownKeys());
+    }
+    ORPOSE_RETURN_IF_ERROR(
+        occlusion.GetInRange("torso_side_radius_mm", 0.0, 1000.0, &o.torso_side_radius_mm));
+    ORPOSE_RETURN_IF_ERROR(occlusion.GetInRange("softness", 0.01, 1.0, &o.softness));
+    ORPOSE_RETURN_IF_ERROR(occlusion.GetInRange("margin_mm", 0.0, 1000.0, &o.margin_mm));
+    ORPOSE_RETURN_IF_ERROR(occlusion.CheckNoUnknownKeys());
+  }
+  if (node.Has("clutter")) {
+    ORPOSE_ASSIGN_OR_RETURN(const ConfigNode clutter, node.Child("clutter"));
+    ORPOSE_RETURN_IF_ERROR(clutter.GetInRange("blobs_per_map", 0.0, 100.0,
+                                              &options->clutter.blobs_per_map));
+    ORPOSE_RETURN_IF_ERROR(GetProbability(clutter, "peak_max", &options->clutter.peak_max));
+    ORPOSE_RETURN_IF_ERROR(clutter.GetInRange("sigma_px", 0.1, 100.0, &options->clutter.sigma_px));
+    ORPOSE_RETURN_IF_ERROR(clutter.CheckNoUnknownKeys());
+  }
+  return node.CheckNoUnknownKeys();
+}
+
+YAML::Node DetectorOptionsToYaml(const DetectorOptions& options) {
+  YAML::Node node;
+  node["mode"] = options.ideal ? "ideal" : "sn";
+  node["blob_sigma_px"] = options.blob_sigma_px;
+  node["truncate_sigmas"] = options.truncate_sigmas;
+  node["noise_limit_px"] = options.noise_limit_px;
+  node["wrong_mirror_fraction"] = options.wrong_mirror_fraction;
+  node["wrong_true_fraction"] = options.wrong_true_fraction;
+  for (int g = 0; g < kNumGroups; ++g) {
+    const GroupDetectorOptions& o = options.groups[g];
+    YAML::Node group;
+    group["noise_visible_px"] = o.noise_visible_px;
+    group["noise_occluded_px"] = o.noise_occluded_px;
+    group["peak_visible"] = o.peak_visible;
+    group["peak_occluded"] = o.peak_occluded;
+    group["wrong_visible"] = o.wrong_visible;
+    group["wrong_occluded"] = o.wrong_occluded;
+    group["swap"] = o.swap;
+    node["groups"][kGroupKeys[g]] = group;
+  }
+  YAML::Node occlusion;
+  occlusion["enabled"] = options.occlusion.enabled;
+  for (int g = 0; g < kNumGroups; ++g) {
+    occlusion["bone_radius_mm"][kGroupKeys[g]] = options.occlusion.bone_radius_mm[g];
+  }
+  occlusion["torso_side_radius_mm"] = options.occlusion.torso_side_radius_mm;
+  occlusion["softness"] = options.occlusion.softness;
+  occlusion["margin_mm"] = options.occlusion.margin_mm;
+  node["occlusion"] = occlusion;
+  node["clutter"]["blobs_per_map"] = options.clutter.blobs_per_map;
+  node["clutter"]["peak_max"] = options.clutter.peak_max;
+  node["clutter"]["sigma_px"] = options.clutter.sigma_px;
+  return node;
+}
+
+Affine2d CropAffine(const Camera& camera, const Eigen::Vector3d& root_in_world,
+                    const CropOptions& options, std::mt19937_64* rng) {
+  const int size = options.heatmap_size;
+  const Eigen::Vector3d root_in_cam = camera.PointInCam(root_in_world);
+  double left = 0.0, top = 0.0, side = 0.0;
+  bool ok = root_in_cam.z() > 10.0 * Camera::kMinDepthMm;
+  if (ok) {
+    // Corners of the box in the camera frame (y points down in the image).
+    const Eigen::Matrix3d world_from_cam = camera.cam_from_world.transpose();
+    double u_min = 1e300, u_max = -1e300, v_min = 1e300, v_max = -1e300;
+    for (double dx : {-options.half_width_mm, options.half_width_mm}) {
+      for (double dy : {options.below_mm, -options.above_mm}) {
+        const Eigen::Vector3d corner_in_cam = root_in_cam + Eigen::Vector3d(dx, dy, 0.0);
+        const Eigen::Vector3d corner = world_from_cam * corner_in_cam + camera.center_in_world;
+        const std::optional<Eigen::Vector2d> pixel = camera.Project(corner);
+        if (!pixel || !pixel->allFinite()) {
+          ok = false;
+          continue;
+        }
+        u_min = std::min(u_min, pixel->x());
+        u_max = std::max(u_max, pixel->x());
+        v_min = std::min(v_min, pixel->y());
+        v_max = std::max(v_max, pixel->y());
+      }
+    }
+    side = std::max(u_max - u_min, v_max - v_min);
+    ok = ok && side > 1.0;
+    if (ok) {
+      double cu = 0.5 * (u_min + u_max), cv = 0.5 * (v_min + v_max);
+      if (rng != nullptr && (options.jitter_shift > 0 || options.jitter_scale > 0)) {
+        std::uniform_real_distribution<double> unit(-1.0, 1.0);
+        cu += options.jitter_shift * side * unit(*rng);
+        cv += options.jitter_shift * side * unit(*rng);
+        side *= 1.0 + options.jitter_scale * unit(*rng);
+      }
+      left = cu - 0.5 * side;
+      top = cv - 0.5 * side;
+    }
+  }
+  if (!ok) {  // the whole image, centred
+    side = std::max(camera.width, camera.height);
+    left = 0.5 * (camera.width - side);
+    top = 0.5 * (camera.height - side);
+  }
+  const double scale = size / side;
+  Affine2d affine;
+  affine << scale, 0.0, -left * scale - 0.5, 0.0, scale, -top * scale - 0.5;
+  return affine;
+}
+
+double SegmentSegmentDistance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
+                              const Eigen::Vector3d& q0, const Eigen::Vector3d& q1) {
+  // Closest points p0 + s d1 and q0 + t d2 with s, t in [0, 1].
+  const Eigen::Vector3d d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  double s = 0.0, t = 0.0;
+  constexpr double kEps = 1e-12;
+  if (a <= kEps && e <= kEps) return r.norm();
+  if (a <= kEps) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = d1.dot(r);
+    if (e <= kEps) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = d1.dot(d2);
+      const double denom = a * e - b * b;
+      s = denom > kEps ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0.0) {
+        t = 0.0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1.0) {
+        t = 1.0;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  return ((p0 + s * d1) - (q0 + t * d2)).norm();
+}
+
+namespace {
+
+double PointSegmentDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                            const Eigen::Vector3d& b) {
+  const Eigen::Vector3d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return (p - (a + t * ab)).norm();
+}
+
+// The name of the left/right counterpart, or "" when the name has no side prefix.
+std::string MirrorName(const std::string& name) {
+  static const std::pair<const char*, const char*> kPrefixes[] = {
+      {"left", "right"}, {"Left", "Right"}, {"LEFT", "RIGHT"}, {"l", "r"}, {"L", "R"}};
+  for (const auto& [l, r] : kPrefixes) {
+    if (absl::StartsWith(name, l)) return std::string(r) + name.substr(std::string(l).size());
+    if (absl::StartsWith(name, r)) return std::string(l) + name.substr(std::string(r).size());
+  }
+  return "";
+}
+
+}  // namespace
+
+std::vector<int> MirrorJoints(const Skeleton& skeleton) {
+  std::vector<int> mirror(skeleton.num_joints(), -1);
+  for (int j = 0; j < skeleton.num_joints(); ++j) {
+    const std::string other = MirrorName(skeleton.joint_names[j]);
+    if (!other.empty()) mirror[j] = skeleton.JointIndex(other);
+  }
+  // Keep only symmetric pairs.
+  for (int j = 0; j < skeleton.num_joints(); ++j) {
+    if (mirror[j] >= 0 && mirror[mirror[j]] != j) mirror[j] = -1;
+  }
+  return mirror;
+}
+
+std::vector<Capsule> BuildCapsules(const Skeleton& skeleton, const OcclusionOptions& options) {
+  std::vector<Capsule> capsules;
+  for (const Bone& bone : skeleton.bones) {
+    const double radius = options.bone_radius_mm[static_cast<int>(skeleton.groups[bone.child])];
+    if (radius > 0) capsules.push_back({bone.parent, bone.child, radius});
+  }
+  if (options.torso_side_radius_mm > 0) {
+    // Hip to shoulder of the same side.
+    const std::vector<int> mirror = MirrorJoints(skeleton);
+    for (int h = 0; h < skeleton.num_joints(); ++h) {
+      if (skeleton.groups[h] != JointGroup::kHip) continue;
+      const std::string& hip_name = skeleton.joint_names[h];
+      for (int s = 0; s < skeleton.num_joints(); ++s) {
+        if (skeleton.groups[s] != JointGroup::kShoulder) continue;
+        const std::string& shoulder_name = skeleton.joint_names[s];
+        // Same side: both names start with the same side prefix.
+        const bool hip_left = !MirrorName(hip_name).empty() &&
+                              (absl::StartsWithIgnoreCase(hip_name, "l"));
+        const bool shoulder_left = !MirrorName(shoulder_name).empty() &&
+                                   (absl::StartsWithIgnoreCase(shoulder_name, "l"));
+        if (mirror[h] >= 0 && mirror[s] >= 0 && hip_left == shoulder_left) {
+          capsules.push_back({h, s, options.torso_side_radius_mm});
+        }
+      }
+    }
+  }
+  return capsules;
+}
+
+double OcclusionDegree(const Eigen::Matrix3Xd& joints, int joint,
+                       const Eigen::Vector3d& camera_center, const std::vector<Capsule>& capsules,
+                       const OcclusionOptions& options) {
+  const Eigen::Vector3d p = joints.col(joint);
+  const Eigen::Vector3d to_joint = p - camera_center;
+  const double distance = to_joint.norm();
+  if (!(distance > options.margin_mm)) return 0.0;
+  const Eigen::Vector3d ray_end = p - options.margin_mm * to_joint / distance;
+  double degree = 0.0;
+  for (const Capsule& capsule : capsules) {
+    if (capsule.a == joint || capsule.b == joint) continue;
+    const Eigen::Vector3d a = joints.col(capsule.a), b = joints.col(capsule.b);
+    if (PointSegmentDistance(p, a, b) < capsule.radius_mm) continue;  // inside it
+    const double d = SegmentSegmentDistance(camera_center, ray_end, a, b);
+    if (d >= capsule.radius_mm) continue;
+    degree = std::max(degree, std::min(1.0, (capsule.radius_mm - d) /
+                                                (options.softness * capsule.radius_mm)));
+  }
+  return degree;
+}
+
+DetectorModel::DetectorModel(const Skeleton& skeleton, const DetectorOptions& detector,
+                             const CropOptions& crop)
+    : skeleton_(skeleton),
+      detector_(detector),
+      crop_(crop),
+      capsules_(BuildCapsules(skeleton, detector.occlusion)),
+      mirror_(MirrorJoints(skeleton)) {
+  const int num_joints = skeleton.num_joints();
+  std::vector<std::vector<int>> neighbours(num_joints);
+  for (const Bone& bone : skeleton.bones) {
+    neighbours[bone.parent].push_back(bone.child);
+    neighbours[bone.child].push_back(bone.parent);
+  }
+  nearby_bones_.resize(num_joints);
+  for (int j = 0; j < num_joints; ++j) {
+    for (int b = 0; b < skeleton.num_bones(); ++b) {
+      const Bone& bone = skeleton.bones[b];
+      bool near = bone.parent == j || bone.child == j;
+      for (int n : neighbours[j]) near = near || bone.parent == n || bone.child == n;
+      if (near) nearby_bones_[j].push_back(b);
+    }
+  }
+}
+
+void DetectorModel::AddBlob(const Eigen::Vector2d& center, double sigma, double amplitude,
+                            float* map) const {
+  const int size = crop_.heatmap_size;
+  if (!(amplitude > 0) || !center.allFinite()) return;
+  const double radius = detector_.truncate_sigmas * sigma;
+  const int x0 = std::max(0, static_cast<int>(std::ceil(center.x() - radius)));
+  const int x1 = std::min(size - 1, static_cast<int>(std::floor(center.x() + radius)));
+  const int y0 = std::max(0, static_cast<int>(std::ceil(center.y() - radius)));
+  const int y1 = std::min(size - 1, static_cast<int>(std::floor(center.y() + radius)));
+  const double inv = -0.5 / (sigma * sigma);
+  const double radius2 = radius * radius;
+  for (int y = y0; y <= y1; ++y) {
+    const double dy2 = (y - center.y()) * (y - center.y());
+    for (int x = x0; x <= x1; ++x) {
+      const double d2 = dy2 + (x - center.x()) * (x - center.x());
+      if (d2 > radius2) continue;
+      const float value = static_cast<float>(amplitude * std::exp(d2 * inv));
+      float& cell = map[y * size + x];
+      cell = std::max(cell, value);
+    }
+  }
+}
+
+DetectorModel::Output DetectorModel::Render(const std::vector<Camera>& cameras,
+                                            const Eigen::Matrix3Xd& joints,
+                                            std::mt19937_64* rng) const {
+  const int num_views = static_cast<int>(cameras.size());
+  const int num_joints = skeleton_.num_joints();
+  const int size = crop_.heatmap_size;
+  Output output;
+  output.heatmaps = HeatmapStack(num_views, num_joints, size, size);
+  output.occlusion = Eigen::MatrixXd::Zero(num_views, num_joints);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  const double sigma = detector_.blob_sigma_px;
+  for (int v = 0; v < num_views; ++v) {
+    const Camera& camera = cameras[v];
+    const Affine2d affine = CropAffine(camera, joints.col(0), crop_, rng);
+    output.heatmaps.set_heatmap_from_image(v, affine);
+    auto to_heatmap = [&](const Eigen::Vector3d& point) -> std::optional<Eigen::Vector2d> {
+      const std::optional<Eigen::Vector2d> pixel = camera.Project(point);
+      if (!pixel || !pixel->allFinite()) return std::nullopt;
+      return Eigen::Vector2d(affine.leftCols<2>() * *pixel + affine.col(2));
+    };
+    std::vector<std::optional<Eigen::Vector2d>> truth(num_joints);
+    for (int j = 0; j < num_joints; ++j) truth[j] = to_heatmap(joints.col(j));
+    if (detector_.ideal) {
+      for (int j = 0; j < num_joints; ++j) {
+        if (truth[j]) AddBlob(*truth[j], sigma, 1.0, output.heatmaps.map(v, j));
+      }
+      continue;
+    }
+    // Per joint: occlusion, noisy centre, amplitude and possibly a wrong peak.
+    std::vector<Eigen::Vector2d> center(num_joints, Eigen::Vector2d::Constant(NAN));
+    std::vector<double> amplitude(num_joints, 0.0);
+    std::vector<std::optional<Eigen::Vector2d>> wrong(num_joints);
+    for (int j = 0; j < num_joints; ++j) {
+      const GroupDetectorOptions& g = detector_.groups[static_cast<int>(skeleton_.groups[j])];
+      const double degree =
+          detector_.occlusion.enabled
+              ? OcclusionDegree(joints, j, camera.center_in_world, capsules_, detector_.occlusion)
+              : 0.0;
+      output.occlusion(v, j) = degree;
+      const double noise = g.noise_visible_px + degree * (g.noise_occluded_px - g.noise_visible_px);
+      const double peak = g.peak_visible + degree * (g.peak_occluded - g.peak_visible);
+      const double p_wrong = g.wrong_visible + degree * (g.wrong_occluded - g.wrong_visible);
+      // Draw every random number whatever the branch, so streams stay aligned.
+      const double nx = normal(*rng), ny = normal(*rng);
+      const double u_wrong = uniform(*rng), u_kind = uniform(*rng), u_bone = uniform(*rng);
+      const double u_along = uniform(*rng);
+      const double wx = normal(*rng), wy = normal(*rng);
+      if (!truth[j]) continue;
+      Eigen::Vector2d offset = noise * Eigen::Vector2d(nx, ny);
+      const double length = offset.norm();
+      if (length > 1e-12) {
+        offset *= detector_.noise_limit_px * std::tanh(length / detector_.noise_limit_px) / length;
+      }
+      center[j] = *truth[j] + offset;
+      amplitude[j] = peak;
+      if (u_wrong < p_wrong) {
+        std::optional<Eigen::Vector2d> place;
+        if (mirror_[j] >= 0 && u_kind < detector_.wrong_mirror_fraction) {
+          place = to_heatmap(joints.col(mirror_[j]));
+        } else if (!nearby_bones_[j].empty()) {
+          const std::vector<int>& bones = nearby_bones_[j];
+          const int b = bones[std::min<int>(bones.size() - 1, static_cast<int>(u_bone * bones.size()))];
+          const double s = 0.2 + 0.6 * u_along;
+          const Bone& bone = skeleton_.bones[b];
+          place = to_heatmap((1.0 - s) * joints.col(bone.parent) + s * joints.col(bone.child));
+        }
+        if (place) wrong[j] = *place + g.noise_visible_px * Eigen::Vector2d(wx, wy);
+      }
+    }
+    // Left/right swaps: one draw per pair.
+    for (int j = 0; j < num_joints; ++j) {
+      const int m = mirror_[j];
+      if (m < j) continue;
+      const double u = uniform(*rng);
+      const double p_swap = detector_.groups[static_cast<int>(skeleton_.groups[j])].swap;
+      if (u < p_swap && truth[j] && truth[m]) {
+        std::swap(center[j], center[m]);
+        std::swap(wrong[j], wrong[m]);
+      }
+    }
+    for (int j = 0; j < num_joints; ++j) {
+      float* map = output.heatmaps.map(v, j);
+      if (wrong[j]) {
+        AddBlob(center[j], sigma, amplitude[j] * detector_.wrong_true_fraction, map);
+        AddBlob(*wrong[j], sigma, amplitude[j], map);
+      } else {
+        AddBlob(center[j], sigma, amplitude[j], map);
+      }
+      // Clutter.
+      if (detector_.clutter.blobs_per_map > 0) {
+        std::poisson_distribution<int> count(detector_.clutter.blobs_per_map);
+        const int n = count(*rng);
+        for (int k = 0; k < n; ++k) {
+          const Eigen::Vector2d at(uniform(*rng) * (size - 1), uniform(*rng) * (size - 1));
+          const double a = uniform(*rng) * detector_.clutter.peak_max;
+          AddBlob(at, detector_.clutter.sigma_px, a, map);
+        }
+      }
+    }
+  }
+  return output;
+}
+
+}  // namespace orpose::sim

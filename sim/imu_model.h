@@ -1,0 +1,58 @@
+#ifndef ORPOSE_SIM_IMU_MODEL_H_
+#define ORPOSE_SIM_IMU_MODEL_H_
+
+#include <random>
+#include <vector>
+
+#include "Eigen/Core"
+#include "absl/status/status.h"
+#include "core/config.h"
+#include "core/imu.h"
+#include "core/skeleton.h"
+#include "yaml-cpp/yaml.h"
+
+namespace orpose::sim {
+
+// Simulated IMU limb directions. For sensor b with true direction d (child − parent, unit):
+//   d̂ = R_z(ψ_b(t)) · R_white(t) · B(t) · M_b · B(t)ᵀ · d
+// where M_b is a fixed misalignment (a turn by an angle uniform in
+// [misalignment_min_deg, misalignment_max_deg] about a random axis), B(t) the subject's
+// heading frame (from the hips: the horizontal left axis, world Z up), so the misalignment
+// turns with the body as a mounting error does; ψ_b a heading drift about world Z following an
+// Ornstein–Uhlenbeck walk, dψ = −ψ/τ dt + σ_d dW (τ = heading_reversion_s; τ = 0 is a pure
+// random walk from 0), started from its stationary law σ_d √(τ/2) and reset per sequence;
+// R_white a per-frame turn with N(0, white_noise_deg²) per axis. `ideal`: d̂ = d.
+struct ImuNoiseOptions {
+  bool ideal = false;
+  double misalignment_min_deg = 2.0;          // degrees
+  double misalignment_max_deg = 6.0;          // degrees
+  double heading_drift_deg_per_sqrt_s = 0.8;  // σ_d, degrees / √s
+  double heading_reversion_s = 20.0;          // τ, seconds (0: pure random walk)
+  double white_noise_deg = 1.0;               // per axis, degrees
+};
+
+absl::Status ParseImuNoiseOptions(const ConfigNode& node, ImuNoiseOptions* options);
+YAML::Node ImuNoiseOptionsToYaml(const ImuNoiseOptions& options);
+
+// One rig of sensors: the fixed misalignments are drawn once (per dataset).
+class ImuNoiseModel {
+ public:
+  ImuNoiseModel(const Skeleton& skeleton, const ImuNoiseOptions& options, std::mt19937_64* rng);
+
+  // Directions of every frame of one sequence (frames `dt_s` seconds apart); a fresh drift.
+  std::vector<ImuDirections> SimulateSequence(const std::vector<Eigen::Matrix3Xd>& poses,
+                                              double dt_s, std::mt19937_64* rng) const;
+
+ private:
+  const Skeleton& skeleton_;
+  const ImuNoiseOptions options_;
+  std::vector<Eigen::Matrix3d> misalignment_;  // per sensor, in the heading frame
+  int left_hip_ = -1, right_hip_ = -1;
+};
+
+// Angle (degrees) between two unit directions; NaN when either is missing.
+double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
+
+}  // namespace orpose::sim
+
+#endif  // ORPOSE_SIM_IMU_MODEL_H_
