@@ -1,9 +1,10 @@
 // Time per pose of `psm` and `orpsm` at the paper's settings: 4 views, the 16 joints of
 // totalcapture16, 64 × 64 heatmaps, a first level of bins³ (16, 24, 32) and 10 recursive
 // levels of 2 × 2 × 2, on one thread. The root is triangulated (the default protocol), so
-// each solve includes that too. Counters: ms_per_pose (wall clock), peak_rss_mb (the
-// process's maximum resident set so far, getrusage; benchmarks run in increasing grid size so
-// each figure is the peak up to and including that size).
+// each solve includes that too. Time = wall clock per pose, CPU = this thread's CPU time per
+// pose (the figure to read on a shared machine). Counter peak_rss_mb: the process's maximum
+// resident set so far (getrusage); benchmarks run in increasing grid size, so each figure is
+// the peak up to and including that size.
 //
 //   build-psm/bin/bench_psm --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 
@@ -80,9 +81,6 @@ void BM_Psm(benchmark::State& state, const std::string& type, int bins) {
     benchmark::DoNotOptimize(result->pose.joints.data());
     f = (f + 1) % scene.frames.size();
   }
-  state.counters["ms_per_pose"] =
-      benchmark::Counter(state.iterations() * 1e-3, benchmark::Counter::kIsRate |
-                                                        benchmark::Counter::kInvert);
   state.counters["peak_rss_mb"] = PeakRssMb();
 }
 
@@ -94,8 +92,7 @@ int main(int argc, char** argv) {
     for (const std::string type : {"psm", "orpsm"}) {
       benchmark::RegisterBenchmark(("BM_" + type + "/bins:" + std::to_string(bins)).c_str(),
                                    orpose::BM_Psm, type, bins)
-          ->Unit(benchmark::kMillisecond)
-          ->UseRealTime();
+          ->Unit(benchmark::kMillisecond);
     }
   }
   benchmark::Initialize(&argc, argv);

@@ -1,6 +1,7 @@
 #include "solvers/psm_solver.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -40,6 +41,19 @@ double StencilPotential(const Eigen::Vector3d& offset_mm, const void* context) {
   const auto* limb = static_cast<const LimbContext*>(context);
   return OrientationPotentialValue(*limb->options, Eigen::Vector3d::Zero(), offset_mm,
                                    limb->imu_direction);
+}
+
+// acc[j] += the bilinear blend of the four joint-interleaved taps at t00 (row stride
+// `row_stride`, joint stride 1, the next pixel `joints` further).
+__attribute__((target_clones("avx512f", "avx2", "default"))) void AccumulateTaps(
+    const float* t00, size_t row_stride, int joints, float w00, float w01, float w10, float w11,
+    float* acc) {
+  const float* t01 = t00 + joints;
+  const float* t10 = t00 + row_stride;
+  const float* t11 = t10 + joints;
+  for (int j = 0; j < joints; ++j) {
+    acc[j] += w00 * t00[j] + w01 * t01[j] + w10 * t10[j] + w11 * t11[j];
+  }
 }
 
 // The unary of one joint at `point` from every view: mean of the sampled heatmaps.
@@ -133,7 +147,8 @@ double ReferencePairwise(const Eigen::Vector3d& parent, const Eigen::Vector3d& c
 
 // Per-frame buffers kept between solves.
 struct PsmSolver::Impl {
-  std::vector<float> transposed;  // per view: (H+2)·(W+2)·J, joint-interleaved, zero border
+  std::vector<float> transposed;  // one view: (H+2)·(W+2)·J, joint-interleaved, zero border
+  std::array<int, 3> transposed_shape = {-1, -1, -1};  // H, W, J of `transposed`
   std::vector<float> accumulator;  // N³ · J
   std::vector<std::vector<float>> unary;
   std::shared_ptr<psm::GridWorkspace> workspace = psm::NewGridWorkspace();
@@ -153,16 +168,20 @@ void PsmSolver::Impl::GridUnary(const std::vector<Camera>& cameras, const Heatma
   const size_t map_size = static_cast<size_t>(height + 2) * padded_width * num_joints;
   accumulator.assign(n3 * num_joints, 0.0f);
   transposed.resize(map_size);
+  // Joint-interleaved copy with a one-pixel zero border: the bilinear taps of all joints at
+  // one pixel are contiguous. The border stays zero between views and frames.
+  if (transposed_shape != std::array<int, 3>{height, width, num_joints}) {
+    transposed.assign(map_size, 0.0f);
+    transposed_shape = {height, width, num_joints};
+  }
   for (int v = 0; v < num_views; ++v) {
-    // Joint-interleaved copy with a one-pixel zero border: the bilinear taps of all joints
-    // at one pixel are contiguous.
-    std::fill(transposed.begin(), transposed.end(), 0.0f);
-    for (int j = 0; j < num_joints; ++j) {
-      const float* map = heatmaps.map(v, j);
-      for (int y = 0; y < height; ++y) {
-        float* out = transposed.data() + (static_cast<size_t>(y + 1) * padded_width + 1) * num_joints + j;
-        const float* in = map + static_cast<size_t>(y) * width;
-        for (int x = 0; x < width; ++x) out[static_cast<size_t>(x) * num_joints] = in[x];
+    for (int y = 0; y < height; ++y) {
+      float* out = transposed.data() + (static_cast<size_t>(y + 1) * padded_width + 1) * num_joints;
+      const size_t row = static_cast<size_t>(y) * width;
+      // One output row (W·J floats) stays in L1 while the J input rows are spread into it.
+      for (int j = 0; j < num_joints; ++j) {
+        const float* in = heatmaps.map(v, j) + row;
+        for (int x = 0; x < width; ++x) out[static_cast<size_t>(x) * num_joints + j] = in[x];
       }
     }
     const Camera& camera = cameras[v];
@@ -190,14 +209,8 @@ void PsmSolver::Impl::GridUnary(const std::vector<Camera>& cameras, const Heatma
           const float w00 = (1.0f - ax) * (1.0f - ay), w01 = ax * (1.0f - ay),
                       w10 = (1.0f - ax) * ay, w11 = ax * ay;
           const size_t tap = (static_cast<size_t>(fy + 1) * padded_width + (fx + 1)) * num_joints;
-          const float* t00 = transposed.data() + tap;
-          const float* t01 = t00 + num_joints;
-          const float* t10 = t00 + static_cast<size_t>(padded_width) * num_joints;
-          const float* t11 = t10 + num_joints;
-          float* acc = accumulator.data() + bin * num_joints;
-          for (int j = 0; j < num_joints; ++j) {
-            acc[j] += w00 * t00[j] + w01 * t01[j] + w10 * t10[j] + w11 * t11[j];
-          }
+          AccumulateTaps(transposed.data() + tap, static_cast<size_t>(padded_width) * num_joints,
+                         num_joints, w00, w01, w10, w11, accumulator.data() + bin * num_joints);
         }
       }
     }
