@@ -66,23 +66,25 @@ absl::StatusOr<Eigen::Vector3d> Dlt(const std::vector<Camera>& cameras,
   spread = std::sqrt(spread / n);
   if (!(spread > 1e-6)) spread = 1000.0;
 
-  Eigen::MatrixXd a(2 * n, 4);
+  // The null vector of the stacked rows A is the eigenvector of AᵀA (4 × 4, no allocation)
+  // with the smallest eigenvalue; the conditioning keeps AᵀA well scaled.
+  Eigen::Matrix4d normal = Eigen::Matrix4d::Zero();
   for (int i = 0; i < n; ++i) {
     const NormalizedObservation& o = observations[i];
     const Camera& camera = cameras[o.view];
     const Eigen::Matrix3d& r = camera.cam_from_world;
-    // x (r₃·(X − C)) − r₁·(X − C) = 0 and the same for y, with X = m + s X'.
-    const Eigen::RowVector3d row_x = o.normalized.x() * r.row(2) - r.row(0);
-    const Eigen::RowVector3d row_y = o.normalized.y() * r.row(2) - r.row(1);
     const Eigen::Vector3d offset = centroid - camera.center_in_world;
-    a.block<1, 3>(2 * i, 0) = o.weight * spread * row_x;
-    a(2 * i, 3) = o.weight * row_x.dot(offset);
-    a.block<1, 3>(2 * i + 1, 0) = o.weight * spread * row_y;
-    a(2 * i + 1, 3) = o.weight * row_y.dot(offset);
+    // x (r₃·(X − C)) − r₁·(X − C) = 0 and the same for y, with X = m + s X'.
+    for (int axis = 0; axis < 2; ++axis) {
+      const Eigen::RowVector3d row3 = o.normalized(axis) * r.row(2) - r.row(axis);
+      Eigen::Vector4d row;
+      row << o.weight * spread * row3.transpose(), o.weight * row3.dot(offset);
+      normal.noalias() += row * row.transpose();
+    }
   }
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeFullV);
-  const Eigen::Vector4d h = svd.matrixV().col(3);
-  if (!(std::abs(h(3)) > 1e-12 * h.head<3>().norm())) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eigen(normal);
+  const Eigen::Vector4d h = eigen.eigenvectors().col(0);
+  if (eigen.info() != Eigen::Success || !(std::abs(h(3)) > 1e-12 * h.head<3>().norm())) {
     return absl::InvalidArgumentError(
         "triangulation: the rays are parallel (the point is at infinity)");
   }

@@ -19,8 +19,10 @@ struct Observation2D {
 
 // Weighted linear (DLT) triangulation: each observation's pixel is undistorted through the
 // camera model and contributes its two rows of x × (P X) = 0, scaled by its weight, to a
-// homogeneous least-squares system solved by SVD. Fails when fewer than two observations
-// have positive weight or the point lands behind a camera used.
+// homogeneous least-squares system (world coordinates conditioned by the camera centres'
+// centroid and spread) solved as the smallest eigenvector of AᵀA. Fails when fewer than two
+// observations have positive weight, the rays are parallel, or the point lands behind a
+// camera used.
 absl::StatusOr<Eigen::Vector3d> TriangulateDlt(const std::vector<Camera>& cameras,
                                                const std::vector<Observation2D>& observations);
 

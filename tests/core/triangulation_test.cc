@@ -112,6 +112,21 @@ TEST(TriangulateDltTest, PointBehindTheCamerasIsAnError) {
   EXPECT_THAT(result.status().message(), HasSubstr("behind camera"));
 }
 
+TEST(TriangulateDltTest, ParallelRaysAreAnError) {
+  std::vector<Camera> cameras(2);
+  for (Camera& c : cameras) {
+    c.fx = c.fy = 1000;
+    c.cx = c.cy = 500;
+    c.width = c.height = 1000;
+  }
+  cameras[1].center_in_world = Eigen::Vector3d(1000, 0, 0);
+  const std::vector<Observation2D> observations = {{0, Eigen::Vector2d(500, 500), 1.0},
+                                                   {1, Eigen::Vector2d(500, 500), 1.0}};
+  const absl::StatusOr<Eigen::Vector3d> result = TriangulateDlt(cameras, observations);
+  ASSERT_FALSE(result.ok());
+  EXPECT_THAT(result.status().message(), HasSubstr("parallel"));
+}
+
 TEST(TriangulateRobustTest, RejectsOneWrongView) {
   const std::vector<Camera> cameras = DistortedRing(5);
   const Eigen::Vector3d point(120, -60, 1300);
