@@ -2,6 +2,7 @@
 #define ORPOSE_FACTORS_HEATMAP_FACTOR_H_
 
 #include <cmath>
+#include <optional>
 #include <vector>
 
 #include "ceres/autodiff_cost_function.h"
@@ -26,16 +27,23 @@ class HeatmapInterpolator {
   HeatmapInterpolator(const HeatmapInterpolator&) = delete;
   HeatmapInterpolator& operator=(const HeatmapInterpolator&) = delete;
 
+  // Replaces the map, reusing the storage (a solver keeps its interpolators across frames).
+  void Assign(const float* map, int height, int width, const Affine2d& heatmap_from_image);
+  void Assign(const HeatmapStack& heatmaps, int view, int joint);
+
   int height() const { return height_; }
   int width() const { return width_; }
-  double max_value() const { return max_value_; }  // the map's largest value (>= 0)
+  double max_value() const { return max_value_; }  // the map's largest sample (>= 0)
+  // The interpolant's maximum, searched within one pixel of the largest sample (>= max_value):
+  // between samples the bicubic surface rises above the samples near an off-grid peak.
+  double peak_value() const { return peak_value_; }
   const Affine2d& heatmap_from_image() const { return heatmap_from_image_; }
 
   // The bicubic value at heatmap pixel (x, y); T is double or a ceres::Jet.
   template <typename T>
   T Sample(const T& x, const T& y) const {
     T value;
-    interpolator_.Evaluate(y, x, &value);
+    interpolator_->Evaluate(y, x, &value);
     return value;
   }
 
@@ -52,12 +60,15 @@ class HeatmapInterpolator {
  private:
   using Grid = ceres::Grid2D<float, 1>;
 
-  const int height_, width_;
-  const Affine2d heatmap_from_image_;
+  int height_ = 0, width_ = 0;
+  Affine2d heatmap_from_image_;
   std::vector<float> padded_;  // (height + 2 kPadding) × (width + 2 kPadding), row-major
   double max_value_ = 0.0;
-  Grid grid_;
-  ceres::BiCubicInterpolator<Grid> interpolator_;
+  double peak_value_ = 0.0;
+  // Rebuilt by Assign (Grid2D keeps a pointer into padded_; the interpolator a reference to
+  // grid_), which is why the class is neither copyable nor movable.
+  std::optional<Grid> grid_;
+  std::optional<ceres::BiCubicInterpolator<Grid>> interpolator_;
 };
 
 // The continuous version of the PSM unary: the heatmap read at the joint's projection
@@ -67,7 +78,9 @@ class HeatmapInterpolator {
 //   u   = −2 log((h + ε) / (h_max + ε)),  ε = floor · h_max
 //   r   = sqrt(u + δ) − sqrt(δ),           δ = kDelta
 //
-// h_max is the map's maximum. For a Gaussian map h = h_max exp(−d²/2σ²) (d in heatmap
+// h_max is the interpolant's maximum (HeatmapInterpolator::peak_value; using the largest
+// sample instead would leave a flat top of up to a pixel where the surface overshoots it).
+// For a Gaussian map h = h_max exp(−d²/2σ²) (d in heatmap
 // pixels) this gives u ≈ d²/σ², so r ≈ d/σ: a reprojection error in units of the blob's
 // width that never needs a peak to be extracted. r is 0 at the map's maximum, smooth there
 // (δ removes the square root's infinite slope) and bounded by sqrt(−2 log(floor) + δ) far
@@ -79,13 +92,13 @@ class HeatmapFactor {
   static constexpr double kDelta = 1e-4;
   static constexpr double kDefaultFloor = 1e-3;
 
-  // `camera` and `heatmap` must outlive the cost function; heatmap.max_value() > 0.
+  // `camera` and `heatmap` must outlive the cost function; heatmap.peak_value() > 0.
   HeatmapFactor(const Camera* camera, const HeatmapInterpolator* heatmap,
                 double floor = kDefaultFloor)
       : camera_(camera),
         heatmap_(heatmap),
-        epsilon_(floor * heatmap->max_value()),
-        log_top_(std::log(heatmap->max_value() + floor * heatmap->max_value())),
+        epsilon_(floor * heatmap->peak_value()),
+        log_top_(std::log(heatmap->peak_value() + floor * heatmap->peak_value())),
         bound_(std::sqrt(-2.0 * std::log(floor / (1.0 + floor)) + kDelta) - std::sqrt(kDelta)) {}
 
   template <typename T>
@@ -101,7 +114,7 @@ class HeatmapFactor {
     heatmap_->ImageToHeatmap(pixel_in_image, pixel_in_heatmap);
     T h = heatmap_->Sample(pixel_in_heatmap[0], pixel_in_heatmap[1]);
     if (h < T(0.0)) h = T(0.0);
-    const T h_max(heatmap_->max_value());
+    const T h_max(heatmap_->peak_value());
     if (h > h_max) h = h_max;
     T u = T(-2.0) * (log(h + T(epsilon_)) - T(log_top_));
     if (u < T(0.0)) u = T(0.0);

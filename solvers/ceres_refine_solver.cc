@@ -67,7 +67,11 @@ absl::Status ValidateProblem(const PoseProblem& problem) {
 CeresRefineOptions::CeresRefineOptions() {
   solver.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   solver.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  solver.max_num_iterations = 50;
+  // The heatmap residual is a distance (a cone at each map's peak), so Gauss–Newton converges
+  // linearly in the last sub-millimetre; these defaults stop there (tests/bench: < 1 mm).
+  solver.max_num_iterations = 15;
+  solver.function_tolerance = 1e-4;
+  solver.parameter_tolerance = 1e-6;
   solver.num_threads = 1;
   solver.logging_type = ceres::SILENT;
 }
@@ -104,7 +108,7 @@ absl::StatusOr<SolveResult> CeresRefineSolver::Solve(const PoseProblem& problem)
 
   Eigen::Matrix3Xd joints = problem.initial->joints;  // the parameter blocks, column j = X_j
   LossPool losses;
-  std::vector<std::unique_ptr<HeatmapInterpolator>> interpolators;
+  size_t num_interpolators = 0;  // interpolators_[0, num_interpolators) serve this frame
   ceres::Problem::Options problem_options;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem ceres_problem(problem_options);
@@ -117,16 +121,21 @@ absl::StatusOr<SolveResult> CeresRefineSolver::Solve(const PoseProblem& problem)
       double* joint = joints.col(j).data();
       if (options_.data_term == CeresRefineOptions::DataTerm::kHeatmap) {
         if (options_.heatmap.weight == 0.0) continue;
-        auto interpolator = std::make_unique<HeatmapInterpolator>(heatmaps, v, j);
+        if (num_interpolators == interpolators_.size()) {
+          interpolators_.push_back(std::make_unique<HeatmapInterpolator>(heatmaps, v, j));
+        } else {
+          interpolators_[num_interpolators]->Assign(heatmaps, v, j);
+        }
+        const HeatmapInterpolator* interpolator = interpolators_[num_interpolators].get();
         const double confidence = interpolator->max_value();
         if (!(confidence > 0.0) || confidence < options_.min_confidence) continue;
+        ++num_interpolators;
         ceres::CostFunction* cost =
-            HeatmapFactor::Create(&camera, interpolator.get(), options_.heatmap_floor);
+            HeatmapFactor::Create(&camera, interpolator, options_.heatmap_floor);
         // r / σ enters as the weight 1/σ² on the squared residual (the loss sees r itself).
         const double weight =
             options_.heatmap.weight * confidence / (options_.heatmap.sigma * options_.heatmap.sigma);
         ceres_problem.AddResidualBlock(cost, losses.Get(options_.heatmap.loss, weight), joint);
-        interpolators.push_back(std::move(interpolator));
       } else {
         if (options_.keypoint.weight == 0.0) continue;
         const HeatmapPeak peak = FindPeak(heatmaps, v, j);

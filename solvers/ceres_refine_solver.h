@@ -2,10 +2,12 @@
 #define ORPOSE_SOLVERS_CERES_REFINE_SOLVER_H_
 
 #include <memory>
+#include <vector>
 
 #include "absl/status/statusor.h"
 #include "ceres/solver.h"
 #include "core/config.h"
+#include "factors/heatmap_factor.h"
 #include "solvers/ceres_options.h"
 #include "solvers/pose_solver.h"
 
@@ -38,7 +40,8 @@ struct CeresRefineOptions {
   // imu_orientation: {weight, sigma_deg, loss, loss_scale}; default σ 10°, held in radians.
   TermOptions imu_orientation{1.0, 0.17453292519943295, {}};
   // ceres: {...} (solvers/ceres_options.h); defaults DENSE_NORMAL_CHOLESKY,
-  // LEVENBERG_MARQUARDT, 50 iterations, one thread.
+  // LEVENBERG_MARQUARDT, max_iterations 15, function_tolerance 1e-4, parameter_tolerance 1e-6,
+  // one thread.
   ceres::Solver::Options solver;
 
   CeresRefineOptions();
@@ -46,6 +49,7 @@ struct CeresRefineOptions {
   static absl::StatusOr<CeresRefineOptions> FromConfig(const ConfigNode& node);
 };
 
+// Not thread-safe: one instance per thread (it reuses its heatmap buffers across frames).
 class CeresRefineSolver : public PoseSolver {
  public:
   explicit CeresRefineSolver(const CeresRefineOptions& options) : options_(options) {}
@@ -53,6 +57,7 @@ class CeresRefineSolver : public PoseSolver {
 
  private:
   const CeresRefineOptions options_;
+  std::vector<std::unique_ptr<HeatmapInterpolator>> interpolators_;
 };
 
 absl::StatusOr<std::unique_ptr<PoseSolver>> CreateCeresRefineSolver(const ConfigNode& options);
