@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "Eigen/Geometry"
+#include "ceres/jet.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 
@@ -161,6 +162,29 @@ INSTANTIATE_TEST_SUITE_P(Models, UndistortTest,
                          ::testing::Values(Distortion::kNone, Distortion::kOpenCv,
                                            Distortion::kH36m),
                          [](const auto& info) { return std::string(DistortionName(info.param)); });
+
+TEST_P(UndistortTest, TemplatedProjectionWorksWithJets) {
+  Camera camera = SimpleCamera(GetParam());
+  camera.cam_from_world = Eigen::AngleAxisd(0.2, Eigen::Vector3d(0, 1, 1).normalized()).toRotationMatrix();
+  camera.center_in_world = Eigen::Vector3d(-50, 30, -900);
+  using Jet = ceres::Jet<double, 3>;
+  const Eigen::Vector3d point(120, -80, 1400);
+  Jet point_jet[3], pixel_jet[2];
+  for (int i = 0; i < 3; ++i) point_jet[i] = Jet(point(i), i);
+  ASSERT_TRUE(camera.ProjectToPixel(point_jet, pixel_jet));
+  const Eigen::Vector2d pixel = *camera.Project(point);
+  EXPECT_NEAR(pixel_jet[0].a, pixel.x(), 1e-9);
+  EXPECT_NEAR(pixel_jet[1].a, pixel.y(), 1e-9);
+  const double h = 1e-4;
+  for (int i = 0; i < 3; ++i) {
+    Eigen::Vector3d plus = point, minus = point;
+    plus(i) += h;
+    minus(i) -= h;
+    const Eigen::Vector2d numeric = (*camera.Project(plus) - *camera.Project(minus)) / (2 * h);
+    EXPECT_NEAR(pixel_jet[0].v(i), numeric.x(), 1e-6);
+    EXPECT_NEAR(pixel_jet[1].v(i), numeric.y(), 1e-6);
+  }
+}
 
 TEST(CameraTest, UndistortionFailsClearlyBeyondTheInvertibleRange) {
   // r' = r (1 − 0.5 r²) peaks at r' ≈ 0.544: a distorted radius of 0.8 has no preimage.

@@ -6,6 +6,7 @@
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/testing/scene.h"
 
 namespace orpose {
 namespace {
@@ -210,6 +211,20 @@ TEST(BoneLengthsTest, LengthsAndTheirMean) {
   const absl::StatusOr<std::vector<double>> wrong = MeanBoneLengths(s, {a, Eigen::Matrix3Xd::Zero(3, 2)});
   ASSERT_FALSE(wrong.ok());
   EXPECT_THAT(wrong.status().message(), HasSubstr("pose 1 has 2 joints, expected 3"));
+}
+
+TEST(BoneLengthsTest, TheTestPoseKeepsItsBoneLengthsWhateverThePhase) {
+  for (const char* name : {"totalcapture16", "h36m17"}) {
+    const absl::StatusOr<Skeleton> s = LoadSkeletonPreset(name);
+    ASSERT_TRUE(s.ok());
+    const std::vector<double> rest =
+        BoneLengths(*s, testing::StandingPose(*s, Eigen::Vector3d::Zero(), 0.0));
+    for (double length : rest) EXPECT_GT(length, 50.0) << name;
+    const Eigen::Matrix3Xd moved = testing::StandingPose(*s, Eigen::Vector3d(300, 0, 1000), 2.0);
+    const std::vector<double> lengths = BoneLengths(*s, moved);
+    for (int b = 0; b < s->num_bones(); ++b) EXPECT_NEAR(lengths[b], rest[b], 1e-9) << name;
+    EXPECT_TRUE(moved.col(0).isApprox(Eigen::Vector3d(300, 0, 1000)));
+  }
 }
 
 TEST(BoneLengthsTest, FileRoundTrip) {
