@@ -319,6 +319,7 @@ absl::StatusOr<ExperimentResult> RunExperiment(const ExperimentRequest& request,
   std::vector<long> failures(num_stages, 0);
   double fusion_ms = 0.0;
   PckhAccumulator pckh(skeleton);
+  HeatmapFuser fuser(config.fusion);  // keeps its buffers and per-view geometry across frames
   const bool has_sequence_stage = config.stages.back().sequence_solver != nullptr;
   const Clock::time_point run_start = Clock::now();
   Clock::time_point last_progress = run_start;
@@ -326,8 +327,10 @@ absl::StatusOr<ExperimentResult> RunExperiment(const ExperimentRequest& request,
   for (std::size_t f = 0; f < num_frames; ++f) {
     ORPOSE_ASSIGN_OR_RETURN(Frame frame, reader->ReadFrame(rows[f]));
     const Clock::time_point fusion_start = Clock::now();
-    ORPOSE_RETURN_IF_ERROR(FuseHeatmaps(config.fusion, skeleton, header.cameras, bone_lengths,
+    if (config.fusion.type != FusionOptions::Type::kNone) {
+      ORPOSE_RETURN_IF_ERROR(fuser.Fuse(skeleton, header.cameras, bone_lengths,
                                         frame.imu_directions, &frame.heatmaps));
+    }
     fusion_ms += MillisecondsSince(fusion_start);
     if (frame.ground_truth.has_value()) pckh.Add(frame.heatmaps, header.cameras, *frame.ground_truth);
     truths[f] = frame.ground_truth;
