@@ -837,6 +837,17 @@ absl::Status Hdf5DatasetReader::OpenFrames() {
                    {Dim::kAny, "W"}},
                   absl::StrCat(" (", views, " cameras in ", kCameraNames, ", ", joints,
                                " joints in ", kJointNames, ")")));
+  // A frame is read into memory at once: refuse sizes that cannot be a heatmap stack.
+  constexpr hsize_t kMaxSide = 8192, kMaxFrameBytes = hsize_t{1} << 31;
+  if (heatmaps_.dims[3] == 0 || heatmaps_.dims[4] == 0 || heatmaps_.dims[3] > kMaxSide ||
+      heatmaps_.dims[4] > kMaxSide ||
+      Product(heatmaps_.dims, 1) * sizeof(float) > kMaxFrameBytes) {
+    return Invalid(path_, kHeatmaps,
+                   absl::StrCat("heatmaps of ", heatmaps_.dims[3], "×", heatmaps_.dims[4],
+                                " pixels (", ShapeString(heatmaps_.dims),
+                                "): expected 1 to ", kMaxSide, " pixels a side and at most ",
+                                kMaxFrameBytes >> 20, " MiB a frame"));
+  }
   num_frames_ = heatmaps_.dims[0];
   header_.heatmap_height = static_cast<int>(heatmaps_.dims[3]);
   header_.heatmap_width = static_cast<int>(heatmaps_.dims[4]);

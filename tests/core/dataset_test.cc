@@ -528,6 +528,24 @@ TEST_F(MalformedFileTest, WrongShape) {
                     HasSubstr("found [7,3,4,6]")));
 }
 
+TEST_F(MalformedFileTest, ImplausibleHeatmapSize) {
+  // Only the dataspace is declared (no data written), so the file stays small.
+  Delete("/frames/heatmaps");
+  const hsize_t dims[5] = {kFrames, kViews, kJoints, 100000, 100000};
+  const hsize_t chunk[5] = {1, 1, 1, 64, 64};
+  const hid_t space = H5Screate_simple(5, dims, nullptr);
+  const hid_t properties = H5Pcreate(H5P_DATASET_CREATE);
+  H5Pset_chunk(properties, 5, chunk);
+  const hid_t dataset = H5Dcreate2(file_, "/frames/heatmaps", H5T_IEEE_F32LE, space,
+                                   H5P_DEFAULT, properties, H5P_DEFAULT);
+  ASSERT_GE(dataset, 0);
+  H5Dclose(dataset);
+  H5Pclose(properties);
+  H5Sclose(space);
+  EXPECT_THAT(OpenStatus().message(),
+              AllOf(HasSubstr(path_), HasSubstr("/frames/heatmaps"), HasSubstr("8192")));
+}
+
 TEST_F(MalformedFileTest, WrongShapeOfPerFrameData) {
   Replace("/frames/ground_truth_mm", {kFrames - 1, kJoints, 3}, H5T_IEEE_F64LE);
   const absl::Status status = OpenStatus();
