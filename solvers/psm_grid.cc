@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <deque>
 #include <limits>
+#include <tuple>
 #include <memory>
 
 #include "absl/status/status.h"
@@ -50,7 +51,22 @@ class PaddedVolume {
     return (static_cast<int64_t>(d.z()) * np_ + d.y()) * np_ + d.x();
   }
   int row_stride() const { return np_; }
+  size_t level_size() const { return static_cast<size_t>(np_) * np_ * np_ + kSlack; }
   const float* data() const { return data_.data(); }
+
+  // Running maxima along the memory order: level k (stored k·level_size() after level 0)
+  // holds max(level0[i .. i + 2^k − 1]). Windows that cross a row are never queried.
+  void BuildMaxLevels(int levels) {
+    const size_t size = level_size();
+    if (data_.size() < levels * size) data_.resize(levels * size);
+    for (int k = 1; k < levels; ++k) {
+      const float* below = data_.data() + (k - 1) * size;
+      float* level = data_.data() + k * size;
+      const size_t half = size_t{1} << (k - 1);
+      for (size_t i = 0; i + half < size; ++i) level[i] = std::max(below[i], below[i + half]);
+      for (size_t i = size - half; i < size; ++i) level[i] = below[i];
+    }
+  }
 
  private:
   int n_ = -1, pad_ = -1, np_ = 0;
@@ -128,6 +144,15 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void StencilMaxMult
   StencilMaxBody<true>(src, n, offsets, values, count, out);
 }
 
+// Every offset has the same value (e.g. a limb without an orientation term).
+bool Uniform(const Stencil& stencil) {
+  if (stencil.values.empty()) return false;
+  for (float v : stencil.values) {
+    if (v != stencil.values.front()) return false;
+  }
+  return true;
+}
+
 bool InGrid(const Eigen::Vector3i& p, int n) {
   return p.x() >= 0 && p.y() >= 0 && p.z() >= 0 && p.x() < n && p.y() < n && p.z() < n;
 }
@@ -145,6 +170,10 @@ struct GridWorkspace {
   std::vector<int64_t> linear_offsets;
   std::vector<std::vector<float>> energy, message, outside;
   std::vector<float> rest;
+  std::vector<Eigen::Vector3i> signed_offsets;
+  std::vector<int64_t> run_offsets;  // of the running-max levels, for a uniform stencil
+  int levels = 1;
+  std::vector<float> uniform_values;
 };
 
 std::shared_ptr<GridWorkspace> NewGridWorkspace() { return std::make_shared<GridWorkspace>(); }
@@ -187,6 +216,9 @@ class GridTreeSolver {
   // domain also max with 0 when some in-grid state lies outside the stencil.
   void Message(const float* src, const Stencil& stencil, int sign, float* message);
   bool SomeStateUncovered(const Stencil& stencil, int sign, int state) const;
+  // Builds the run lookups of a uniform stencil into the workspace; false when they would
+  // not pay off.
+  bool UniformRunLookups(const Stencil& stencil, int sign);
 
   const int n_, n3_;
   const std::vector<int>& parents_;
@@ -224,9 +256,49 @@ void GridTreeSolver::Message(const float* src, const Stencil& stencil, int sign,
         if (SomeStateUncovered(stencil, sign, i)) message[i] = std::max(message[i], 0.0f);
       }
     }
-  } else {
+  } else if (!Uniform(stencil) || !UniformRunLookups(stencil, sign)) {
     StencilMaxAdd(padded_, n_, linear_offsets_.data(), stencil.values.data(), count, message);
+  } else {
+    // One value for every offset: the max over each x-run of the stencil is read from the
+    // running-max levels, two lookups per run (a sparse table), then the value is added.
+    padded_.BuildMaxLevels(ws_.levels);
+    ws_.uniform_values.assign(ws_.run_offsets.size(), stencil.values.front());
+    StencilMaxAdd(padded_, n_, ws_.run_offsets.data(), ws_.uniform_values.data(),
+                  static_cast<int>(ws_.run_offsets.size()), message);
   }
+}
+
+bool GridTreeSolver::UniformRunLookups(const Stencil& stencil, int sign) {
+  std::vector<Eigen::Vector3i>& signed_offsets = ws_.signed_offsets;
+  signed_offsets.clear();
+  for (const Eigen::Vector3i& d : stencil.offsets) signed_offsets.push_back(sign * d);
+  std::sort(signed_offsets.begin(), signed_offsets.end(),
+            [](const Eigen::Vector3i& a, const Eigen::Vector3i& b) {
+              return std::make_tuple(a.z(), a.y(), a.x()) < std::make_tuple(b.z(), b.y(), b.x());
+            });
+  ws_.run_offsets.clear();
+  ws_.levels = 1;
+  for (size_t begin = 0; begin < signed_offsets.size();) {
+    size_t end = begin + 1;
+    while (end < signed_offsets.size() && signed_offsets[end].z() == signed_offsets[begin].z() &&
+           signed_offsets[end].y() == signed_offsets[begin].y() &&
+           signed_offsets[end].x() == signed_offsets[end - 1].x() + 1) {
+      ++end;
+    }
+    const int width = static_cast<int>(end - begin);
+    int k = 0;
+    while ((2 << k) <= width) ++k;
+    ws_.levels = std::max(ws_.levels, k + 1);
+    const int64_t base = static_cast<int64_t>(k) * padded_.level_size();
+    const Eigen::Vector3i first = signed_offsets[begin];
+    const Eigen::Vector3i last_window = first + Eigen::Vector3i(width - (1 << k), 0, 0);
+    ws_.run_offsets.push_back(base + padded_.LinearOffset(first));
+    if (last_window != first) ws_.run_offsets.push_back(base + padded_.LinearOffset(last_window));
+    begin = end;
+  }
+  // Worth it when the lookups are clearly fewer than the offsets (the levels cost a pass
+  // over the padded volume each).
+  return 2 * ws_.run_offsets.size() < stencil.offsets.size();
 }
 
 absl::StatusOr<TreeResult> GridTreeSolver::Solve(const std::vector<std::vector<float>>& unary,
