@@ -1,8 +1,10 @@
 // ORN heatmap fusion (core/fusion.h), one frame, single thread: 4 views (ring rig,
 // 1920×1080), the totalcapture16 skeleton with its 8 IMU limbs (16 terms), 64×64 heatmaps,
 // K = 200 depths over [100, 10000] mm. The heatmaps are Gaussian blobs at the projected
-// joints on a low noise floor (so no sample is skipped because a map is zero: the work is
-// the same as for a detector's heatmaps). Each iteration fuses a fresh copy of the frame;
+// joints (σ = 2 px, cut at 5σ) on a uniform noise floor in [0, 0.02] (dense: no sample is
+// exactly zero, the worst case, like a network's raw output), or without it (*Sparse: the
+// exactly-zero background that the simulator's heatmaps have, about 90% of the pixels,
+// which the fusion skips exactly). Each iteration fuses a fresh copy of the frame;
 // the crop is the same in every iteration, so the per-view geometry (undistortion of the
 // pixel rays) is cached: BM_OrnFusionNewCrop measures the cost when every frame has a new
 // crop, as in a real sequence.
@@ -24,9 +26,9 @@ struct BenchScene {
   std::vector<double> bone_lengths;
 };
 
-const BenchScene& Scene(bool distorted) {
-  static BenchScene* scenes[2] = {nullptr, nullptr};
-  BenchScene*& scene = scenes[distorted ? 1 : 0];
+const BenchScene& Scene(bool distorted, bool sparse) {
+  static BenchScene* scenes[4] = {nullptr, nullptr, nullptr, nullptr};
+  BenchScene*& scene = scenes[(distorted ? 1 : 0) + (sparse ? 2 : 0)];
   if (scene != nullptr) return *scene;
   scene = new BenchScene;
   scene->skeleton = *LoadSkeletonPreset("totalcapture16");
@@ -45,7 +47,9 @@ const BenchScene& Scene(bool distorted) {
   scene->frame = testing::RenderFrame(scene->skeleton, scene->cameras, pose, 64, 2.0);
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<float> noise(0.0f, 0.02f);
-  for (float& value : scene->frame.heatmaps.values()) value += noise(rng);
+  if (!sparse) {
+    for (float& value : scene->frame.heatmaps.values()) value += noise(rng);
+  }
   scene->bone_lengths = BoneLengths(scene->skeleton, pose);
   return *scene;
 }
@@ -58,8 +62,8 @@ FusionOptions Options(FusionOptions::Type type, int stride) {
 }
 
 void RunFusion(benchmark::State& state, FusionOptions::Type type, bool distorted, int stride,
-               bool new_crop) {
-  const BenchScene& scene = Scene(distorted);
+               bool new_crop, bool sparse = false) {
+  const BenchScene& scene = Scene(distorted, sparse);
   HeatmapFuser fuser(Options(type, stride));
   HeatmapStack heatmaps = scene.frame.heatmaps;
   long frame = 0;
@@ -105,8 +109,17 @@ void BM_OrnSameView(benchmark::State& state) {
 void BM_OrnCrossViewStride2(benchmark::State& state) {
   RunFusion(state, FusionOptions::Type::kOrnCrossView, false, 2, false);
 }
+void BM_OrnCrossViewSparse(benchmark::State& state) {
+  RunFusion(state, FusionOptions::Type::kOrnCrossView, false, 1, false, true);
+}
+void BM_OrnCrossViewDistortedNewCropSparse(benchmark::State& state) {
+  RunFusion(state, FusionOptions::Type::kOrnCrossView, true, 1, true, true);
+}
+void BM_OrnSameViewSparse(benchmark::State& state) {
+  RunFusion(state, FusionOptions::Type::kOrnSameView, false, 1, false, true);
+}
 void BM_OrnCrossViewDirect(benchmark::State& state) {
-  const BenchScene& scene = Scene(false);
+  const BenchScene& scene = Scene(false, false);
   for (auto _ : state) {
     HeatmapStack heatmaps = scene.frame.heatmaps;
     const absl::Status status =
@@ -123,6 +136,9 @@ BENCHMARK(BM_OrnCrossViewDistorted)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OrnCrossViewDistortedNewCrop)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OrnSameView)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OrnCrossViewStride2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OrnCrossViewSparse)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OrnCrossViewDistortedNewCropSparse)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OrnSameViewSparse)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OrnCrossViewDirect)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace

@@ -8,6 +8,11 @@
 #include <limits>
 #include <utility>
 
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#define ORPOSE_FUSION_HAVE_AVX2 1
+#endif
+
 #include "Eigen/Geometry"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -358,14 +363,23 @@ absl::Status FuseHeatmapsDirect(const FusionOptions& options, const Skeleton& sk
 
 namespace {
 
-// Projection of camera-frame points into one target heatmap, in float.
+// Projection of camera-frame points into one target heatmap, in float, and the directions
+// of the half-planes that bound a heatmap rectangle's region in undistorted normalised
+// coordinates.
 struct TargetView {
   std::array<float, 6> heatmap_from_distorted;  // heatmap = G (x', y', 1)
   Distortion distortion = Distortion::kNone;
   float k1 = 0, k2 = 0, k3 = 0, p1 = 0, p2 = 0;
+  double valid_radius = kInfinity;
   float valid_radius2 = std::numeric_limits<float>::infinity();
-  std::array<std::array<float, 3>, 4> half_planes;  // (n_x, n_y, c): n·m ≤ c
   int width = 0, height = 0;
+  // distorted normalised = D (heatmap − g).
+  Eigen::Matrix2d distorted_from_heatmap = Eigen::Matrix2d::Identity();
+  Eigen::Vector2d heatmap_offset = Eigen::Vector2d::Zero();
+  // Outward unit normals of the images of the heatmap's x = const and y = const edges
+  // (order: y = y0, x = x1, y = y1, x = x0).
+  std::array<Eigen::Vector2d, 4> normals;
+  std::array<std::array<float, 2>, 4> normals_f;
 };
 
 // What a view's geometry was computed from; the cache key.
@@ -422,9 +436,9 @@ TargetView MakeTargetView(const Camera& camera, const Affine2d& heatmap_from_ima
   view.k3 = static_cast<float>(camera.k3);
   view.p1 = static_cast<float>(camera.p1);
   view.p2 = static_cast<float>(camera.p2);
-  const double valid_radius = LensValidRadius(camera);
-  view.valid_radius2 = std::isfinite(valid_radius)
-                           ? static_cast<float>(valid_radius * valid_radius)
+  view.valid_radius = LensValidRadius(camera);
+  view.valid_radius2 = std::isfinite(view.valid_radius)
+                           ? static_cast<float>(view.valid_radius * view.valid_radius)
                            : std::numeric_limits<float>::infinity();
   // heatmap = A (fx x' + cx, fy y' + cy) + a.
   const Eigen::Matrix2d a = heatmap_from_image.leftCols<2>();
@@ -436,66 +450,75 @@ TargetView MakeTargetView(const Camera& camera, const Affine2d& heatmap_from_ima
   view.heatmap_from_distorted = {static_cast<float>(g(0, 0)), static_cast<float>(g(0, 1)),
                                  static_cast<float>(g(0, 2)), static_cast<float>(g(1, 0)),
                                  static_cast<float>(g(1, 1)), static_cast<float>(g(1, 2))};
-
-  // The support of the bilinear map, (−1, W) × (−1, H), in distorted normalised coordinates
-  // is a parallelogram; its corners and outward edge normals.
-  const Eigen::Matrix2d g_linear = g.leftCols<2>();
-  const Eigen::Matrix2d distorted_from_heatmap = g_linear.inverse();
-  const Eigen::Vector2d g_offset = g.col(2);
-  const std::array<Eigen::Vector2d, 4> corners_in_heatmap = {
-      Eigen::Vector2d(-1.0, -1.0), Eigen::Vector2d(width, -1.0), Eigen::Vector2d(width, height),
-      Eigen::Vector2d(-1.0, height)};
-  std::array<Eigen::Vector2d, 4> corners;
-  for (int i = 0; i < 4; ++i) corners[i] = distorted_from_heatmap * (corners_in_heatmap[i] - g_offset);
-  Eigen::Vector2d centroid = (corners[0] + corners[1] + corners[2] + corners[3]) / 4.0;
-  std::array<Eigen::Vector2d, 4> normals;
-  std::array<double, 4> offsets;
+  view.distorted_from_heatmap = g.leftCols<2>().inverse();
+  view.heatmap_offset = g.col(2);
+  // A rectangle of the heatmap is a parallelogram in distorted normalised coordinates.
+  const std::array<Eigen::Vector2d, 4> corners = {
+      view.distorted_from_heatmap * (Eigen::Vector2d(0.0, 0.0) - view.heatmap_offset),
+      view.distorted_from_heatmap * (Eigen::Vector2d(1.0, 0.0) - view.heatmap_offset),
+      view.distorted_from_heatmap * (Eigen::Vector2d(1.0, 1.0) - view.heatmap_offset),
+      view.distorted_from_heatmap * (Eigen::Vector2d(0.0, 1.0) - view.heatmap_offset)};
+  const Eigen::Vector2d centroid = (corners[0] + corners[1] + corners[2] + corners[3]) / 4.0;
   for (int i = 0; i < 4; ++i) {
     const Eigen::Vector2d edge = corners[(i + 1) % 4] - corners[i];
     Eigen::Vector2d normal(edge.y(), -edge.x());
     normal.normalize();
-    if (normal.dot(corners[i] - centroid) < 0.0) normal = -normal;
-    normals[i] = normal;
-    offsets[i] = normal.dot(corners[i]);
+    if (normal.dot(0.5 * (corners[i] + corners[(i + 1) % 4]) - centroid) < 0.0) normal = -normal;
+    view.normals[i] = normal;
+    view.normals_f[i] = {static_cast<float>(normal.x()), static_cast<float>(normal.y())};
   }
-  if (camera.distortion != Distortion::kNone) {
-    // The undistorted region is bounded by the undistorted boundary; bound it with the same
-    // normals through the outermost undistorted boundary samples, plus a margin for the
-    // curvature between samples. If the boundary leaves the lens model's valid radius, the
-    // valid disk bounds the region instead (each sample checks the radius).
-    constexpr int kSamplesPerEdge = 64;
-    std::array<double, 4> undistorted_offsets;
-    undistorted_offsets.fill(-kInfinity);
+  return view;
+}
+
+// Offsets c of the four half-planes n_i·m ≤ c_i (m undistorted normalised) that contain
+// every m whose projection falls in the heatmap rectangle (x0, x1) × (y0, y1). Without
+// distortion the region is the parallelogram itself (exact). With distortion the region is
+// bounded by the undistorted rectangle boundary: the offsets go through the outermost of
+// `samples_per_edge` undistorted boundary points per edge, plus a margin for the curvature
+// between them; if the boundary leaves the lens model's valid radius, the valid disk bounds
+// the region instead (every sample checks the radius).
+std::array<float, 4> RegionOffsets(const Camera& camera, const TargetView& view, double x0,
+                                   double y0, double x1, double y1, int samples_per_edge) {
+  const std::array<Eigen::Vector2d, 4> corners = {
+      view.distorted_from_heatmap * (Eigen::Vector2d(x0, y0) - view.heatmap_offset),
+      view.distorted_from_heatmap * (Eigen::Vector2d(x1, y0) - view.heatmap_offset),
+      view.distorted_from_heatmap * (Eigen::Vector2d(x1, y1) - view.heatmap_offset),
+      view.distorted_from_heatmap * (Eigen::Vector2d(x0, y1) - view.heatmap_offset)};
+  std::array<double, 4> offsets;
+  offsets.fill(-kInfinity);
+  if (camera.distortion == Distortion::kNone) {
+    for (int i = 0; i < 4; ++i) {
+      for (const Eigen::Vector2d& corner : corners) {
+        offsets[i] = std::max(offsets[i], view.normals[i].dot(corner));
+      }
+    }
+  } else {
     bool inside_valid_radius = true;
     double extent = 0.0;
     for (int e = 0; e < 4 && inside_valid_radius; ++e) {
-      for (int s = 0; s < kSamplesPerEdge; ++s) {
+      for (int s = 0; s < samples_per_edge; ++s) {
         const Eigen::Vector2d distorted =
-            corners[e] + (corners[(e + 1) % 4] - corners[e]) * (static_cast<double>(s) / kSamplesPerEdge);
+            corners[e] + (corners[(e + 1) % 4] - corners[e]) * (static_cast<double>(s) / samples_per_edge);
         const Eigen::Vector2d pixel(camera.fx * distorted.x() + camera.cx,
                                     camera.fy * distorted.y() + camera.cy);
         const Eigen::Vector2d undistorted = camera.UndistortPixel(pixel);
-        if (!undistorted.allFinite() || undistorted.norm() > valid_radius) {
+        if (!undistorted.allFinite() || undistorted.norm() > view.valid_radius) {
           inside_valid_radius = false;
           break;
         }
         extent = std::max(extent, undistorted.norm());
         for (int i = 0; i < 4; ++i) {
-          undistorted_offsets[i] = std::max(undistorted_offsets[i], normals[i].dot(undistorted));
+          offsets[i] = std::max(offsets[i], view.normals[i].dot(undistorted));
         }
       }
     }
     for (int i = 0; i < 4; ++i) {
-      offsets[i] = inside_valid_radius ? undistorted_offsets[i] + 1e-3 * (extent + 1e-3)
-                                       : valid_radius * 1.0001;
+      offsets[i] = inside_valid_radius ? offsets[i] + 1e-3 * (extent + 1e-3)
+                                       : view.valid_radius * 1.0001;
     }
-    (void)centroid;
   }
-  for (int i = 0; i < 4; ++i) {
-    view.half_planes[i] = {static_cast<float>(normals[i].x()), static_cast<float>(normals[i].y()),
-                           static_cast<float>(offsets[i])};
-  }
-  return view;
+  return {static_cast<float>(offsets[0]), static_cast<float>(offsets[1]),
+          static_cast<float>(offsets[2]), static_cast<float>(offsets[3])};
 }
 
 // Samples one ray's interval [k0, k1] and returns the maximum, including 0 when any sample
@@ -555,6 +578,123 @@ inline float SampleRay(const TargetView& view, const float* padded_map, const fl
   return best;
 }
 
+#ifdef ORPOSE_FUSION_HAVE_AVX2
+// The same as SampleRay, eight depths at a time (AVX2 gathers for the bilinear corners).
+// `depths` must be readable up to index k1 + 7.
+template <Distortion kDistortion>
+__attribute__((target("avx2"))) float SampleRayAvx2(const TargetView& view,
+                                                    const float* padded_map, const float* depths,
+                                                    int k0, int k1, bool some_outside, float ax,
+                                                    float ay, float az, float bx, float by,
+                                                    float bz) {
+  const std::array<float, 6>& g = view.heatmap_from_distorted;
+  const int stride = view.width + 2;
+  const __m256 vax = _mm256_set1_ps(ax), vay = _mm256_set1_ps(ay), vaz = _mm256_set1_ps(az);
+  const __m256 vbx = _mm256_set1_ps(bx), vby = _mm256_set1_ps(by), vbz = _mm256_set1_ps(bz);
+  const __m256 min_depth = _mm256_set1_ps(static_cast<float>(Camera::kMinDepthMm));
+  const __m256 one = _mm256_set1_ps(1.0f), minus_one = _mm256_set1_ps(-1.0f);
+  const __m256 max_x = _mm256_set1_ps(static_cast<float>(view.width));
+  const __m256 max_y = _mm256_set1_ps(static_cast<float>(view.height));
+  const __m256 g0 = _mm256_set1_ps(g[0]), g1 = _mm256_set1_ps(g[1]), g2 = _mm256_set1_ps(g[2]);
+  const __m256 g3 = _mm256_set1_ps(g[3]), g4 = _mm256_set1_ps(g[4]), g5 = _mm256_set1_ps(g[5]);
+  const __m256 minus_infinity = _mm256_set1_ps(-std::numeric_limits<float>::infinity());
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m256i vstride = _mm256_set1_epi32(stride);
+  __m256 best = minus_infinity;
+  for (int k = k0; k <= k1; k += 8) {
+    const __m256 in_range = _mm256_castsi256_ps(
+        _mm256_cmpgt_epi32(_mm256_set1_epi32(k1 - k + 1), lane));  // k + lane <= k1
+    const __m256 d = _mm256_loadu_ps(depths + k);
+    const __m256 mz = _mm256_add_ps(vaz, _mm256_mul_ps(d, vbz));
+    __m256 ok = _mm256_cmp_ps(mz, min_depth, _CMP_GE_OQ);
+    const __m256 inv_z = _mm256_div_ps(one, mz);
+    __m256 x = _mm256_mul_ps(_mm256_add_ps(vax, _mm256_mul_ps(d, vbx)), inv_z);
+    __m256 y = _mm256_mul_ps(_mm256_add_ps(vay, _mm256_mul_ps(d, vby)), inv_z);
+    if constexpr (kDistortion != Distortion::kNone) {
+      const __m256 r2 = _mm256_add_ps(_mm256_mul_ps(x, x), _mm256_mul_ps(y, y));
+      ok = _mm256_and_ps(ok, _mm256_cmp_ps(r2, _mm256_set1_ps(view.valid_radius2), _CMP_LE_OQ));
+      const __m256 radial = _mm256_add_ps(
+          one, _mm256_mul_ps(r2, _mm256_add_ps(_mm256_set1_ps(view.k1),
+                                               _mm256_mul_ps(r2, _mm256_add_ps(_mm256_set1_ps(view.k2),
+                                                                               _mm256_mul_ps(r2, _mm256_set1_ps(view.k3)))))));
+      const __m256 p1 = _mm256_set1_ps(view.p1), p2 = _mm256_set1_ps(view.p2);
+      const __m256 two = _mm256_set1_ps(2.0f);
+      __m256 xd, yd;
+      if constexpr (kDistortion == Distortion::kOpenCv) {
+        const __m256 xy = _mm256_mul_ps(x, y);
+        xd = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(x, radial), _mm256_mul_ps(_mm256_mul_ps(two, p1), xy)),
+                           _mm256_mul_ps(p2, _mm256_add_ps(r2, _mm256_mul_ps(two, _mm256_mul_ps(x, x)))));
+        yd = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(y, radial), _mm256_mul_ps(p1, _mm256_add_ps(r2, _mm256_mul_ps(two, _mm256_mul_ps(y, y))))),
+                           _mm256_mul_ps(_mm256_mul_ps(two, p2), xy));
+      } else {
+        const __m256 tangential = _mm256_add_ps(_mm256_mul_ps(p1, y), _mm256_mul_ps(p2, x));
+        const __m256 factor = _mm256_add_ps(radial, tangential);
+        xd = _mm256_add_ps(_mm256_mul_ps(x, factor), _mm256_mul_ps(p2, r2));
+        yd = _mm256_add_ps(_mm256_mul_ps(y, factor), _mm256_mul_ps(p1, r2));
+      }
+      x = xd;
+      y = yd;
+    }
+    const __m256 hx = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(g0, x), _mm256_mul_ps(g1, y)), g2);
+    const __m256 hy = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(g3, x), _mm256_mul_ps(g4, y)), g5);
+    ok = _mm256_and_ps(ok, _mm256_and_ps(_mm256_cmp_ps(hx, minus_one, _CMP_GT_OQ),
+                                         _mm256_cmp_ps(hx, max_x, _CMP_LT_OQ)));
+    ok = _mm256_and_ps(ok, _mm256_and_ps(_mm256_cmp_ps(hy, minus_one, _CMP_GT_OQ),
+                                         _mm256_cmp_ps(hy, max_y, _CMP_LT_OQ)));
+    // Padded coordinates (> 0 where ok, so truncation is floor); 0 elsewhere (a safe index).
+    const __m256 px = _mm256_and_ps(ok, _mm256_add_ps(hx, one));
+    const __m256 py = _mm256_and_ps(ok, _mm256_add_ps(hy, one));
+    const __m256i ix = _mm256_cvttps_epi32(px), iy = _mm256_cvttps_epi32(py);
+    const __m256 wx = _mm256_sub_ps(px, _mm256_cvtepi32_ps(ix));
+    const __m256 wy = _mm256_sub_ps(py, _mm256_cvtepi32_ps(iy));
+    const __m256i index = _mm256_add_epi32(_mm256_mullo_epi32(iy, vstride), ix);
+    const __m256 v00 = _mm256_i32gather_ps(padded_map, index, 4);
+    const __m256 v01 = _mm256_i32gather_ps(padded_map + 1, index, 4);
+    const __m256 v10 = _mm256_i32gather_ps(padded_map + stride, index, 4);
+    const __m256 v11 = _mm256_i32gather_ps(padded_map + stride + 1, index, 4);
+    const __m256 top = _mm256_add_ps(v00, _mm256_mul_ps(wx, _mm256_sub_ps(v01, v00)));
+    const __m256 bottom = _mm256_add_ps(v10, _mm256_mul_ps(wx, _mm256_sub_ps(v11, v10)));
+    __m256 value = _mm256_add_ps(top, _mm256_mul_ps(wy, _mm256_sub_ps(bottom, top)));
+    value = _mm256_and_ps(ok, value);                              // outside: 0
+    value = _mm256_blendv_ps(minus_infinity, value, in_range);     // past k1: ignored
+    best = _mm256_max_ps(best, value);
+  }
+  __m128 half = _mm_max_ps(_mm256_castps256_ps128(best), _mm256_extractf128_ps(best, 1));
+  half = _mm_max_ps(half, _mm_movehl_ps(half, half));
+  half = _mm_max_ss(half, _mm_shuffle_ps(half, half, 1));
+  const float result = _mm_cvtss_f32(half);
+  return some_outside ? std::max(result, 0.0f) : result;
+}
+#endif
+
+using RayKernel = float (*)(const TargetView&, const float*, const float*, int, int, bool, float,
+                            float, float, float, float, float);
+
+RayKernel SelectKernel(Distortion distortion) {
+#ifdef ORPOSE_FUSION_HAVE_AVX2
+  static const bool has_avx2 = __builtin_cpu_supports("avx2");
+  if (has_avx2) {
+    switch (distortion) {
+      case Distortion::kNone:
+        return &SampleRayAvx2<Distortion::kNone>;
+      case Distortion::kOpenCv:
+        return &SampleRayAvx2<Distortion::kOpenCv>;
+      case Distortion::kH36m:
+        return &SampleRayAvx2<Distortion::kH36m>;
+    }
+  }
+#endif
+  switch (distortion) {
+    case Distortion::kNone:
+      return &SampleRay<Distortion::kNone>;
+    case Distortion::kOpenCv:
+      return &SampleRay<Distortion::kOpenCv>;
+    case Distortion::kH36m:
+      return &SampleRay<Distortion::kH36m>;
+  }
+  return &SampleRay<Distortion::kNone>;
+}
+
 }  // namespace
 
 struct HeatmapFuser::Impl {
@@ -601,11 +741,13 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton, const std::vector<Came
   const int K = options_.depth_samples;
 
   // Depth table and the evaluation grid.
-  if (static_cast<int>(s.depths.size()) != K || s.depths.empty() ||
+  // The depth table, padded with 8 copies of the last depth for the 8-wide kernel.
+  if (static_cast<int>(s.depths.size()) != K + 8 ||
       s.depths.front() != static_cast<float>(options_.depth_min_mm) ||
       s.depths.back() != static_cast<float>(options_.depth_max_mm)) {
     const std::vector<double> depths = LogUniformDepths(options_);
     s.depths.assign(depths.begin(), depths.end());
+    s.depths.resize(K + 8, s.depths.back());
   }
   const float log2_depth_min = std::log2(static_cast<float>(options_.depth_min_mm));
   const float index_per_log2 =
@@ -666,10 +808,49 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton, const std::vector<Came
   }
   s.term_sum.assign(static_cast<size_t>(num_views) * num_joints * eval_pixels, 0.0f);
 
+  // Where each source map can be non-zero: bilinear samples are exactly 0 outside
+  // (x_min − 1, x_max + 1) × (y_min − 1, y_max + 1), the non-zero values' bounding box
+  // widened by one pixel. The clipping uses that rectangle instead of the whole map, which
+  // skips exactly-zero samples and changes nothing else.
+  struct MapRegion {
+    bool empty = true;
+    std::array<float, 4> offsets{};
+  };
+  std::vector<MapRegion> regions(static_cast<size_t>(num_views) * num_joints);
+  for (int v = 0; v < num_views; ++v) {
+    for (int j = 0; j < num_joints; ++j) {
+      if (!is_source[j]) continue;
+      const float* map = heatmaps->map(v, j);
+      int x_min = width, x_max = -1, y_min = height, y_max = -1;
+      for (int y = 0; y < height; ++y) {
+        const float* row = map + static_cast<size_t>(y) * width;
+        int first = -1, last = -1;
+        for (int x = 0; x < width; ++x) {
+          if (row[x] != 0.0f) {
+            if (first < 0) first = x;
+            last = x;
+          }
+        }
+        if (first < 0) continue;
+        x_min = std::min(x_min, first);
+        x_max = std::max(x_max, last);
+        y_min = std::min(y_min, y);
+        y_max = y;
+      }
+      MapRegion& region = regions[static_cast<size_t>(v) * num_joints + j];
+      if (x_max < 0) continue;
+      region.empty = false;
+      const bool whole = x_min == 0 && y_min == 0 && x_max == width - 1 && y_max == height - 1;
+      region.offsets = RegionOffsets(cameras[v], s.views[v].target, x_min - 1.0, y_min - 1.0,
+                                     x_max + 1.0, y_max + 1.0, whole ? 64 : 16);
+    }
+  }
+
   const bool cross_view = options_.type == FusionOptions::Type::kOrnCrossView;
   const int num_terms = static_cast<int>(terms.size());
   std::vector<std::array<float, 3>> term_a(num_terms);
-  std::vector<std::array<float, 4>> term_beta(num_terms);
+  std::vector<std::array<float, 4>> term_beta(num_terms), term_c(num_terms);
+  std::vector<bool> term_empty(num_terms);
   std::vector<float*> term_out(num_terms);
   for (int u = 0; u < num_views; ++u) {
     const Camera& source = cameras[u];
@@ -684,32 +865,35 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton, const std::vector<Came
       if (!cross_view && v != u) continue;
       const Camera& target = cameras[v];
       const TargetView& view = s.views[v].target;
+      const RayKernel kernel = SelectKernel(view.distortion);
       const Eigen::Matrix3f target_from_source =
           (target.cam_from_world * source.cam_from_world.transpose()).cast<float>();
       for (int t = 0; t < num_terms; ++t) {
         const Eigen::Vector3d a = target.cam_from_world *
                                   (source.center_in_world - target.center_in_world + terms[t].offset_mm);
         term_a[t] = {static_cast<float>(a.x()), static_cast<float>(a.y()), static_cast<float>(a.z())};
+        const MapRegion& region = regions[static_cast<size_t>(v) * num_joints + terms[t].source_joint];
+        term_empty[t] = region.empty;
         for (int i = 0; i < 4; ++i) {
-          const auto& h = view.half_planes[i];
-          term_beta[t][i] = static_cast<float>(h[2] * a.z() - h[0] * a.x() - h[1] * a.y());
+          const Eigen::Vector2d& n = view.normals[i];
+          term_c[t][i] = region.offsets[i];
+          term_beta[t][i] = static_cast<float>(region.offsets[i] * a.z() - n.x() * a.x() - n.y() * a.y());
         }
       }
       for (size_t e = 0; e < eval_pixels; ++e) {
         if (!source_view.has_ray[e]) continue;  // every sample 0: the sum gains 0
         const Eigen::Vector3f b =
             target_from_source * Eigen::Vector3f(source_view.ray_x[e], source_view.ray_y[e], 1.0f);
-        // d·α ≤ β per constraint; α depends on the pixel only.
-        std::array<float, 4> alpha;
+        // d·α ≤ β per constraint, α = n·b_xy − c b_z.
+        std::array<float, 4> normal_dot_b;
         for (int i = 0; i < 4; ++i) {
-          const auto& h = view.half_planes[i];
-          alpha[i] = h[0] * b.x() + h[1] * b.y() - h[2] * b.z();
+          normal_dot_b[i] = view.normals_f[i][0] * b.x() + view.normals_f[i][1] * b.y();
         }
         for (int t = 0; t < num_terms; ++t) {
+          if (term_empty[t]) continue;  // an all-zero map: every sample 0
           const std::array<float, 3>& a = term_a[t];
           float lo = static_cast<float>(options_.depth_min_mm);
           float hi = static_cast<float>(options_.depth_max_mm);
-          // z ≥ 1 mm:  −b_z d ≤ a_z − 1.
           bool empty = false;
           auto constrain = [&](float alpha_i, float beta_i) {
             if (alpha_i > 0.0f) {
@@ -720,8 +904,9 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton, const std::vector<Came
               empty = true;
             }
           };
+          // z ≥ 1 mm:  −b_z d ≤ a_z − 1.
           constrain(-b.z(), a[2] - static_cast<float>(Camera::kMinDepthMm));
-          for (int i = 0; i < 4; ++i) constrain(alpha[i], term_beta[t][i]);
+          for (int i = 0; i < 4; ++i) constrain(normal_dot_b[i] - term_c[t][i] * b.z(), term_beta[t][i]);
           float best = 0.0f;
           if (!empty && lo <= hi) {
             const int k0 = std::max(
@@ -733,20 +918,8 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton, const std::vector<Came
                   s.padded.data() +
                   (static_cast<size_t>(v) * num_joints + terms[t].source_joint) * padded_size;
               const bool some_outside = k0 > 0 || k1 < K - 1;
-              switch (view.distortion) {
-                case Distortion::kNone:
-                  best = SampleRay<Distortion::kNone>(view, padded, s.depths.data(), k0, k1,
-                                                      some_outside, a[0], a[1], a[2], b.x(), b.y(), b.z());
-                  break;
-                case Distortion::kOpenCv:
-                  best = SampleRay<Distortion::kOpenCv>(view, padded, s.depths.data(), k0, k1,
-                                                        some_outside, a[0], a[1], a[2], b.x(), b.y(), b.z());
-                  break;
-                case Distortion::kH36m:
-                  best = SampleRay<Distortion::kH36m>(view, padded, s.depths.data(), k0, k1,
-                                                      some_outside, a[0], a[1], a[2], b.x(), b.y(), b.z());
-                  break;
-              }
+              best = kernel(view, padded, s.depths.data(), k0, k1, some_outside, a[0], a[1],
+                            a[2], b.x(), b.y(), b.z());
             }
           }
           term_out[t][e] += target_weight * best;

@@ -210,12 +210,14 @@ TEST_F(FusionSceneTest, TypeNoneLeavesHeatmapsUnchanged) {
   EXPECT_EQ(heatmaps.values(), frame_.heatmaps.values());
 }
 
-// The fast path against the direct evaluation of the equations, sample by sample, on noisy
-// maps, with and without lens distortion (3 views, 32×32, K = 40 to keep it quick).
-class FastMatchesDirectTest : public ::testing::TestWithParam<std::tuple<bool, bool>> {};
+// The fast path against the direct evaluation of the equations, sample by sample, with and
+// without lens distortion, on noisy maps (non-zero everywhere) and on sparse ones (blobs on
+// an exactly-zero background, where the fast path clips to the non-zero region); 3 views,
+// 32×32, K = 40 to keep it quick.
+class FastMatchesDirectTest : public ::testing::TestWithParam<std::tuple<bool, bool, bool>> {};
 
 TEST_P(FastMatchesDirectTest, SameValues) {
-  const auto [distorted, cross] = GetParam();
+  const auto [distorted, cross, sparse] = GetParam();
   const Skeleton skeleton = *LoadSkeletonPreset("totalcapture16");
   std::vector<Camera> cameras = testing::RingCameras(3);
   if (distorted) {
@@ -232,7 +234,9 @@ TEST_P(FastMatchesDirectTest, SameValues) {
   Frame frame = testing::RenderFrame(skeleton, cameras, pose, 32, 1.5);
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<float> noise(0.0f, 0.3f);
-  for (float& value : frame.heatmaps.values()) value += noise(rng);
+  if (!sparse) {
+    for (float& value : frame.heatmaps.values()) value += noise(rng);
+  }
   FusionOptions options = Options(cross ? FusionOptions::Type::kOrnCrossView : FusionOptions::Type::kOrnSameView);
   options.depth_samples = 40;
   options.depth_min_mm = 200.0;
@@ -251,7 +255,7 @@ TEST_P(FastMatchesDirectTest, SameValues) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Cameras, FastMatchesDirectTest,
-                         ::testing::Combine(::testing::Bool(), ::testing::Bool()));
+                         ::testing::Combine(::testing::Bool(), ::testing::Bool(), ::testing::Bool()));
 
 TEST_F(FusionSceneTest, StrideApproximationIsExactOnItsGridNodes) {
   FusionOptions exact = Options(FusionOptions::Type::kOrnCrossView);
