@@ -11,8 +11,9 @@ namespace {
 
 class TriangulateSolver : public PoseSolver {
  public:
-  TriangulateSolver(const RobustTriangulationOptions& options, double min_peak_value)
-      : options_(options), min_peak_value_(min_peak_value) {}
+  TriangulateSolver(const RobustTriangulationOptions& options, double min_peak_value,
+                    PeakRefinement refinement)
+      : options_(options), min_peak_value_(min_peak_value), refinement_(refinement) {}
 
   absl::StatusOr<SolveResult> Solve(const PoseProblem& problem) override {
     const auto start = std::chrono::steady_clock::now();
@@ -23,7 +24,7 @@ class TriangulateSolver : public PoseSolver {
     result.pose.confidence.resize(num_joints);
     for (int joint = 0; joint < num_joints; ++joint) {
       std::vector<Observation2D> observations;
-      for (const Observation2D& observation : PeakObservations(heatmaps, joint)) {
+      for (const Observation2D& observation : PeakObservations(heatmaps, joint, refinement_)) {
         if (observation.weight > min_peak_value_) observations.push_back(observation);
       }
       absl::StatusOr<TriangulatedPoint> point =
@@ -52,6 +53,7 @@ class TriangulateSolver : public PoseSolver {
  private:
   const RobustTriangulationOptions options_;
   const double min_peak_value_;
+  const PeakRefinement refinement_;
 };
 
 }  // namespace
@@ -62,8 +64,13 @@ absl::StatusOr<std::unique_ptr<PoseSolver>> CreateTriangulateSolver(const Config
   ORPOSE_RETURN_IF_ERROR(
       options.GetInRange("inlier_threshold_px", 0.1, 1e6, &triangulation.inlier_threshold_px));
   ORPOSE_RETURN_IF_ERROR(options.GetInRange("min_peak_value", 0.0, 1e6, &min_peak_value));
+  std::string peak_refinement = "quarter_pixel";
+  ORPOSE_RETURN_IF_ERROR(
+      options.GetEnum("peak_refinement", {"quarter_pixel", "gaussian"}, &peak_refinement));
   ORPOSE_RETURN_IF_ERROR(options.CheckNoUnknownKeys());
-  return std::make_unique<TriangulateSolver>(triangulation, min_peak_value);
+  return std::make_unique<TriangulateSolver>(
+      triangulation, min_peak_value,
+      peak_refinement == "gaussian" ? PeakRefinement::kGaussian : PeakRefinement::kQuarterPixel);
 }
 
 }  // namespace orpose

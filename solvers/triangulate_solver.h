@@ -15,6 +15,8 @@ namespace orpose {
 // the inlier views. Options:
 //   inlier_threshold_px: 25   # reprojection error for a view to join the consensus, image px
 //   min_peak_value: 0.0       # views whose peak is at most this are left out
+//   peak_refinement: quarter_pixel   # or gaussian: sub-pixel peak (core/heatmap.h FindPeak);
+//                                    # quarter_pixel is what SimpleBaseline-style evaluators use
 absl::StatusOr<std::unique_ptr<PoseSolver>> CreateTriangulateSolver(const ConfigNode& options);
 
 }  // namespace orpose

@@ -107,3 +107,33 @@ TEST(RegistryTest, MissingTypeAndUnknownOptionAreErrors) {
 
 }  // namespace
 }  // namespace orpose
+
+namespace orpose {
+namespace {
+
+TEST(TriangulateSolverTest, GaussianPeakRefinementIsExactOnNoiseFreeBlobs) {
+  absl::StatusOr<Skeleton> skeleton = LoadSkeletonPreset("totalcapture16");
+  ASSERT_TRUE(skeleton.ok()) << skeleton.status();
+  const std::vector<Camera> cameras = testing::RingCameras(4);
+  const Eigen::Matrix3Xd truth =
+      testing::StandingPose(*skeleton, Eigen::Vector3d(120.0, -80.0, 950.0), 0.4);
+  const Frame frame = testing::RenderFrame(*skeleton, cameras, truth);
+  const std::vector<double> lengths = BoneLengths(*skeleton, truth);
+  double errors[2];
+  int i = 0;
+  for (const char* refinement : {"quarter_pixel", "gaussian"}) {
+    absl::StatusOr<SolverStage> stage = CreateSolverStage(StageConfig(
+        std::string("type: triangulate\npeak_refinement: ") + refinement + "\n"));
+    ASSERT_TRUE(stage.ok()) << stage.status();
+    const PoseProblem problem{*skeleton, cameras, frame, lengths, nullptr};
+    absl::StatusOr<SolveResult> result = stage->frame_solver->Solve(problem);
+    ASSERT_TRUE(result.ok()) << result.status();
+    errors[i++] = MeanJointError(result->pose.joints, truth);
+  }
+  EXPECT_LT(errors[1], 0.5);        // the log-parabola vertex of a Gaussian is its centre
+  EXPECT_GT(errors[0], errors[1]);  // the quarter-pixel shift quantises
+  EXPECT_FALSE(CreateSolverStage(StageConfig("type: triangulate\npeak_refinement: cubic\n")).ok());
+}
+
+}  // namespace
+}  // namespace orpose
