@@ -128,8 +128,7 @@ absl::Status Invalid(const std::string& file, absl::string_view field, absl::str
 }
 
 // An HDF5 call failed while reading or writing `field`.
-absl::Status Hdf5Failure(const std::string& file, absl::string_view field,
-                         absl::string_view what) {
+absl::Status Hdf5Failure(const std::string& file, absl::string_view field, absl::string_view what) {
   return FieldError(absl::StatusCode::kDataLoss, file, field,
                     absl::StrCat(what, " failed (", TakeHdf5Error(), ")"));
 }
@@ -233,8 +232,7 @@ absl::StatusOr<OpenedDataset> OpenChecked(hid_t file, const std::string& path,
   opened.dims = SpaceDims(space.get());
   bool matches = opened.dims.size() == expected.size();
   for (size_t i = 0; matches && i < expected.size(); ++i) {
-    if (expected[i].size != Dim::kAny &&
-        opened.dims[i] != static_cast<hsize_t>(expected[i].size)) {
+    if (expected[i].size != Dim::kAny && opened.dims[i] != static_cast<hsize_t>(expected[i].size)) {
       matches = false;
     }
   }
@@ -257,10 +255,10 @@ absl::Status ReadRows(const OpenedDataset& dataset, hsize_t row, hsize_t count, 
   Handle mem_space(H5Screate_simple(static_cast<int>(counts.size()), counts.data(), nullptr),
                    H5Sclose);
   if (!file_space.valid() || !mem_space.valid() ||
-      H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, offset.data(), nullptr,
-                          counts.data(), nullptr) < 0 ||
-      H5Dread(dataset.handle.get(), mem_type, mem_space.get(), file_space.get(), H5P_DEFAULT,
-              out) < 0) {
+      H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, offset.data(), nullptr, counts.data(),
+                          nullptr) < 0 ||
+      H5Dread(dataset.handle.get(), mem_type, mem_space.get(), file_space.get(), H5P_DEFAULT, out) <
+          0) {
     return Hdf5Failure(path, field, absl::StrCat("reading rows ", row, "..", row + count - 1));
   }
   return absl::OkStatus();
@@ -310,8 +308,7 @@ absl::StatusOr<std::vector<std::string>> ReadStringsWith(hid_t file_type, hid_t 
 
 // A 1-D string dataset of length `expected_count` (Dim::kAny for any).
 absl::StatusOr<std::vector<std::string>> ReadStringDataset(hid_t file, const std::string& path,
-                                                           const std::string& field,
-                                                           Dim expected) {
+                                                           const std::string& field, Dim expected) {
   ORPOSE_ASSIGN_OR_RETURN(OpenedDataset dataset,
                           OpenChecked(file, path, field, H5T_STRING, {expected}));
   Handle type(H5Dget_type(dataset.handle.get()), H5Tclose);
@@ -363,8 +360,9 @@ absl::StatusOr<int64_t> ReadIntAttribute(hid_t object, const std::string& path,
   Handle type(H5Aget_type(attribute.get()), H5Tclose);
   Handle space(H5Aget_space(attribute.get()), H5Sclose);
   if (H5Tget_class(type.get()) != H5T_INTEGER) {
-    return Invalid(path, where,
-                   absl::StrCat("expected an integer, found ", ClassName(H5Tget_class(type.get()))));
+    return Invalid(
+        path, where,
+        absl::StrCat("expected an integer, found ", ClassName(H5Tget_class(type.get()))));
   }
   if (H5Sget_simple_extent_npoints(space.get()) != 1) {
     return Invalid(path, where, "expected a scalar");
@@ -391,8 +389,8 @@ absl::Status WriteStringAttribute(hid_t object, const char* name, const std::str
                                   const std::string& path) {
   ORPOSE_ASSIGN_OR_RETURN(Handle type, VariableStringType());
   Handle space(H5Screate(H5S_SCALAR), H5Sclose);
-  Handle attribute(
-      H5Acreate2(object, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  Handle attribute(H5Acreate2(object, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                   H5Aclose);
   const char* data = value.c_str();
   if (!attribute.valid() || H5Awrite(attribute.get(), type.get(), &data) < 0) {
     return Hdf5Failure(path, absl::StrCat("attribute ", name), "writing");
@@ -400,12 +398,10 @@ absl::Status WriteStringAttribute(hid_t object, const char* name, const std::str
   return absl::OkStatus();
 }
 
-absl::Status WriteIntAttribute(hid_t object, const char* name, int value,
-                               const std::string& path) {
+absl::Status WriteIntAttribute(hid_t object, const char* name, int value, const std::string& path) {
   Handle space(H5Screate(H5S_SCALAR), H5Sclose);
-  Handle attribute(
-      H5Acreate2(object, name, H5T_STD_I32LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
-      H5Aclose);
+  Handle attribute(H5Acreate2(object, name, H5T_STD_I32LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                   H5Aclose);
   if (!attribute.valid() || H5Awrite(attribute.get(), H5T_NATIVE_INT, &value) < 0) {
     return Hdf5Failure(path, absl::StrCat("attribute ", name), "writing");
   }
@@ -413,13 +409,12 @@ absl::Status WriteIntAttribute(hid_t object, const char* name, int value,
 }
 
 absl::Status WriteStringDataset(hid_t file, const std::string& field,
-                                const std::vector<std::string>& values,
-                                const std::string& path) {
+                                const std::vector<std::string>& values, const std::string& path) {
   ORPOSE_ASSIGN_OR_RETURN(Handle type, VariableStringType());
   const hsize_t count = values.size();
   Handle space(H5Screate_simple(1, &count, nullptr), H5Sclose);
-  Handle dataset(H5Dcreate2(file, field.c_str(), type.get(), space.get(), H5P_DEFAULT,
-                            H5P_DEFAULT, H5P_DEFAULT),
+  Handle dataset(H5Dcreate2(file, field.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT,
+                            H5P_DEFAULT),
                  H5Dclose);
   if (!dataset.valid()) return Hdf5Failure(path, field, "creating");
   if (count == 0) return absl::OkStatus();
@@ -436,8 +431,8 @@ absl::Status WriteArray(hid_t file, const std::string& field, hid_t file_type, h
                         const std::vector<hsize_t>& dims, const void* data,
                         const std::string& path) {
   Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
-  Handle dataset(H5Dcreate2(file, field.c_str(), file_type, space.get(), H5P_DEFAULT,
-                            H5P_DEFAULT, H5P_DEFAULT),
+  Handle dataset(H5Dcreate2(file, field.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT,
+                            H5P_DEFAULT),
                  H5Dclose);
   if (!dataset.valid()) return Hdf5Failure(path, field, "creating");
   if (Product(dims) > 0 &&
@@ -450,9 +445,8 @@ absl::Status WriteArray(hid_t file, const std::string& field, hid_t file_type, h
 // A dataset of shape [0, row_dims...] growing along its first axis, chunked by
 // `rows_per_chunk` rows; `compress` adds the shuffle and deflate filters.
 absl::StatusOr<Handle> CreateGrowing(hid_t file, const std::string& field, hid_t file_type,
-                                     const std::vector<hsize_t>& row_dims,
-                                     hsize_t rows_per_chunk, bool compress,
-                                     const std::string& path) {
+                                     const std::vector<hsize_t>& row_dims, hsize_t rows_per_chunk,
+                                     bool compress, const std::string& path) {
   std::vector<hsize_t> dims = {0}, max_dims = {H5S_UNLIMITED}, chunk = {rows_per_chunk};
   for (hsize_t d : row_dims) {
     dims.push_back(d);
@@ -494,8 +488,8 @@ absl::Status AppendRow(hid_t dataset, hsize_t row, const std::vector<hsize_t>& r
   Handle mem_space(H5Screate_simple(static_cast<int>(counts.size()), counts.data(), nullptr),
                    H5Sclose);
   if (!file_space.valid() || !mem_space.valid() ||
-      H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, offset.data(), nullptr,
-                          counts.data(), nullptr) < 0 ||
+      H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, offset.data(), nullptr, counts.data(),
+                          nullptr) < 0 ||
       H5Dwrite(dataset, mem_type, mem_space.get(), file_space.get(), H5P_DEFAULT, data) < 0) {
     return Hdf5Failure(path, field, absl::StrCat("writing row ", row));
   }
@@ -519,9 +513,9 @@ absl::Status ValidateHeader(const DatasetHeader& header, const std::string& path
     const std::string& name = header.joint_names[j];
     if (name.empty()) return Invalid(path, kJointNames, absl::StrCat("joint ", j, ": empty name"));
     if (!seen.emplace(name, j).second) {
-      return Invalid(path, kJointNames,
-                     absl::StrCat("joint ", j, ": duplicate name '", name, "' (also joint ",
-                                  seen[name], ")"));
+      return Invalid(
+          path, kJointNames,
+          absl::StrCat("joint ", j, ": duplicate name '", name, "' (also joint ", seen[name], ")"));
     }
   }
   for (int b = 0; b < static_cast<int>(header.imu_limb_names.size()); ++b) {
@@ -538,8 +532,8 @@ absl::Status ValidateHeader(const DatasetHeader& header, const std::string& path
   }
   if (header.heatmap_height <= 0 || header.heatmap_width <= 0) {
     return Invalid(path, kHeatmaps,
-                   absl::StrCat("heatmap size must be positive, found ", header.heatmap_height,
-                                "×", header.heatmap_width));
+                   absl::StrCat("heatmap size must be positive, found ", header.heatmap_height, "×",
+                                header.heatmap_width));
   }
   if (header.bone_length_template_mm.has_value()) {
     const std::vector<double>& lengths = *header.bone_length_template_mm;
@@ -550,9 +544,9 @@ absl::Status ValidateHeader(const DatasetHeader& header, const std::string& path
     }
     for (size_t i = 0; i < lengths.size(); ++i) {
       if (!std::isfinite(lengths[i]) || lengths[i] <= 0.0) {
-        return Invalid(path, kBoneTemplate,
-                       absl::StrCat("bone ", i, ": expected a positive length, found ",
-                                    lengths[i]));
+        return Invalid(
+            path, kBoneTemplate,
+            absl::StrCat("bone ", i, ": expected a positive length, found ", lengths[i]));
       }
     }
   }
@@ -574,21 +568,22 @@ absl::Status ValidateFrameValues(const DatasetHeader& header, const Frame& frame
       if (!std::isfinite(values[i])) {
         const size_t plane = static_cast<size_t>(heatmaps.height()) * heatmaps.width();
         const size_t map = i / plane, pixel = i % plane;
-        return Invalid(path, FrameField(kHeatmaps, row),
-                       absl::StrCat("view ", map / heatmaps.joints(), ", joint ",
-                                    map % heatmaps.joints(), ", pixel (x ", pixel % heatmaps.width(),
-                                    ", y ", pixel / heatmaps.width(), "): expected a finite value, found ",
-                                    values[i]));
+        return Invalid(
+            path, FrameField(kHeatmaps, row),
+            absl::StrCat("view ", map / heatmaps.joints(), ", joint ", map % heatmaps.joints(),
+                         ", pixel (x ", pixel % heatmaps.width(), ", y ", pixel / heatmaps.width(),
+                         "): expected a finite value, found ", values[i]));
       }
     }
     for (int v = 0; v < heatmaps.views(); ++v) {
       const Affine2d& affine = heatmaps.heatmap_from_image(v);
       const double det = affine(0, 0) * affine(1, 1) - affine(0, 1) * affine(1, 0);
       if (!affine.allFinite() || !(std::abs(det) > 1e-12)) {
-        return Invalid(path, FrameField(kAffines, row),
-                       absl::StrCat("view ", v, ": expected a finite invertible 2×3 affine, found [[",
-                                    affine(0, 0), ",", affine(0, 1), ",", affine(0, 2), "],[",
-                                    affine(1, 0), ",", affine(1, 1), ",", affine(1, 2), "]]"));
+        return Invalid(
+            path, FrameField(kAffines, row),
+            absl::StrCat("view ", v, ": expected a finite invertible 2×3 affine, found [[",
+                         affine(0, 0), ",", affine(0, 1), ",", affine(0, 2), "],[", affine(1, 0),
+                         ",", affine(1, 1), ",", affine(1, 2), "]]"));
       }
     }
   }
@@ -640,9 +635,7 @@ class Hdf5DatasetReader : public DatasetReader {
   const DatasetHeader& header() const override { return header_; }
   int64_t num_frames() const override { return num_frames_; }
   absl::StatusOr<Frame> ReadFrame(int64_t index) override { return Read(index, true); }
-  absl::StatusOr<Frame> ReadFrameMetadata(int64_t index) override {
-    return Read(index, false);
-  }
+  absl::StatusOr<Frame> ReadFrameMetadata(int64_t index) override { return Read(index, false); }
 
  private:
   explicit Hdf5DatasetReader(std::string path) : path_(std::move(path)) {}
@@ -675,8 +668,7 @@ absl::StatusOr<std::unique_ptr<DatasetReader>> Hdf5DatasetReader::Open(const std
   const htri_t is_hdf5 = H5Fis_hdf5(path.c_str());
   if (is_hdf5 <= 0) {
     H5Eclear2(H5E_DEFAULT);
-    return absl::InvalidArgumentError(
-        absl::StrCat(path, ": not an HDF5 file (no HDF5 signature)"));
+    return absl::InvalidArgumentError(absl::StrCat(path, ": not an HDF5 file (no HDF5 signature)"));
   }
   std::unique_ptr<Hdf5DatasetReader> reader(new Hdf5DatasetReader(path));
   reader->file_ = Handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
@@ -721,10 +713,9 @@ absl::Status Hdf5DatasetReader::ReadHeader() {
                           ReadStringDataset(file, path_, kImuLimbNames, {Dim::kAny, "B"}));
   if (LinkExists(file, kBoneTemplate)) {
     const int64_t bones = static_cast<int64_t>(header_.joint_names.size()) - 1;
-    ORPOSE_ASSIGN_OR_RETURN(
-        OpenedDataset lengths,
-        OpenChecked(file, path_, kBoneTemplate, H5T_FLOAT, {{bones, "J-1"}},
-                    " (one length per bone, J − 1)"));
+    ORPOSE_ASSIGN_OR_RETURN(OpenedDataset lengths,
+                            OpenChecked(file, path_, kBoneTemplate, H5T_FLOAT, {{bones, "J-1"}},
+                                        " (one length per bone, J − 1)"));
     std::vector<double> values(bones);
     ORPOSE_RETURN_IF_ERROR(
         ReadRows(lengths, 0, bones, H5T_NATIVE_DOUBLE, values.data(), path_, kBoneTemplate));
@@ -739,9 +730,8 @@ absl::Status Hdf5DatasetReader::ReadCameras() {
                           ReadStringDataset(file, path_, kCameraNames, {Dim::kAny, "V"}));
   const int64_t views = names.size();
   const std::string note = absl::StrCat(" (", views, " cameras in ", kCameraNames, ")");
-  ORPOSE_ASSIGN_OR_RETURN(
-      const std::vector<std::string> models,
-      ReadStringDataset(file, path_, kDistortionModel, {views, "V"}));
+  ORPOSE_ASSIGN_OR_RETURN(const std::vector<std::string> models,
+                          ReadStringDataset(file, path_, kDistortionModel, {views, "V"}));
   struct FloatTable {
     const char* field;
     std::vector<Dim> dims;
@@ -757,8 +747,8 @@ absl::Status Hdf5DatasetReader::ReadCameras() {
     ORPOSE_ASSIGN_OR_RETURN(OpenedDataset dataset,
                             OpenChecked(file, path_, table.field, H5T_FLOAT, table.dims, note));
     table.values.resize(Product(dataset.dims));
-    ORPOSE_RETURN_IF_ERROR(ReadRows(dataset, 0, views, H5T_NATIVE_DOUBLE, table.values.data(),
-                                    path_, table.field));
+    ORPOSE_RETURN_IF_ERROR(
+        ReadRows(dataset, 0, views, H5T_NATIVE_DOUBLE, table.values.data(), path_, table.field));
   }
   ORPOSE_ASSIGN_OR_RETURN(
       OpenedDataset sizes_dataset,
@@ -809,9 +799,8 @@ absl::Status Hdf5DatasetReader::ReadLabels(const char* id_field, const char* tab
                                            std::vector<int32_t>* ids) {
   ORPOSE_ASSIGN_OR_RETURN(*table,
                           ReadStringDataset(file_.get(), path_, table_field, {Dim::kAny, "N"}));
-  ORPOSE_ASSIGN_OR_RETURN(
-      OpenedDataset dataset,
-      OpenChecked(file_.get(), path_, id_field, H5T_INTEGER, {{num_frames_, "F"}}));
+  ORPOSE_ASSIGN_OR_RETURN(OpenedDataset dataset, OpenChecked(file_.get(), path_, id_field,
+                                                             H5T_INTEGER, {{num_frames_, "F"}}));
   ids->resize(num_frames_);
   ORPOSE_RETURN_IF_ERROR(
       ReadRows(dataset, 0, num_frames_, H5T_NATIVE_INT32, ids->data(), path_, id_field));
@@ -832,38 +821,36 @@ absl::Status Hdf5DatasetReader::OpenFrames() {
   const int64_t limbs = header_.imu_limb_names.size();
   ORPOSE_ASSIGN_OR_RETURN(
       heatmaps_,
-      OpenChecked(file, path_, kHeatmaps, H5T_FLOAT,
-                  {{Dim::kAny, "F"}, {views, "V"}, {joints, "J"}, {Dim::kAny, "H"},
-                   {Dim::kAny, "W"}},
-                  absl::StrCat(" (", views, " cameras in ", kCameraNames, ", ", joints,
-                               " joints in ", kJointNames, ")")));
+      OpenChecked(
+          file, path_, kHeatmaps, H5T_FLOAT,
+          {{Dim::kAny, "F"}, {views, "V"}, {joints, "J"}, {Dim::kAny, "H"}, {Dim::kAny, "W"}},
+          absl::StrCat(" (", views, " cameras in ", kCameraNames, ", ", joints, " joints in ",
+                       kJointNames, ")")));
   // A frame is read into memory at once: refuse sizes that cannot be a heatmap stack.
   constexpr hsize_t kMaxSide = 8192, kMaxFrameBytes = hsize_t{1} << 31;
   if (heatmaps_.dims[3] == 0 || heatmaps_.dims[4] == 0 || heatmaps_.dims[3] > kMaxSide ||
-      heatmaps_.dims[4] > kMaxSide ||
-      Product(heatmaps_.dims, 1) * sizeof(float) > kMaxFrameBytes) {
-    return Invalid(path_, kHeatmaps,
-                   absl::StrCat("heatmaps of ", heatmaps_.dims[3], "×", heatmaps_.dims[4],
-                                " pixels (", ShapeString(heatmaps_.dims),
-                                "): expected 1 to ", kMaxSide, " pixels a side and at most ",
-                                kMaxFrameBytes >> 20, " MiB a frame"));
+      heatmaps_.dims[4] > kMaxSide || Product(heatmaps_.dims, 1) * sizeof(float) > kMaxFrameBytes) {
+    return Invalid(
+        path_, kHeatmaps,
+        absl::StrCat("heatmaps of ", heatmaps_.dims[3], "×", heatmaps_.dims[4], " pixels (",
+                     ShapeString(heatmaps_.dims), "): expected 1 to ", kMaxSide,
+                     " pixels a side and at most ", kMaxFrameBytes >> 20, " MiB a frame"));
   }
   num_frames_ = heatmaps_.dims[0];
   header_.heatmap_height = static_cast<int>(heatmaps_.dims[3]);
   header_.heatmap_width = static_cast<int>(heatmaps_.dims[4]);
   const std::string note = absl::StrCat(" (F = ", num_frames_, " frames in ", kHeatmaps, ")");
+  ORPOSE_ASSIGN_OR_RETURN(affines_,
+                          OpenChecked(file, path_, kAffines, H5T_FLOAT,
+                                      {{num_frames_, "F"}, {views, "V"}, {2, ""}, {3, ""}}, note));
   ORPOSE_ASSIGN_OR_RETURN(
-      affines_, OpenChecked(file, path_, kAffines, H5T_FLOAT,
-                            {{num_frames_, "F"}, {views, "V"}, {2, ""}, {3, ""}}, note));
-  ORPOSE_ASSIGN_OR_RETURN(
-      imu_, OpenChecked(file, path_, kImu, H5T_FLOAT,
-                        {{num_frames_, "F"}, {limbs, "B"}, {3, ""}},
+      imu_, OpenChecked(file, path_, kImu, H5T_FLOAT, {{num_frames_, "F"}, {limbs, "B"}, {3, ""}},
                         absl::StrCat(note, " (", limbs, " IMU limbs in ", kImuLimbNames, ")")));
   header_.has_ground_truth = LinkExists(file, kGroundTruth);
   if (header_.has_ground_truth) {
-    ORPOSE_ASSIGN_OR_RETURN(
-        ground_truth_, OpenChecked(file, path_, kGroundTruth, H5T_FLOAT,
-                                   {{num_frames_, "F"}, {joints, "J"}, {3, ""}}, note));
+    ORPOSE_ASSIGN_OR_RETURN(ground_truth_,
+                            OpenChecked(file, path_, kGroundTruth, H5T_FLOAT,
+                                        {{num_frames_, "F"}, {joints, "J"}, {3, ""}}, note));
   }
   ORPOSE_RETURN_IF_ERROR(ReadLabels(kSequenceId, kSequences, &sequences_, &sequence_ids_));
   // Frames of one sequence are consecutive (the temporal solvers rely on it).
@@ -884,15 +871,15 @@ absl::Status Hdf5DatasetReader::OpenFrames() {
       OpenedDataset frame_in_sequence,
       OpenChecked(file, path_, kFrameInSequence, H5T_INTEGER, {{num_frames_, "F"}}, note));
   frame_in_sequence_.resize(num_frames_);
-  return ReadRows(frame_in_sequence, 0, num_frames_, H5T_NATIVE_INT64,
-                  frame_in_sequence_.data(), path_, kFrameInSequence);
+  return ReadRows(frame_in_sequence, 0, num_frames_, H5T_NATIVE_INT64, frame_in_sequence_.data(),
+                  path_, kFrameInSequence);
 }
 
 absl::StatusOr<Frame> Hdf5DatasetReader::Read(int64_t index, bool with_heatmaps) {
   ScopedHdf5Silence silence;
   if (index < 0 || index >= num_frames_) {
-    return absl::OutOfRangeError(absl::StrCat(path_, ": frame ", index, " outside [0, ",
-                                              num_frames_, ")"));
+    return absl::OutOfRangeError(
+        absl::StrCat(path_, ": frame ", index, " outside [0, ", num_frames_, ")"));
   }
   Frame frame;
   frame.index = index;
@@ -903,14 +890,13 @@ absl::StatusOr<Frame> Hdf5DatasetReader::Read(int64_t index, bool with_heatmaps)
   const int views = header_.cameras.size();
   const int joints = header_.joint_names.size();
   if (with_heatmaps) {
-    frame.heatmaps =
-        HeatmapStack(views, joints, header_.heatmap_height, header_.heatmap_width);
+    frame.heatmaps = HeatmapStack(views, joints, header_.heatmap_height, header_.heatmap_width);
     ORPOSE_RETURN_IF_ERROR(ReadRows(heatmaps_, index, 1, H5T_NATIVE_FLOAT,
                                     frame.heatmaps.values().data(), path_,
                                     FrameField(kHeatmaps, index)));
     std::vector<double> affines(views * 6);
-    ORPOSE_RETURN_IF_ERROR(ReadRows(affines_, index, 1, H5T_NATIVE_DOUBLE, affines.data(),
-                                    path_, FrameField(kAffines, index)));
+    ORPOSE_RETURN_IF_ERROR(ReadRows(affines_, index, 1, H5T_NATIVE_DOUBLE, affines.data(), path_,
+                                    FrameField(kAffines, index)));
     for (int v = 0; v < views; ++v) {
       Affine2d affine;
       for (int r = 0; r < 2; ++r) {
@@ -921,13 +907,12 @@ absl::StatusOr<Frame> Hdf5DatasetReader::Read(int64_t index, bool with_heatmaps)
   }
   // Row-major [B][3] is the column-major storage of the 3 × B matrix (same for [J][3]).
   frame.imu_directions.resize(3, header_.imu_limb_names.size());
-  ORPOSE_RETURN_IF_ERROR(ReadRows(imu_, index, 1, H5T_NATIVE_DOUBLE,
-                                  frame.imu_directions.data(), path_, FrameField(kImu, index)));
+  ORPOSE_RETURN_IF_ERROR(ReadRows(imu_, index, 1, H5T_NATIVE_DOUBLE, frame.imu_directions.data(),
+                                  path_, FrameField(kImu, index)));
   if (header_.has_ground_truth) {
     Eigen::Matrix3Xd ground_truth(3, joints);
-    ORPOSE_RETURN_IF_ERROR(ReadRows(ground_truth_, index, 1, H5T_NATIVE_DOUBLE,
-                                    ground_truth.data(), path_,
-                                    FrameField(kGroundTruth, index)));
+    ORPOSE_RETURN_IF_ERROR(ReadRows(ground_truth_, index, 1, H5T_NATIVE_DOUBLE, ground_truth.data(),
+                                    path_, FrameField(kGroundTruth, index)));
     frame.ground_truth = std::move(ground_truth);
   }
   ORPOSE_RETURN_IF_ERROR(ValidateFrameValues(header_, frame, index, with_heatmaps, path_));
@@ -1001,8 +986,8 @@ absl::StatusOr<std::unique_ptr<DatasetWriter>> Hdf5DatasetWriter::Create(
   writer->file_ = Handle(
       H5Fcreate(writer->temp_path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
   if (!writer->file_.valid()) {
-    return absl::InvalidArgumentError(absl::StrCat(path, ": cannot create ", writer->temp_path_,
-                                                   " (", TakeHdf5Error(), ")"));
+    return absl::InvalidArgumentError(
+        absl::StrCat(path, ": cannot create ", writer->temp_path_, " (", TakeHdf5Error(), ")"));
   }
   ORPOSE_RETURN_IF_ERROR(writer->WriteHeader());
   ORPOSE_RETURN_IF_ERROR(writer->CreateFrameDatasets());
@@ -1043,7 +1028,8 @@ absl::Status Hdf5DatasetWriter::WriteHeader() {
       centers.push_back(camera.center_in_world[r]);
     }
     intrinsics.insert(intrinsics.end(), {camera.fx, camera.fy, camera.cx, camera.cy});
-    coefficients.insert(coefficients.end(), {camera.k1, camera.k2, camera.k3, camera.p1, camera.p2});
+    coefficients.insert(coefficients.end(),
+                        {camera.k1, camera.k2, camera.k3, camera.p1, camera.p2});
     sizes.insert(sizes.end(), {camera.width, camera.height});
   }
   ORPOSE_RETURN_IF_ERROR(WriteStringDataset(file, kCameraNames, names, path_));
@@ -1056,8 +1042,8 @@ absl::Status Hdf5DatasetWriter::WriteHeader() {
                                     {views, 4}, intrinsics.data(), path_));
   ORPOSE_RETURN_IF_ERROR(WriteArray(file, kDistortionCoefficients, H5T_IEEE_F64LE,
                                     H5T_NATIVE_DOUBLE, {views, 5}, coefficients.data(), path_));
-  ORPOSE_RETURN_IF_ERROR(WriteArray(file, kImageSize, H5T_STD_I32LE, H5T_NATIVE_INT32,
-                                    {views, 2}, sizes.data(), path_));
+  ORPOSE_RETURN_IF_ERROR(WriteArray(file, kImageSize, H5T_STD_I32LE, H5T_NATIVE_INT32, {views, 2},
+                                    sizes.data(), path_));
   return absl::OkStatus();
 }
 
@@ -1067,26 +1053,23 @@ absl::Status Hdf5DatasetWriter::CreateFrameDatasets() {
   const hsize_t limbs = header_.imu_limb_names.size();
   const hsize_t height = header_.heatmap_height, width = header_.heatmap_width;
   ORPOSE_ASSIGN_OR_RETURN(heatmaps_, CreateGrowing(file, kHeatmaps, H5T_IEEE_F32LE,
-                                                   {views, joints, height, width}, 1, true,
-                                                   path_));
-  ORPOSE_ASSIGN_OR_RETURN(affines_, CreateGrowing(file, kAffines, H5T_IEEE_F64LE,
-                                                  {views, 2, 3}, kRowsPerChunk, false, path_));
-  ORPOSE_ASSIGN_OR_RETURN(imu_, CreateGrowing(file, kImu, H5T_IEEE_F64LE, {limbs, 3},
-                                              kRowsPerChunk, false, path_));
+                                                   {views, joints, height, width}, 1, true, path_));
+  ORPOSE_ASSIGN_OR_RETURN(affines_, CreateGrowing(file, kAffines, H5T_IEEE_F64LE, {views, 2, 3},
+                                                  kRowsPerChunk, false, path_));
+  ORPOSE_ASSIGN_OR_RETURN(
+      imu_, CreateGrowing(file, kImu, H5T_IEEE_F64LE, {limbs, 3}, kRowsPerChunk, false, path_));
   if (header_.has_ground_truth) {
-    ORPOSE_ASSIGN_OR_RETURN(ground_truth_,
-                            CreateGrowing(file, kGroundTruth, H5T_IEEE_F64LE, {joints, 3},
-                                          kRowsPerChunk, false, path_));
+    ORPOSE_ASSIGN_OR_RETURN(ground_truth_, CreateGrowing(file, kGroundTruth, H5T_IEEE_F64LE,
+                                                         {joints, 3}, kRowsPerChunk, false, path_));
   }
   ORPOSE_ASSIGN_OR_RETURN(sequence_ids_, CreateGrowing(file, kSequenceId, H5T_STD_I32LE, {},
                                                        kRowsPerChunk, false, path_));
   ORPOSE_ASSIGN_OR_RETURN(subject_ids_, CreateGrowing(file, kSubjectId, H5T_STD_I32LE, {},
                                                       kRowsPerChunk, false, path_));
-  ORPOSE_ASSIGN_OR_RETURN(action_ids_, CreateGrowing(file, kActionId, H5T_STD_I32LE, {},
-                                                     kRowsPerChunk, false, path_));
-  ORPOSE_ASSIGN_OR_RETURN(frame_in_sequence_,
-                          CreateGrowing(file, kFrameInSequence, H5T_STD_I64LE, {},
-                                        kRowsPerChunk, false, path_));
+  ORPOSE_ASSIGN_OR_RETURN(
+      action_ids_, CreateGrowing(file, kActionId, H5T_STD_I32LE, {}, kRowsPerChunk, false, path_));
+  ORPOSE_ASSIGN_OR_RETURN(frame_in_sequence_, CreateGrowing(file, kFrameInSequence, H5T_STD_I64LE,
+                                                            {}, kRowsPerChunk, false, path_));
   return absl::OkStatus();
 }
 
@@ -1113,9 +1096,9 @@ absl::Status Hdf5DatasetWriter::CheckFrameShape(const Frame& frame) const {
                        : "the frame has ground truth but the header says has_ground_truth = false");
   }
   if (frame.ground_truth.has_value() && frame.ground_truth->cols() != joints) {
-    return Invalid(path_, FrameField(kGroundTruth, rows_),
-                   absl::StrCat("expected ", joints, " joints, found ",
-                                frame.ground_truth->cols()));
+    return Invalid(
+        path_, FrameField(kGroundTruth, rows_),
+        absl::StrCat("expected ", joints, " joints, found ", frame.ground_truth->cols()));
   }
   return absl::OkStatus();
 }
@@ -1152,30 +1135,29 @@ absl::Status Hdf5DatasetWriter::Append(const Frame& frame) {
   const int32_t action = actions_.Id(frame.info.action);
   const int64_t frame_in_sequence = frame.info.frame_in_sequence;
   const hsize_t row = rows_;
-  absl::Status status = AppendRow(heatmaps_.get(), row,
-                                  {views, joints, static_cast<hsize_t>(header_.heatmap_height),
-                                   static_cast<hsize_t>(header_.heatmap_width)},
-                                  H5T_NATIVE_FLOAT, frame.heatmaps.values().data(), path_,
-                                  kHeatmaps);
+  absl::Status status =
+      AppendRow(heatmaps_.get(), row,
+                {views, joints, static_cast<hsize_t>(header_.heatmap_height),
+                 static_cast<hsize_t>(header_.heatmap_width)},
+                H5T_NATIVE_FLOAT, frame.heatmaps.values().data(), path_, kHeatmaps);
   if (status.ok()) {
-    status = AppendRow(affines_.get(), row, {views, 2, 3}, H5T_NATIVE_DOUBLE, affines.data(),
-                       path_, kAffines);
+    status = AppendRow(affines_.get(), row, {views, 2, 3}, H5T_NATIVE_DOUBLE, affines.data(), path_,
+                       kAffines);
   }
   if (status.ok()) {
-    status = AppendRow(imu_.get(), row, {limbs, 3}, H5T_NATIVE_DOUBLE,
-                       frame.imu_directions.data(), path_, kImu);
+    status = AppendRow(imu_.get(), row, {limbs, 3}, H5T_NATIVE_DOUBLE, frame.imu_directions.data(),
+                       path_, kImu);
   }
   if (status.ok() && header_.has_ground_truth) {
     status = AppendRow(ground_truth_.get(), row, {joints, 3}, H5T_NATIVE_DOUBLE,
                        frame.ground_truth->data(), path_, kGroundTruth);
   }
   if (status.ok()) {
-    status = AppendRow(sequence_ids_.get(), row, {}, H5T_NATIVE_INT32, &sequence, path_,
-                       kSequenceId);
+    status =
+        AppendRow(sequence_ids_.get(), row, {}, H5T_NATIVE_INT32, &sequence, path_, kSequenceId);
   }
   if (status.ok()) {
-    status = AppendRow(subject_ids_.get(), row, {}, H5T_NATIVE_INT32, &subject, path_,
-                       kSubjectId);
+    status = AppendRow(subject_ids_.get(), row, {}, H5T_NATIVE_INT32, &subject, path_, kSubjectId);
   }
   if (status.ok()) {
     status = AppendRow(action_ids_.get(), row, {}, H5T_NATIVE_INT32, &action, path_, kActionId);
@@ -1213,8 +1195,8 @@ absl::Status Hdf5DatasetWriter::Close() {
   }
   if (std::rename(temp_path_.c_str(), path_.c_str()) != 0) {
     failed_ = true;
-    return absl::InvalidArgumentError(absl::StrCat(path_, ": cannot rename ", temp_path_,
-                                                   " to it: ", std::strerror(errno)));
+    return absl::InvalidArgumentError(
+        absl::StrCat(path_, ": cannot rename ", temp_path_, " to it: ", std::strerror(errno)));
   }
   closed_ = true;
   return absl::OkStatus();
@@ -1232,8 +1214,8 @@ absl::StatusOr<std::unique_ptr<DatasetReader>> DatasetReader::Open(const std::st
   return Hdf5DatasetReader::Open(path);
 }
 
-absl::StatusOr<std::unique_ptr<DatasetWriter>> DatasetWriter::Create(
-    const std::string& path, const DatasetHeader& header) {
+absl::StatusOr<std::unique_ptr<DatasetWriter>> DatasetWriter::Create(const std::string& path,
+                                                                     const DatasetHeader& header) {
   return Hdf5DatasetWriter::Create(path, header);
 }
 

@@ -100,13 +100,11 @@ std::string TakeHdf5Error() {
   return message.empty() ? std::string("HDF5 error") : message;
 }
 
-absl::Status Invalid(const std::string& file, absl::string_view field,
-                     absl::string_view message) {
+absl::Status Invalid(const std::string& file, absl::string_view field, absl::string_view message) {
   return absl::InvalidArgumentError(absl::StrCat(file, ": ", field, ": ", message));
 }
 
-absl::Status Hdf5Failure(const std::string& file, absl::string_view field,
-                         absl::string_view what) {
+absl::Status Hdf5Failure(const std::string& file, absl::string_view field, absl::string_view what) {
   return absl::DataLossError(
       absl::StrCat(file, ": ", field, ": ", what, " failed (", TakeHdf5Error(), ")"));
 }
@@ -143,8 +141,7 @@ absl::Status WriteArray(hid_t file, const char* field, hid_t file_type, hid_t me
   if (!dataset.valid()) return Hdf5Failure(path, field, "creating");
   hsize_t elements = 1;
   for (hsize_t d : dims) elements *= d;
-  if (elements > 0 &&
-      H5Dwrite(dataset.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) {
+  if (elements > 0 && H5Dwrite(dataset.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) {
     return Hdf5Failure(path, field, "writing");
   }
   return absl::OkStatus();
@@ -156,8 +153,8 @@ absl::Status WriteStringAttribute(hid_t object, const char* name, const std::str
   H5Tset_size(type.get(), H5T_VARIABLE);
   H5Tset_cset(type.get(), H5T_CSET_UTF8);
   Handle space(H5Screate(H5S_SCALAR), H5Sclose);
-  Handle attribute(
-      H5Acreate2(object, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  Handle attribute(H5Acreate2(object, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                   H5Aclose);
   const char* data = value.c_str();
   if (!attribute.valid() || H5Awrite(attribute.get(), type.get(), &data) < 0) {
     return Hdf5Failure(path, absl::StrCat("/ (attribute ", name, ")"), "writing");
@@ -165,12 +162,10 @@ absl::Status WriteStringAttribute(hid_t object, const char* name, const std::str
   return absl::OkStatus();
 }
 
-absl::Status WriteIntAttribute(hid_t object, const char* name, int value,
-                               const std::string& path) {
+absl::Status WriteIntAttribute(hid_t object, const char* name, int value, const std::string& path) {
   Handle space(H5Screate(H5S_SCALAR), H5Sclose);
-  Handle attribute(
-      H5Acreate2(object, name, H5T_STD_I32LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
-      H5Aclose);
+  Handle attribute(H5Acreate2(object, name, H5T_STD_I32LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                   H5Aclose);
   if (!attribute.valid() || H5Awrite(attribute.get(), H5T_NATIVE_INT, &value) < 0) {
     return Hdf5Failure(path, absl::StrCat("/ (attribute ", name, ")"), "writing");
   }
@@ -234,14 +229,14 @@ absl::Status WriteFile(const Predictions& p, hid_t file, const std::string& path
     action_ids.push_back(actions.Id(info.action));
     frame_in_sequence.push_back(info.frame_in_sequence);
   }
-  ORPOSE_RETURN_IF_ERROR(WriteArray(file, kFrameIndex, H5T_STD_I64LE, H5T_NATIVE_INT64,
-                                    {frames}, p.frame_index.data(), path));
-  ORPOSE_RETURN_IF_ERROR(WriteArray(file, kSequenceId, H5T_STD_I32LE, H5T_NATIVE_INT32,
-                                    {frames}, sequence_ids.data(), path));
-  ORPOSE_RETURN_IF_ERROR(WriteArray(file, kSubjectId, H5T_STD_I32LE, H5T_NATIVE_INT32,
-                                    {frames}, subject_ids.data(), path));
-  ORPOSE_RETURN_IF_ERROR(WriteArray(file, kActionId, H5T_STD_I32LE, H5T_NATIVE_INT32,
-                                    {frames}, action_ids.data(), path));
+  ORPOSE_RETURN_IF_ERROR(WriteArray(file, kFrameIndex, H5T_STD_I64LE, H5T_NATIVE_INT64, {frames},
+                                    p.frame_index.data(), path));
+  ORPOSE_RETURN_IF_ERROR(WriteArray(file, kSequenceId, H5T_STD_I32LE, H5T_NATIVE_INT32, {frames},
+                                    sequence_ids.data(), path));
+  ORPOSE_RETURN_IF_ERROR(WriteArray(file, kSubjectId, H5T_STD_I32LE, H5T_NATIVE_INT32, {frames},
+                                    subject_ids.data(), path));
+  ORPOSE_RETURN_IF_ERROR(WriteArray(file, kActionId, H5T_STD_I32LE, H5T_NATIVE_INT32, {frames},
+                                    action_ids.data(), path));
   ORPOSE_RETURN_IF_ERROR(WriteArray(file, kFrameInSequence, H5T_STD_I64LE, H5T_NATIVE_INT64,
                                     {frames}, frame_in_sequence.data(), path));
   ORPOSE_RETURN_IF_ERROR(WriteStrings(file, kSequences, sequences.names, path));
@@ -290,8 +285,8 @@ class FileReader {
   }
 
   template <typename T>
-  absl::StatusOr<std::vector<T>> Array(const char* field, H5T_class_t type_class,
-                                       hid_t mem_type, const std::vector<int64_t>& expected) {
+  absl::StatusOr<std::vector<T>> Array(const char* field, H5T_class_t type_class, hid_t mem_type,
+                                       const std::vector<int64_t>& expected) {
     Handle dataset;
     ORPOSE_ASSIGN_OR_RETURN(const std::vector<hsize_t> dims,
                             Shape(field, type_class, expected, &dataset));
@@ -319,8 +314,7 @@ class FileReader {
     std::vector<char*> buffer(dims[0], nullptr);
     std::vector<std::string> strings;
     if (dims[0] == 0) return strings;
-    if (H5Dread(dataset.get(), mem_type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()) <
-        0) {
+    if (H5Dread(dataset.get(), mem_type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()) < 0) {
       return Hdf5Failure(path_, field, "reading");
     }
     for (const char* s : buffer) strings.emplace_back(s == nullptr ? "" : s);
@@ -334,8 +328,7 @@ class FileReader {
     if (H5Aexists(file_, name) <= 0) return Invalid(path_, field, "missing");
     Handle attribute(H5Aopen(file_, name, H5P_DEFAULT), H5Aclose);
     Handle file_type(H5Aget_type(attribute.get()), H5Tclose);
-    if (H5Tget_class(file_type.get()) != H5T_STRING ||
-        H5Tis_variable_str(file_type.get()) <= 0) {
+    if (H5Tget_class(file_type.get()) != H5T_STRING || H5Tis_variable_str(file_type.get()) <= 0) {
       return Invalid(path_, field, "expected a variable-length string");
     }
     Handle mem_type(H5Tcopy(H5T_C_S1), H5Tclose);
@@ -385,11 +378,9 @@ class FileReader {
 absl::StatusOr<std::vector<std::string>> ReadLabels(FileReader& reader, const char* id_field,
                                                     const char* table_field, int64_t frames,
                                                     const std::string& path) {
-  ORPOSE_ASSIGN_OR_RETURN(const std::vector<std::string> table,
-                          reader.Strings(table_field, -1));
-  ORPOSE_ASSIGN_OR_RETURN(
-      const std::vector<int32_t> ids,
-      reader.Array<int32_t>(id_field, H5T_INTEGER, H5T_NATIVE_INT32, {frames}));
+  ORPOSE_ASSIGN_OR_RETURN(const std::vector<std::string> table, reader.Strings(table_field, -1));
+  ORPOSE_ASSIGN_OR_RETURN(const std::vector<int32_t> ids,
+                          reader.Array<int32_t>(id_field, H5T_INTEGER, H5T_NATIVE_INT32, {frames}));
   std::vector<std::string> labels;
   for (int64_t f = 0; f < frames; ++f) {
     if (ids[f] < 0 || ids[f] >= static_cast<int64_t>(table.size())) {
@@ -425,20 +416,19 @@ absl::StatusOr<std::unique_ptr<PredictionsWriter>> PredictionsWriter::Create(
   const int joints = joint_names.size();
   p.frame_index.assign(num_frames, -1);
   p.frame_info.assign(num_frames, FrameInfo());
-  p.joints_mm.assign(stage_names.size(),
-                     std::vector<Eigen::Matrix3Xd>(num_frames,
-                                                   Eigen::Matrix3Xd::Constant(3, joints, kNaN)));
-  p.confidence.assign(stage_names.size(),
-                      std::vector<Eigen::VectorXd>(num_frames,
-                                                   Eigen::VectorXd::Constant(joints, kNaN)));
+  p.joints_mm.assign(
+      stage_names.size(),
+      std::vector<Eigen::Matrix3Xd>(num_frames, Eigen::Matrix3Xd::Constant(3, joints, kNaN)));
+  p.confidence.assign(stage_names.size(), std::vector<Eigen::VectorXd>(
+                                              num_frames, Eigen::VectorXd::Constant(joints, kNaN)));
   return std::unique_ptr<PredictionsWriter>(new PredictionsWriter(path, std::move(p)));
 }
 
 absl::Status PredictionsWriter::CheckRow(int64_t row) const {
   if (closed_) return absl::FailedPreconditionError(absl::StrCat(path_, ": writer closed"));
   if (row < 0 || row >= predictions_.num_frames()) {
-    return absl::OutOfRangeError(absl::StrCat(path_, ": row ", row, " outside [0, ",
-                                              predictions_.num_frames(), ")"));
+    return absl::OutOfRangeError(
+        absl::StrCat(path_, ": row ", row, " outside [0, ", predictions_.num_frames(), ")"));
   }
   return absl::OkStatus();
 }
@@ -474,9 +464,9 @@ absl::Status PredictionsWriter::SetGroundTruth(int64_t row, const Eigen::Matrix3
   ORPOSE_RETURN_IF_ERROR(CheckRow(row));
   const int64_t joints = predictions_.joint_names.size();
   if (joints_mm.cols() != joints) {
-    return Invalid(path_, kGroundTruth,
-                   absl::StrCat("row ", row, ": expected ", joints, " joints, found ",
-                                joints_mm.cols()));
+    return Invalid(
+        path_, kGroundTruth,
+        absl::StrCat("row ", row, ": expected ", joints, " joints, found ", joints_mm.cols()));
   }
   if (!predictions_.ground_truth_mm.has_value()) {
     predictions_.ground_truth_mm.emplace(predictions_.num_frames(),
@@ -501,8 +491,8 @@ absl::Status PredictionsWriter::Close() {
     if (file.Reset() < 0 && status.ok()) status = Hdf5Failure(path_, temp_path, "closing");
   }
   if (status.ok() && std::rename(temp_path.c_str(), path_.c_str()) != 0) {
-    status = absl::InvalidArgumentError(absl::StrCat(path_, ": cannot rename ", temp_path,
-                                                     " to it: ", std::strerror(errno)));
+    status = absl::InvalidArgumentError(
+        absl::StrCat(path_, ": cannot rename ", temp_path, " to it: ", std::strerror(errno)));
   }
   if (!status.ok()) {
     std::remove(temp_path.c_str());
@@ -543,8 +533,8 @@ absl::StatusOr<Predictions> ReadPredictionsFile(const std::string& path) {
   ORPOSE_ASSIGN_OR_RETURN(p.joint_names, reader.Strings(kJointNames, -1));
   ORPOSE_ASSIGN_OR_RETURN(p.stage_names, reader.Strings(kStageNames, -1));
   const int64_t stages = p.stage_names.size(), joints = p.joint_names.size();
-  ORPOSE_ASSIGN_OR_RETURN(
-      p.frame_index, reader.Array<int64_t>(kFrameIndex, H5T_INTEGER, H5T_NATIVE_INT64, {-1}));
+  ORPOSE_ASSIGN_OR_RETURN(p.frame_index,
+                          reader.Array<int64_t>(kFrameIndex, H5T_INTEGER, H5T_NATIVE_INT64, {-1}));
   const int64_t frames = p.frame_index.size();
   ORPOSE_ASSIGN_OR_RETURN(
       const std::vector<double> joints_mm,

@@ -20,9 +20,9 @@ namespace orpose {
 struct Predictions {
   std::string dataset_path;  // the dataset the run read; may be empty
   std::vector<std::string> joint_names;
-  std::vector<std::string> stage_names;           // pipeline stages, in order
-  std::vector<int64_t> frame_index;               // per row: the frame's row in the dataset
-  std::vector<FrameInfo> frame_info;              // per row
+  std::vector<std::string> stage_names;                  // pipeline stages, in order
+  std::vector<int64_t> frame_index;                      // per row: the frame's row in the dataset
+  std::vector<FrameInfo> frame_info;                     // per row
   std::vector<std::vector<Eigen::Matrix3Xd>> joints_mm;  // [stage][row]: 3 × J, mm, world
   std::vector<std::vector<Eigen::VectorXd>> confidence;  // [stage][row]: J
   std::optional<std::vector<Eigen::Matrix3Xd>> ground_truth_mm;  // [row]: 3 × J, mm

@@ -71,8 +71,8 @@ absl::Status PrintInfo(const std::string& path, std::ostream& out) {
     out << "  preset: not found (" << preset.status().message() << ")\n";
   } else {
     const absl::Status match = CheckHeaderMatchesSkeleton(header, *preset, path);
-    out << "  preset: " << (match.ok() ? "matches" : "DOES NOT MATCH: " + std::string(match.message()))
-        << "\n";
+    out << "  preset: "
+        << (match.ok() ? "matches" : "DOES NOT MATCH: " + std::string(match.message())) << "\n";
   }
   out << "IMU limbs: " << limbs;
   if (limbs > 0) out << ": " << absl::StrJoin(header.imu_limb_names, " ");
@@ -95,7 +95,8 @@ absl::Status PrintInfo(const std::string& path, std::ostream& out) {
         "  %-10s %d×%d px  fx %.2f fy %.2f cx %.2f cy %.2f  centre (%.1f, %.1f, %.1f) mm\n",
         camera.name, camera.width, camera.height, camera.fx, camera.fy, camera.cx, camera.cy,
         camera.center_in_world.x(), camera.center_in_world.y(), camera.center_in_world.z());
-    out << absl::StrFormat("  %-10s distortion %s", "", std::string(DistortionName(camera.distortion)));
+    out << absl::StrFormat("  %-10s distortion %s", "",
+                           std::string(DistortionName(camera.distortion)));
     if (camera.distortion != Distortion::kNone) {
       out << absl::StrFormat(": k1 %.6g k2 %.6g k3 %.6g p1 %.6g p2 %.6g", camera.k1, camera.k2,
                              camera.k3, camera.p1, camera.p2);
@@ -121,9 +122,9 @@ absl::Status PrintInfo(const std::string& path, std::ostream& out) {
     sequences.Add(frame->info.sequence);
     subjects.Add(frame->info.subject);
     actions.Add(frame->info.action);
-    sequence_labels.emplace(frame->info.sequence, absl::StrFormat("subject %s, action %s",
-                                                                  frame->info.subject,
-                                                                  frame->info.action));
+    sequence_labels.emplace(
+        frame->info.sequence,
+        absl::StrFormat("subject %s, action %s", frame->info.subject, frame->info.action));
     for (int b = 0; b < limbs; ++b) {
       if (std::isnan(frame->imu_directions(0, b))) {
         ++missing_per_limb[b];
@@ -171,8 +172,8 @@ int RunInfoCommand(const CommandContext& context) {
                                    context.positional.front())));
   }
   if (FLAGS_data.empty()) {
-    return ReportError("info", absl::InvalidArgumentError(
-                                   "--data is required; usage: orpose info --data D"));
+    return ReportError(
+        "info", absl::InvalidArgumentError("--data is required; usage: orpose info --data D"));
   }
   const absl::Status status = PrintInfo(FLAGS_data, std::cout);
   if (!status.ok()) return ReportError("info", status);

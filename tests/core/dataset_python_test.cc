@@ -93,8 +93,7 @@ Frame PatternFrame(int f) {
 
 bool PythonHasH5py() {
   if (access(kPython, X_OK) != 0) return false;
-  const std::string command =
-      absl::StrCat(kPython, " -c 'import h5py, numpy' > /dev/null 2>&1");
+  const std::string command = absl::StrCat(kPython, " -c 'import h5py, numpy' > /dev/null 2>&1");
   return std::system(command.c_str()) == 0;
 }
 
@@ -103,13 +102,11 @@ TEST(DatasetPythonTest, H5pyReadsTheDocumentedLayout) {
     GTEST_SKIP() << kPython << " with h5py and numpy not found (Debian: apt-get install "
                  << "python3-h5py); the layout check is skipped";
   }
-  const std::filesystem::path script =
-      std::filesystem::path(__FILE__).parent_path().parent_path() / "python" /
-      "check_dataset_format.py";
+  const std::filesystem::path script = std::filesystem::path(__FILE__).parent_path().parent_path() /
+                                       "python" / "check_dataset_format.py";
   ASSERT_TRUE(std::filesystem::exists(script)) << script;
-  const std::filesystem::path dir =
-      std::filesystem::path(::testing::TempDir()) /
-      absl::StrCat("orpose_dataset_python_test_", getpid());
+  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) /
+                                    absl::StrCat("orpose_dataset_python_test_", getpid());
   std::filesystem::create_directories(dir);
   const std::string dataset_path = (dir / "pattern.h5").string();
   const std::string predictions_path = (dir / "predictions.h5").string();
@@ -150,8 +147,8 @@ TEST(DatasetPythonTest, H5pyReadsTheDocumentedLayout) {
       const std::optional<Eigen::Vector2d> pixel =
           header.cameras[v].Project(PatternGroundTruth(2, j));
       ASSERT_TRUE(pixel.has_value());
-      projections += absl::StrFormat(" --projection %d,2,%d,%.12f,%.12f", v, j, pixel->x(),
-                                     pixel->y());
+      projections +=
+          absl::StrFormat(" --projection %d,2,%d,%.12f,%.12f", v, j, pixel->x(), pixel->y());
     }
   }
   const std::string command =

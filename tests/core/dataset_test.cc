@@ -324,8 +324,7 @@ TEST(DatasetTest, HeatmapsAreChunkedPerFrameAndCompressed) {
     unsigned flags = 0;
     size_t count = 0;
     unsigned values[8];
-    filters.push_back(
-        H5Pget_filter2(properties, i, &flags, &count, values, 0, nullptr, nullptr));
+    filters.push_back(H5Pget_filter2(properties, i, &flags, &count, values, 0, nullptr, nullptr));
   }
   EXPECT_THAT(filters, ::testing::ElementsAre(H5Z_FILTER_SHUFFLE, H5Z_FILTER_DEFLATE));
   H5Pclose(properties);
@@ -443,8 +442,7 @@ TEST(DatasetTest, TruncatedFile) {
 class MalformedFileTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    path_ = TempPath(std::string(
-                         ::testing::UnitTest::GetInstance()->current_test_info()->name()) +
+    path_ = TempPath(std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
                      ".h5");
     WriteTestFile(path_);
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
@@ -536,8 +534,8 @@ TEST_F(MalformedFileTest, ImplausibleHeatmapSize) {
   const hid_t space = H5Screate_simple(5, dims, nullptr);
   const hid_t properties = H5Pcreate(H5P_DATASET_CREATE);
   H5Pset_chunk(properties, 5, chunk);
-  const hid_t dataset = H5Dcreate2(file_, "/frames/heatmaps", H5T_IEEE_F32LE, space,
-                                   H5P_DEFAULT, properties, H5P_DEFAULT);
+  const hid_t dataset = H5Dcreate2(file_, "/frames/heatmaps", H5T_IEEE_F32LE, space, H5P_DEFAULT,
+                                   properties, H5P_DEFAULT);
   ASSERT_GE(dataset, 0);
   H5Dclose(dataset);
   H5Pclose(properties);
@@ -646,9 +644,8 @@ TEST_F(MalformedFileTest, SequenceNotConsecutive) {
   const std::vector<int32_t> ids = {0, 0, 1, 1, 0, 1, 1};
   ASSERT_GE(H5Dwrite(dataset, H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, ids.data()), 0);
   H5Dclose(dataset);
-  EXPECT_THAT(OpenStatus().message(),
-              AllOf(HasSubstr(path_), HasSubstr("/frames/sequence_id"), HasSubstr("frame 4"),
-                    HasSubstr("consecutive")));
+  EXPECT_THAT(OpenStatus().message(), AllOf(HasSubstr(path_), HasSubstr("/frames/sequence_id"),
+                                            HasSubstr("frame 4"), HasSubstr("consecutive")));
 }
 
 TEST_F(MalformedFileTest, GeneratorConfigIsOptional) {

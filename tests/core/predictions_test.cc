@@ -45,10 +45,10 @@ TEST(PredictionsTest, RoundTrip) {
   std::vector<std::vector<Eigen::Matrix3Xd>> poses(kStages.size());
   std::vector<Eigen::Matrix3Xd> truth;
   for (int f = 0; f < kFrames; ++f) {
-    ASSERT_TRUE((*writer)
-                    ->SetFrame(f, 100 + f,
-                               {f < 2 ? "seq_a" : "seq_b", "s1", f < 2 ? "walk" : "run", 7 + f})
-                    .ok());
+    ASSERT_TRUE(
+        (*writer)
+            ->SetFrame(f, 100 + f, {f < 2 ? "seq_a" : "seq_b", "s1", f < 2 ? "walk" : "run", 7 + f})
+            .ok());
     for (int s = 0; s < static_cast<int>(kStages.size()); ++s) {
       poses[s].push_back(RandomPose(&random));
       if (s == 1 && f == 3) continue;  // never set: stays NaN
@@ -83,8 +83,7 @@ TEST(PredictionsTest, RoundTrip) {
         continue;
       }
       EXPECT_EQ(read->joints_mm[s][f], poses[s][f]) << "stage " << s << " frame " << f;
-      EXPECT_EQ(read->confidence[s][f],
-                Eigen::VectorXd::Constant(kJointNames.size(), 0.1 * s + f));
+      EXPECT_EQ(read->confidence[s][f], Eigen::VectorXd::Constant(kJointNames.size(), 0.1 * s + f));
     }
   }
   std::filesystem::remove(path);
