@@ -133,9 +133,13 @@ absl::Status PrintInfo(const std::string& path, std::ostream& out) {
     }
   }
   out << "sequences: " << sequences.size() << "\n";
+  size_t name_width = 0;
   for (size_t i = 0; i < sequences.size(); ++i) {
-    out << absl::StrFormat("  %-24s %7d frames  (%s)\n", sequences.key(i), sequences.count(i),
-                           sequence_labels[sequences.key(i)]);
+    name_width = std::max(name_width, sequences.key(i).size());
+  }
+  for (size_t i = 0; i < sequences.size(); ++i) {
+    out << absl::StrFormat("  %-*s %7d frames  (%s)\n", static_cast<int>(name_width),
+                           sequences.key(i), sequences.count(i), sequence_labels[sequences.key(i)]);
   }
   out << "subjects: " << CountList(subjects) << "\n";
   out << "actions: " << CountList(actions) << "\n";
