@@ -275,11 +275,7 @@ absl::StatusOr<ExperimentResult> RunExperiment(const ExperimentRequest& request,
                           DatasetReader::Open(config.dataset_path));
   const DatasetHeader& header = reader->header();
   ORPOSE_ASSIGN_OR_RETURN(const Skeleton skeleton, LoadSkeletonPreset(header.skeleton_name));
-  if (header.joint_names != skeleton.joint_names) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(config.dataset_path, ": /skeleton/joint_names: do not match the preset '",
-                     header.skeleton_name, "': ", absl::StrJoin(header.joint_names, ", ")));
-  }
+  ORPOSE_RETURN_IF_ERROR(CheckHeaderMatchesSkeleton(header, skeleton, config.dataset_path));
   std::vector<double> bone_lengths;
   if (config.bone_lengths == "dataset") {
     if (!header.bone_length_template_mm.has_value()) {

@@ -191,3 +191,25 @@ TEST_F(CliTest, MissingFilesAndFlagsExitTwo) {
 
 }  // namespace
 }  // namespace orpose
+
+namespace orpose {
+namespace {
+
+TEST_F(CliTest, InfoSummarisesADatasetAndRejectsATruncatedOne) {
+  const CommandResult info = RunCli("info --data " + (*dir_ / "scene.h5").string());
+  ASSERT_EQ(info.exit_code, 0) << info.output;
+  EXPECT_THAT(info.output, HasSubstr("totalcapture16"));
+  EXPECT_THAT(info.output, HasSubstr("frames"));
+  const fs::path truncated = *dir_ / "info_truncated.h5";
+  const std::string bytes = ReadFile(*dir_ / "scene.h5");
+  {
+    std::ofstream out(truncated, std::ios::binary);
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size() / 3));
+  }
+  const CommandResult bad = RunCli("info --data " + truncated.string());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_THAT(bad.output, HasSubstr(truncated.string()));
+}
+
+}  // namespace
+}  // namespace orpose
