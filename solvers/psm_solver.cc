@@ -232,6 +232,15 @@ void PsmSolver::Impl::GridUnary(const std::vector<Camera>& cameras, const Heatma
   }
 }
 
+std::vector<std::vector<float>> PsmSolver::GridUnary(const std::vector<Camera>& cameras,
+                                                     const HeatmapStack& heatmaps,
+                                                     const Eigen::Vector3d& origin,
+                                                     double spacing, int n, Domain domain) {
+  Impl impl;
+  impl.GridUnary(cameras, heatmaps, origin, spacing, n, domain);
+  return impl.unary;
+}
+
 PsmSolver::PsmSolver(const PsmOptions& options)
     : options_(options), impl_(std::make_shared<Impl>()) {}
 

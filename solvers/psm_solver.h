@@ -86,6 +86,14 @@ class PsmSolver : public PoseSolver {
   absl::StatusOr<SolveResult> Solve(const PoseProblem& problem) override;
   const PsmOptions& options() const { return options_; }
 
+  // The first level's unary volumes as Solve() computes them (for tests):
+  // unary[j][(z·n + y)·n + x] = mean over views of heatmap j at origin + spacing·(x, y, z),
+  // its log in kLog (−inf where it is 0).
+  static std::vector<std::vector<float>> GridUnary(const std::vector<Camera>& cameras,
+                                                   const HeatmapStack& heatmaps,
+                                                   const Eigen::Vector3d& origin, double spacing,
+                                                   int n, psm::Domain domain);
+
  private:
   struct Impl;
   PsmOptions options_;

@@ -141,6 +141,55 @@ TEST_F(PsmSceneTest, SolverReachesTheUnaryOptimumAt64x64) {
   }
 }
 
+// The fast first-level unary (shared projection, joint-interleaved taps) equals
+// HeatmapStack::Sample through Camera::ProjectToPixel, with both distortion models, points
+// behind a camera and points outside the heatmaps.
+TEST_F(PsmSceneTest, GridUnaryEqualsDirectSampling) {
+  std::vector<Camera> cameras = cameras_;
+  cameras[0].distortion = Distortion::kOpenCv;
+  cameras[0].k1 = -0.08;
+  cameras[0].k2 = 0.01;
+  cameras[0].p1 = 0.002;
+  cameras[0].p2 = -0.001;
+  cameras[1].distortion = Distortion::kH36m;
+  cameras[1].k1 = 0.05;
+  cameras[1].p1 = -0.003;
+  cameras[1].p2 = 0.002;
+  cameras[2].center_in_world = Eigen::Vector3d(0.0, 0.0, 1000.0);  // the grid straddles it
+  const Eigen::Matrix3Xd truth = testing::StandingPose(skeleton_, Eigen::Vector3d(0, 0, 950), 0.4);
+  const Frame frame = testing::RenderFrame(skeleton_, cameras, truth, 64, 6.0);
+  const int n = 12;
+  const double spacing = 2000.0 / (n - 1);
+  const Eigen::Vector3d origin = truth.col(0) - Eigen::Vector3d::Constant(1000.0);
+  const auto linear = PsmSolver::GridUnary(cameras, frame.heatmaps, origin, spacing, n,
+                                           psm::Domain::kSignedProduct);
+  const auto logs = PsmSolver::GridUnary(cameras, frame.heatmaps, origin, spacing, n,
+                                         psm::Domain::kLog);
+  ASSERT_EQ(linear.size(), static_cast<size_t>(skeleton_.num_joints()));
+  int nonzero = 0, zero = 0;
+  for (int j = 0; j < skeleton_.num_joints(); ++j) {
+    for (int z = 0; z < n; ++z) {
+      for (int y = 0; y < n; ++y) {
+        for (int x = 0; x < n; ++x) {
+          const int bin = (z * n + y) * n + x;
+          const double expected =
+              MeanHeatmap(cameras, frame.heatmaps, j, origin + spacing * Eigen::Vector3d(x, y, z));
+          EXPECT_NEAR(linear[j][bin], expected, 1e-5) << "joint " << j << " bin " << bin;
+          if (expected > 1e-3) {
+            EXPECT_NEAR(logs[j][bin], std::log(expected), 1e-3);
+            ++nonzero;
+          } else if (expected == 0.0) {
+            EXPECT_EQ(logs[j][bin], -std::numeric_limits<float>::infinity());
+            ++zero;
+          }
+        }
+      }
+    }
+  }
+  EXPECT_GT(nonzero, 100);
+  EXPECT_GT(zero, 100);
+}
+
 TEST_F(PsmSceneTest, SolvingTwiceGivesTheSameAnswer) {
   const Eigen::Matrix3Xd truth = testing::StandingPose(skeleton_, Eigen::Vector3d(0, 0, 950), 0.7);
   const Frame frame = testing::RenderFrame(skeleton_, cameras_, truth);
