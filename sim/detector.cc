@@ -4,6 +4,7 @@
 #include <cmath>
 #include <optional>
 
+#include "Eigen/Geometry"
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
@@ -27,13 +28,20 @@ DetectorOptions DefaultDetectorOptions() {
   // Calibrated on configs/sim/totalcapture_like.yaml (docs/simulator.md).
   // {noise_visible, noise_occluded, peak_visible, peak_occluded, wrong_visible,
   //  wrong_occluded, swap}
-  options.groups[0] = {0.194, 0.631, 0.95, 0.55, 0.0049, 0.062, 0.002};  // hip
-  options.groups[1] = {0.463, 1.315, 0.92, 0.45, 0.0097, 0.194, 0.004};  // knee
-  options.groups[2] = {0.418, 1.263, 0.92, 0.45, 0.0084, 0.168, 0.004};  // ankle
-  options.groups[3] = {0.561, 3.176, 0.92, 0.50, 0.0099, 0.148, 0.002};  // shoulder
-  options.groups[4] = {0.548, 2.760, 0.90, 0.45, 0.0213, 0.255, 0.004};  // elbow
-  options.groups[5] = {0.563, 3.283, 0.88, 0.40, 0.0247, 0.309, 0.004};  // wrist
-  options.groups[6] = {0.288, 0.851, 0.95, 0.55, 0.0019, 0.038, 0.0};    // other
+  options.groups[0] = {0.106, 0.678, 0.95, 0.55, 0.0041, 0.052, 0.002};  // hip
+  options.groups[1] = {0.350, 1.278, 0.92, 0.45, 0.0091, 0.181, 0.004};  // knee
+  options.groups[2] = {0.302, 1.198, 0.92, 0.45, 0.0070, 0.139, 0.004};  // ankle
+  options.groups[3] = {0.413, 3.128, 0.92, 0.50, 0.0108, 0.164, 0.002};  // shoulder
+  options.groups[4] = {0.411, 3.124, 0.90, 0.45, 0.0211, 0.252, 0.004};  // elbow
+  options.groups[5] = {0.402, 3.872, 0.88, 0.40, 0.0283, 0.354, 0.004};  // wrist
+  options.groups[6] = {0.235, 0.823, 0.95, 0.55, 0.0021, 0.043, 0.0};    // other
+  // Shared 3D errors (mm): {shared_noise_mm, label_bias_mm} per group.
+  constexpr double kShared[kNumGroups][2] = {{2, 2}, {9, 3}, {9, 3}, {11, 4}, {11, 3}, {11, 3},
+                                             {5, 3}};
+  for (int g = 0; g < kNumGroups; ++g) {
+    options.groups[g].shared_noise_mm = kShared[g][0];
+    options.groups[g].label_bias_mm = kShared[g][1];
+  }
   return options;
 }
 
@@ -86,6 +94,8 @@ absl::Status ParseDetectorOptions(const ConfigNode& node, DetectorOptions* optio
       ORPOSE_RETURN_IF_ERROR(GetProbability(group, "wrong_visible", &o.wrong_visible));
       ORPOSE_RETURN_IF_ERROR(GetProbability(group, "wrong_occluded", &o.wrong_occluded));
       ORPOSE_RETURN_IF_ERROR(GetProbability(group, "swap", &o.swap));
+      ORPOSE_RETURN_IF_ERROR(group.GetInRange("shared_noise_mm", 0.0, 1000.0, &o.shared_noise_mm));
+      ORPOSE_RETURN_IF_ERROR(group.GetInRange("label_bias_mm", 0.0, 1000.0, &o.label_bias_mm));
       ORPOSE_RETURN_IF_ERROR(group.CheckNoUnknownKeys());
     }
     ORPOSE_RETURN_IF_ERROR(groups.CheckNoUnknownKeys());
@@ -136,6 +146,8 @@ YAML::Node DetectorOptionsToYaml(const DetectorOptions& options) {
     group["wrong_visible"] = o.wrong_visible;
     group["wrong_occluded"] = o.wrong_occluded;
     group["swap"] = o.swap;
+    group["shared_noise_mm"] = o.shared_noise_mm;
+    group["label_bias_mm"] = o.label_bias_mm;
     node["groups"][kGroupKeys[g]] = group;
   }
   YAML::Node occlusion;
@@ -367,8 +379,40 @@ void DetectorModel::AddBlob(const Eigen::Vector2d& center, double sigma, double 
   }
 }
 
+Eigen::Matrix3d HeadingFrame(const Skeleton& skeleton, const Eigen::Matrix3Xd& joints) {
+  const std::vector<int> mirror = MirrorJoints(skeleton);
+  for (int j = 0; j < skeleton.num_joints(); ++j) {
+    if (skeleton.groups[j] != JointGroup::kHip || mirror[j] < 0 ||
+        !absl::StartsWithIgnoreCase(skeleton.joint_names[j], "l")) {
+      continue;
+    }
+    Eigen::Vector3d left = joints.col(j) - joints.col(mirror[j]);
+    left.z() = 0.0;
+    if (!(left.norm() > 1e-6)) break;
+    left.normalize();
+    const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+    Eigen::Matrix3d frame;
+    frame.col(0) = left;
+    frame.col(1) = up.cross(left);
+    frame.col(2) = up;
+    return frame;
+  }
+  return Eigen::Matrix3d::Identity();
+}
+
+Eigen::Matrix3Xd DetectorModel::DrawLabelBias(std::mt19937_64* rng) const {
+  std::normal_distribution<double> normal(0.0, 1.0);
+  Eigen::Matrix3Xd bias(3, skeleton_.num_joints());
+  for (int j = 0; j < skeleton_.num_joints(); ++j) {
+    const double sigma = detector_.groups[static_cast<int>(skeleton_.groups[j])].label_bias_mm;
+    for (int k = 0; k < 3; ++k) bias(k, j) = sigma * normal(*rng);
+  }
+  return bias;
+}
+
 DetectorModel::Output DetectorModel::Render(const std::vector<Camera>& cameras,
-                                            const Eigen::Matrix3Xd& joints,
+                                            const Eigen::Matrix3Xd& true_joints,
+                                            const Eigen::Matrix3Xd& label_bias,
                                             std::mt19937_64* rng) const {
   const int num_views = static_cast<int>(cameras.size());
   const int num_joints = skeleton_.num_joints();
@@ -378,10 +422,23 @@ DetectorModel::Output DetectorModel::Render(const std::vector<Camera>& cameras,
   output.occlusion = Eigen::MatrixXd::Zero(num_views, num_joints);
   std::normal_distribution<double> normal(0.0, 1.0);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  // The points the detector sees: truth + per-frame shared offset + label bias.
+  Eigen::Matrix3Xd joints = true_joints;
+  if (!detector_.ideal) {
+    const Eigen::Matrix3d heading = label_bias.cols() == num_joints
+                                        ? HeadingFrame(skeleton_, true_joints)
+                                        : Eigen::Matrix3d::Identity();
+    for (int j = 0; j < num_joints; ++j) {
+      const double sigma = detector_.groups[static_cast<int>(skeleton_.groups[j])].shared_noise_mm;
+      const Eigen::Vector3d shared(normal(*rng), normal(*rng), normal(*rng));
+      joints.col(j) += sigma * shared;
+      if (label_bias.cols() == num_joints) joints.col(j) += heading * label_bias.col(j);
+    }
+  }
   const double sigma = detector_.blob_sigma_px;
   for (int v = 0; v < num_views; ++v) {
     const Camera& camera = cameras[v];
-    const Affine2d affine = CropAffine(camera, joints.col(0), crop_, rng);
+    const Affine2d affine = CropAffine(camera, true_joints.col(0), crop_, rng);
     output.heatmaps.set_heatmap_from_image(v, affine);
     auto to_heatmap = [&](const Eigen::Vector3d& point) -> std::optional<Eigen::Vector2d> {
       const std::optional<Eigen::Vector2d> pixel = camera.Project(point);
@@ -404,7 +461,8 @@ DetectorModel::Output DetectorModel::Render(const std::vector<Camera>& cameras,
       const GroupDetectorOptions& g = detector_.groups[static_cast<int>(skeleton_.groups[j])];
       const double degree =
           detector_.occlusion.enabled
-              ? OcclusionDegree(joints, j, camera.center_in_world, capsules_, detector_.occlusion)
+              ? OcclusionDegree(true_joints, j, camera.center_in_world, capsules_,
+                                detector_.occlusion)
               : 0.0;
       output.occlusion(v, j) = degree;
       const double noise = g.noise_visible_px + degree * (g.noise_occluded_px - g.noise_visible_px);

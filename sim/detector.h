@@ -43,6 +43,11 @@ Affine2d CropAffine(const Camera& camera, const Eigen::Vector3d& root_in_world,
 
 // The simulated 2D detector of one joint group. A joint's occlusion degree d in [0, 1]
 // (0 visible, 1 fully occluded) interpolates each visible/occluded pair linearly.
+// Besides the per-view noise, two 3D errors shared by all views move the point the detector
+// sees (its projections are where the blobs go): a per-frame offset (shared_noise_mm) and a
+// per-sequence offset fixed in the subject's heading frame (label_bias_mm: the detector's
+// notion of the joint differs from the mocap's), both N(0, σ²) per axis. Triangulation cannot
+// average these out over views.
 struct GroupDetectorOptions {
   double noise_visible_px = 0.3;   // σ per axis of the blob centre when visible, heatmap px
   double noise_occluded_px = 1.5;  // σ per axis when fully occluded, heatmap px
@@ -51,6 +56,8 @@ struct GroupDetectorOptions {
   double wrong_visible = 0.0;      // probability that the peak lands on a wrong place, visible
   double wrong_occluded = 0.1;     // same when fully occluded
   double swap = 0.0;               // probability per view that a left/right pair swaps maps
+  double shared_noise_mm = 0.0;    // σ per axis of the per-frame 3D offset, mm
+  double label_bias_mm = 0.0;      // σ per axis of the per-sequence 3D offset, mm
 };
 
 // Self-occlusion: capsules along the skeleton's bones (radius by the group of the bone's
@@ -61,8 +68,8 @@ struct GroupDetectorOptions {
 // clamp((r − d) / (softness · r), 0, 1), the largest over capsules.
 struct OcclusionOptions {
   bool enabled = true;
-  std::array<double, kNumGroups> bone_radius_mm = {95, 75, 55, 60, 45, 38, 120};  // per group
-  double torso_side_radius_mm = 80.0;  // the hip-to-shoulder capsules, mm (0: none)
+  std::array<double, kNumGroups> bone_radius_mm = {60, 75, 55, 60, 45, 38, 120};  // per group
+  double torso_side_radius_mm = 70.0;  // the hip-to-shoulder capsules, mm (0: none)
   double softness = 0.5;               // fraction of r over which the degree rises to 1
   double margin_mm = 40.0;             // ray stops this far before the joint, mm
 };
@@ -123,6 +130,10 @@ double SegmentSegmentDistance(const Eigen::Vector3d& p0, const Eigen::Vector3d& 
 // case), or -1.
 std::vector<int> MirrorJoints(const Skeleton& skeleton);
 
+// The subject's heading frame of a pose: columns left (hips' left − right, horizontal), forward,
+// up (world Z); identity when the skeleton has no left/right hips or they are vertical.
+Eigen::Matrix3d HeadingFrame(const Skeleton& skeleton, const Eigen::Matrix3Xd& joints);
+
 // Renders one frame's heatmaps.
 class DetectorModel {
  public:
@@ -133,9 +144,12 @@ class DetectorModel {
     HeatmapStack heatmaps;
     Eigen::MatrixXd occlusion;  // views × joints, degree in [0, 1]
   };
+  // The per-sequence label bias (3 × J, mm, heading frame) drawn from label_bias_mm.
+  Eigen::Matrix3Xd DrawLabelBias(std::mt19937_64* rng) const;
   // `joints`: 3 × J ground truth (mm, world); joint 0 is the root the crop centres on.
+  // `label_bias`: from DrawLabelBias, or empty for none.
   Output Render(const std::vector<Camera>& cameras, const Eigen::Matrix3Xd& joints,
-                std::mt19937_64* rng) const;
+                const Eigen::Matrix3Xd& label_bias, std::mt19937_64* rng) const;
 
  private:
   void AddBlob(const Eigen::Vector2d& center, double sigma, double amplitude, float* map) const;

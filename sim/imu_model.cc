@@ -3,7 +3,6 @@
 #include <cmath>
 
 #include "Eigen/Geometry"
-#include "absl/strings/match.h"
 #include "core/status_macros.h"
 #include "sim/detector.h"
 
@@ -67,14 +66,6 @@ ImuNoiseModel::ImuNoiseModel(const Skeleton& skeleton, const ImuNoiseOptions& op
                          uniform(*rng) * (options.misalignment_max_deg - options.misalignment_min_deg);
     misalignment_.push_back(RotationFromVector(angle * kDegToRad * axis.normalized()));
   }
-  const std::vector<int> mirror = MirrorJoints(skeleton);
-  for (int j = 0; j < skeleton.num_joints(); ++j) {
-    if (skeleton.groups[j] == JointGroup::kHip && mirror[j] >= 0 &&
-        absl::StartsWithIgnoreCase(skeleton.joint_names[j], "l")) {
-      left_hip_ = j;
-      right_hip_ = mirror[j];
-    }
-  }
 }
 
 std::vector<ImuDirections> ImuNoiseModel::SimulateSequence(
@@ -99,18 +90,7 @@ std::vector<ImuDirections> ImuNoiseModel::SimulateSequence(
     if (f > 0) {
       for (int b = 0; b < num_sensors; ++b) heading[b] = decay * heading[b] + step * normal(*rng);
     }
-    Eigen::Matrix3d body = Eigen::Matrix3d::Identity();
-    if (left_hip_ >= 0) {
-      Eigen::Vector3d left = poses[f].col(left_hip_) - poses[f].col(right_hip_);
-      left.z() = 0.0;
-      if (left.norm() > 1e-6) {
-        left.normalize();
-        const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
-        body.col(0) = left;
-        body.col(1) = up.cross(left);
-        body.col(2) = up;
-      }
-    }
+    const Eigen::Matrix3d body = HeadingFrame(skeleton_, poses[f]);
     ImuDirections measured(3, num_sensors);
     for (int b = 0; b < num_sensors; ++b) {
       const Eigen::Vector3d white(normal(*rng), normal(*rng), normal(*rng));

@@ -47,7 +47,6 @@ class ImuNoiseModel {
   const Skeleton& skeleton_;
   const ImuNoiseOptions options_;
   std::vector<Eigen::Matrix3d> misalignment_;  // per sensor, in the heading frame
-  int left_hip_ = -1, right_hip_ = -1;
 };
 
 // Angle (degrees) between two unit directions; NaN when either is missing.

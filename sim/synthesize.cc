@@ -41,7 +41,8 @@ uint64_t MixSeed(uint64_t seed, uint64_t stream, uint64_t index) {
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
   return z ^ (z >> 31);
 }
-constexpr uint64_t kStreamDetector = 1, kStreamImuRig = 2, kStreamImuSequence = 3;
+constexpr uint64_t kStreamDetector = 1, kStreamImuRig = 2, kStreamImuSequence = 3,
+                   kStreamLabelBias = 4;
 
 std::string SharedDataDir() {
   if (const char* dir = std::getenv("ORPOSE_SHARED_DATA_DIR"); dir != nullptr && *dir != '\0') {
@@ -312,11 +313,18 @@ absl::Status SimulationImpl::ParseSource(const ConfigNode& source, const ConfigN
 
 void SimulationImpl::RenderRange(const DetectorModel& model, int64_t begin, int64_t end,
                                  std::vector<DetectorModel::Output>* outputs) const {
+  // The per-sequence label bias (one stream per sequence).
+  std::vector<Eigen::Matrix3Xd> label_bias(sequences_.size());
+  for (size_t s = 0; s < sequences_.size(); ++s) {
+    std::mt19937_64 rng(MixSeed(seed_, kStreamLabelBias, s));
+    label_bias[s] = model.DrawLabelBias(&rng);
+  }
   auto render = [&](int64_t first, int step) {
     for (int64_t i = first; i < end; i += step) {
       const auto& [s, f] = frames_[i];
       std::mt19937_64 rng(MixSeed(seed_, kStreamDetector, static_cast<uint64_t>(i)));
-      (*outputs)[i - begin] = model.Render(cameras_, sequences_[s].poses[f], &rng);
+      (*outputs)[i - begin] =
+          model.Render(cameras_, sequences_[s].poses[f], label_bias[s], &rng);
     }
   };
   if (threads_ <= 1 || end - begin < 8) {
