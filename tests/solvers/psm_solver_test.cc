@@ -218,7 +218,10 @@ TEST_F(PsmSceneTest, MissingImuReadingsDropTheOrientationTerm) {
 // A right wrist with two equally strong peaks in every view: at the truth and at the forearm
 // turned by 90° about the elbow (same limb length). The heatmaps are the same in both
 // scenes; only the IMU of the forearm says which peak is the wrist.
-TEST_F(PsmSceneTest, OrpsmResolvesAWristAmbiguityThatPsmCannot) {
+class PsmAmbiguityTest : public PsmSceneTest,
+                         public ::testing::WithParamInterface<std::string> {};
+
+TEST_P(PsmAmbiguityTest, OrpsmResolvesAWristAmbiguityThatPsmCannot) {
   const int wrist = skeleton_.JointIndex("rwri");
   const int elbow = skeleton_.JointIndex("relb");
   ASSERT_GE(wrist, 0);
@@ -239,7 +242,8 @@ TEST_F(PsmSceneTest, OrpsmResolvesAWristAmbiguityThatPsmCannot) {
   }
   const std::vector<double> lengths = BoneLengths(skeleton_, pose_a);
   std::unique_ptr<PoseSolver> psm = MakeSolver("psm");
-  std::unique_ptr<PoseSolver> orpsm = MakeSolver("orpsm");
+  std::unique_ptr<PoseSolver> orpsm = MakeSolver("orpsm", GetParam());
+  ASSERT_NE(orpsm, nullptr);
 
   std::vector<Eigen::Vector3d> psm_wrists;
   double psm_worst = 0.0;
@@ -260,6 +264,10 @@ TEST_F(PsmSceneTest, OrpsmResolvesAWristAmbiguityThatPsmCannot) {
   EXPECT_EQ(psm_wrists[0], psm_wrists[1]);
   EXPECT_GT(psm_worst, 0.4 * separation);
 }
+
+INSTANTIATE_TEST_SUITE_P(EveryPotential, PsmAmbiguityTest,
+                         ::testing::Values("{}", "{orientation_potential: von_mises}",
+                                           "{orientation_potential: reference}"));
 
 TEST(PsmPotentialTest, ReferencePotentialIsTheAuthorsMaskedRawCosine) {
   const Eigen::Vector3d parent(10.0, -20.0, 5.0);
