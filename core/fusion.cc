@@ -695,6 +695,85 @@ RayKernel SelectKernel(Distortion distortion) {
   return &SampleRay<Distortion::kNone>;
 }
 
+// The rectangles (x0, x1) × (y0, y1), open, outside which the bilinear samples of a map are
+// exactly 0: the bounding boxes of its 8-connected groups of non-zero pixels widened by one
+// pixel, overlapping ones merged, at most `max_boxes` (the closest merged first).
+struct Box {
+  double x0, y0, x1, y1;
+};
+std::vector<Box> NonZeroBoxes(const float* map, int width, int height, int max_boxes,
+                              std::vector<int>* labels, std::vector<int>* stack) {
+  std::vector<Box> boxes;
+  labels->assign(static_cast<size_t>(width) * height, -1);
+  for (int start = 0; start < width * height; ++start) {
+    if (map[start] == 0.0f || (*labels)[start] >= 0) continue;
+    const int label = static_cast<int>(boxes.size());
+    Box box{1e9, 1e9, -1e9, -1e9};
+    stack->clear();
+    stack->push_back(start);
+    (*labels)[start] = label;
+    while (!stack->empty()) {
+      const int p = stack->back();
+      stack->pop_back();
+      const int px = p % width, py = p / width;
+      box.x0 = std::min<double>(box.x0, px);
+      box.x1 = std::max<double>(box.x1, px);
+      box.y0 = std::min<double>(box.y0, py);
+      box.y1 = std::max<double>(box.y1, py);
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int qx = px + dx, qy = py + dy;
+          if (qx < 0 || qy < 0 || qx >= width || qy >= height) continue;
+          const int q = qy * width + qx;
+          if (map[q] == 0.0f || (*labels)[q] >= 0) continue;
+          (*labels)[q] = label;
+          stack->push_back(q);
+        }
+      }
+    }
+    boxes.push_back({box.x0 - 1.0, box.y0 - 1.0, box.x1 + 1.0, box.y1 + 1.0});
+  }
+  auto merged = [](const Box& a, const Box& b) {
+    return Box{std::min(a.x0, b.x0), std::min(a.y0, b.y0), std::max(a.x1, b.x1), std::max(a.y1, b.y1)};
+  };
+  auto area = [](const Box& a) { return (a.x1 - a.x0) * (a.y1 - a.y0); };
+  bool changed = true;
+  while (changed) {
+    changed = false;
+    for (size_t i = 0; i < boxes.size() && !changed; ++i) {
+      for (size_t j = i + 1; j < boxes.size() && !changed; ++j) {
+        const Box& a = boxes[i];
+        const Box& b = boxes[j];
+        const bool overlap = a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1;
+        const bool too_many = static_cast<int>(boxes.size()) > max_boxes;
+        if (!overlap && !too_many) continue;
+        if (too_many && !overlap) {
+          // The pair whose union is smallest.
+          double best_area = std::numeric_limits<double>::infinity();
+          size_t bi = 0, bj = 1;
+          for (size_t m = 0; m < boxes.size(); ++m) {
+            for (size_t n = m + 1; n < boxes.size(); ++n) {
+              const double union_area = area(merged(boxes[m], boxes[n]));
+              if (union_area < best_area) {
+                best_area = union_area;
+                bi = m;
+                bj = n;
+              }
+            }
+          }
+          boxes[bi] = merged(boxes[bi], boxes[bj]);
+          boxes.erase(boxes.begin() + bj);
+        } else {
+          boxes[i] = merged(a, b);
+          boxes.erase(boxes.begin() + j);
+        }
+        changed = true;
+      }
+    }
+  }
+  return boxes;
+}
+
 }  // namespace
 
 struct HeatmapFuser::Impl {
@@ -808,49 +887,43 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton, const std::vector<Came
   }
   s.term_sum.assign(static_cast<size_t>(num_views) * num_joints * eval_pixels, 0.0f);
 
-  // Where each source map can be non-zero: bilinear samples are exactly 0 outside
-  // (x_min − 1, x_max + 1) × (y_min − 1, y_max + 1), the non-zero values' bounding box
-  // widened by one pixel. The clipping uses that rectangle instead of the whole map, which
+  // Where each source map can be non-zero: bilinear samples are exactly 0 outside the
+  // boxes of NonZeroBoxes. The clipping uses those boxes instead of the whole map, which
   // skips exactly-zero samples and changes nothing else.
+  constexpr int kMaxBoxes = 4;
   struct MapRegion {
-    bool empty = true;
-    std::array<float, 4> offsets{};
+    std::vector<std::array<float, 4>> box_offsets;  // per box, the half-plane offsets c_i
   };
   std::vector<MapRegion> regions(static_cast<size_t>(num_views) * num_joints);
+  std::vector<int> labels, stack;
   for (int v = 0; v < num_views; ++v) {
     for (int j = 0; j < num_joints; ++j) {
       if (!is_source[j]) continue;
-      const float* map = heatmaps->map(v, j);
-      int x_min = width, x_max = -1, y_min = height, y_max = -1;
-      for (int y = 0; y < height; ++y) {
-        const float* row = map + static_cast<size_t>(y) * width;
-        int first = -1, last = -1;
-        for (int x = 0; x < width; ++x) {
-          if (row[x] != 0.0f) {
-            if (first < 0) first = x;
-            last = x;
-          }
-        }
-        if (first < 0) continue;
-        x_min = std::min(x_min, first);
-        x_max = std::max(x_max, last);
-        y_min = std::min(y_min, y);
-        y_max = y;
-      }
       MapRegion& region = regions[static_cast<size_t>(v) * num_joints + j];
-      if (x_max < 0) continue;
-      region.empty = false;
-      const bool whole = x_min == 0 && y_min == 0 && x_max == width - 1 && y_max == height - 1;
-      region.offsets = RegionOffsets(cameras[v], s.views[v].target, x_min - 1.0, y_min - 1.0,
-                                     x_max + 1.0, y_max + 1.0, whole ? 64 : 16);
+      for (const Box& box : NonZeroBoxes(heatmaps->map(v, j), width, height, kMaxBoxes, &labels, &stack)) {
+        const bool large = box.x1 - box.x0 > 0.5 * width || box.y1 - box.y0 > 0.5 * height;
+        region.box_offsets.push_back(RegionOffsets(cameras[v], s.views[v].target, box.x0, box.y0,
+                                                   box.x1, box.y1, large ? 64 : 12));
+      }
     }
   }
 
   const bool cross_view = options_.type == FusionOptions::Type::kOrnCrossView;
   const int num_terms = static_cast<int>(terms.size());
   std::vector<std::array<float, 3>> term_a(num_terms);
-  std::vector<std::array<float, 4>> term_beta(num_terms), term_c(num_terms);
-  std::vector<bool> term_empty(num_terms);
+  // Per (term, box) entry, as structure of arrays: a_z − 1 mm, and per half-plane c_i and
+  // β_i = c_i a_z − n_i·a_xy. A term's entries are consecutive: [entry_begin[t], entry_begin[t+1]).
+  const int max_entries = num_terms * kMaxBoxes;
+  std::vector<float> soa_az1(max_entries), ray_lo(max_entries), ray_hi(max_entries);
+  std::array<std::vector<float>, 4> soa_c, soa_beta;
+  for (int i = 0; i < 4; ++i) {
+    soa_c[i].resize(max_entries);
+    soa_beta[i].resize(max_entries);
+  }
+  std::vector<int> entry_begin(num_terms + 1);
+  const float depth_min = static_cast<float>(options_.depth_min_mm);
+  const float depth_max = static_cast<float>(options_.depth_max_mm);
+  constexpr float kNoDepth = std::numeric_limits<float>::infinity();
   std::vector<float*> term_out(num_terms);
   for (int u = 0; u < num_views; ++u) {
     const Camera& source = cameras[u];
@@ -868,18 +941,26 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton, const std::vector<Came
       const RayKernel kernel = SelectKernel(view.distortion);
       const Eigen::Matrix3f target_from_source =
           (target.cam_from_world * source.cam_from_world.transpose()).cast<float>();
+      int num_entries = 0;
       for (int t = 0; t < num_terms; ++t) {
         const Eigen::Vector3d a = target.cam_from_world *
                                   (source.center_in_world - target.center_in_world + terms[t].offset_mm);
         term_a[t] = {static_cast<float>(a.x()), static_cast<float>(a.y()), static_cast<float>(a.z())};
+        entry_begin[t] = num_entries;
         const MapRegion& region = regions[static_cast<size_t>(v) * num_joints + terms[t].source_joint];
-        term_empty[t] = region.empty;
-        for (int i = 0; i < 4; ++i) {
-          const Eigen::Vector2d& n = view.normals[i];
-          term_c[t][i] = region.offsets[i];
-          term_beta[t][i] = static_cast<float>(region.offsets[i] * a.z() - n.x() * a.x() - n.y() * a.y());
+        for (const std::array<float, 4>& offsets : region.box_offsets) {
+          soa_az1[num_entries] = static_cast<float>(a.z() - Camera::kMinDepthMm);
+          for (int i = 0; i < 4; ++i) {
+            const Eigen::Vector2d& n = view.normals[i];
+            soa_c[i][num_entries] = offsets[i];
+            soa_beta[i][num_entries] =
+                static_cast<float>(offsets[i] * a.z() - n.x() * a.x() - n.y() * a.y());
+          }
+          ++num_entries;
         }
       }
+      entry_begin[num_terms] = num_entries;
+      if (num_entries == 0) continue;  // every source map all zero: every term gains 0
       for (size_t e = 0; e < eval_pixels; ++e) {
         if (!source_view.has_ray[e]) continue;  // every sample 0: the sum gains 0
         const Eigen::Vector3f b =
@@ -889,39 +970,58 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton, const std::vector<Came
         for (int i = 0; i < 4; ++i) {
           normal_dot_b[i] = view.normals_f[i][0] * b.x() + view.normals_f[i][1] * b.y();
         }
+        // The depth interval of every entry at once (structure of arrays, vectorisable):
+        // each constraint d·α ≤ β lowers hi (α > 0) or raises lo (α < 0); α = 0 with β < 0
+        // admits no depth.
+        const float bz = b.z();
+        for (int n = 0; n < num_entries; ++n) {
+          float l = depth_min, h = depth_max;
+          {
+            const float alpha = -bz, beta = soa_az1[n];
+            const float ratio = beta / alpha;
+            h = alpha > 0.0f ? std::min(h, ratio) : h;
+            l = alpha < 0.0f ? std::max(l, ratio) : l;
+            l = (alpha == 0.0f && beta < 0.0f) ? kNoDepth : l;
+          }
+          for (int i = 0; i < 4; ++i) {
+            const float alpha = normal_dot_b[i] - soa_c[i][n] * bz, beta = soa_beta[i][n];
+            const float ratio = beta / alpha;
+            h = alpha > 0.0f ? std::min(h, ratio) : h;
+            l = alpha < 0.0f ? std::max(l, ratio) : l;
+            l = (alpha == 0.0f && beta < 0.0f) ? kNoDepth : l;
+          }
+          ray_lo[n] = l;
+          ray_hi[n] = h;
+        }
         for (int t = 0; t < num_terms; ++t) {
-          if (term_empty[t]) continue;  // an all-zero map: every sample 0
           const std::array<float, 3>& a = term_a[t];
-          float lo = static_cast<float>(options_.depth_min_mm);
-          float hi = static_cast<float>(options_.depth_max_mm);
-          bool empty = false;
-          auto constrain = [&](float alpha_i, float beta_i) {
-            if (alpha_i > 0.0f) {
-              hi = std::min(hi, beta_i / alpha_i);
-            } else if (alpha_i < 0.0f) {
-              lo = std::max(lo, beta_i / alpha_i);
-            } else if (beta_i < 0.0f) {
-              empty = true;
-            }
-          };
-          // z ≥ 1 mm:  −b_z d ≤ a_z − 1.
-          constrain(-b.z(), a[2] - static_cast<float>(Camera::kMinDepthMm));
-          for (int i = 0; i < 4; ++i) constrain(normal_dot_b[i] - term_c[t][i] * b.z(), term_beta[t][i]);
-          float best = 0.0f;
-          if (!empty && lo <= hi) {
+          // The samples of every box's interval; the others are exactly 0, and 0 enters the
+          // maximum unless the intervals cover all K samples.
+          float best = -std::numeric_limits<float>::infinity();
+          std::array<std::pair<int, int>, kMaxBoxes> spans;
+          int num_spans = 0;
+          for (int n = entry_begin[t]; n < entry_begin[t + 1]; ++n) {
+            const float lo = ray_lo[n], hi = ray_hi[n];
+            if (!(lo <= hi)) continue;
             const int k0 = std::max(
                 0, static_cast<int>(std::floor((ApproxLog2(lo) - log2_depth_min) * index_per_log2)) - 1);
             const int k1 = std::min(
                 K - 1, static_cast<int>(std::ceil((ApproxLog2(hi) - log2_depth_min) * index_per_log2)) + 1);
-            if (k0 <= k1) {
-              const float* padded =
-                  s.padded.data() +
-                  (static_cast<size_t>(v) * num_joints + terms[t].source_joint) * padded_size;
-              const bool some_outside = k0 > 0 || k1 < K - 1;
-              best = kernel(view, padded, s.depths.data(), k0, k1, some_outside, a[0], a[1],
-                            a[2], b.x(), b.y(), b.z());
-            }
+            if (k0 > k1) continue;
+            const float* padded =
+                s.padded.data() +
+                (static_cast<size_t>(v) * num_joints + terms[t].source_joint) * padded_size;
+            best = std::max(best, kernel(view, padded, s.depths.data(), k0, k1, false, a[0], a[1],
+                                         a[2], b.x(), b.y(), b.z()));
+            spans[num_spans++] = {k0, k1};
           }
+          // Do the spans cover 0 .. K − 1?
+          std::sort(spans.begin(), spans.begin() + num_spans);
+          int covered = 0;  // samples 0 .. covered − 1 are covered
+          for (int i = 0; i < num_spans && spans[i].first <= covered; ++i) {
+            covered = std::max(covered, spans[i].second + 1);
+          }
+          if (covered < K) best = std::max(best, 0.0f);
           term_out[t][e] += target_weight * best;
         }
       }

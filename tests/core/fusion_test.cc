@@ -236,6 +236,18 @@ TEST_P(FastMatchesDirectTest, SameValues) {
   std::uniform_real_distribution<float> noise(0.0f, 0.3f);
   if (!sparse) {
     for (float& value : frame.heatmaps.values()) value += noise(rng);
+  } else {
+    // Five more small blobs per map: several separate non-zero regions (more than the fast
+    // path keeps apart, so some get merged).
+    std::uniform_real_distribution<double> where(0.0, 31.0);
+    for (int v = 0; v < 3; ++v) {
+      for (int j = 0; j < skeleton.num_joints(); ++j) {
+        for (int blob = 0; blob < 5; ++blob) {
+          const Eigen::Vector2d in_heatmap(where(rng), where(rng));
+          testing::AddBlob(frame.heatmaps.HeatmapToImage(v, in_heatmap), 0.7, 0.8, v, j, &frame.heatmaps);
+        }
+      }
+    }
   }
   FusionOptions options = Options(cross ? FusionOptions::Type::kOrnCrossView : FusionOptions::Type::kOrnSameView);
   options.depth_samples = 40;
