@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <deque>
 #include <limits>
-#include <tuple>
 #include <memory>
+#include <tuple>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
@@ -16,8 +16,8 @@ namespace {
 
 constexpr float kNegInf = -std::numeric_limits<float>::infinity();
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-constexpr int kWidth = 16;  // x-extent of one kernel accumulator (floats)
-constexpr int kRows = 4;    // y-rows sharing one pass over the stencil
+constexpr int kWidth = 16;          // x-extent of one kernel accumulator (floats)
+constexpr int kRows = 4;            // y-rows sharing one pass over the stencil
 constexpr int kSlack = 2 * kWidth;  // the kernel reads whole accumulators past a row's end
 
 // The padded copy of a volume: n³ values inside, `pad` bins of `fill` around each face and
@@ -82,9 +82,8 @@ typedef float FloatBlock __attribute__((vector_size(kWidth * sizeof(float))));
 // of kRows rows × kWidth bins keep their maxima in registers over the whole stencil.
 template <bool kMultiply, int kBlockRows>
 inline __attribute__((always_inline)) void StencilBlock(const float* chunk, int stride,
-                                                        const int64_t* offsets,
-                                                        const float* values, int count,
-                                                        FloatBlock* acc) {
+                                                        const int64_t* offsets, const float* values,
+                                                        int count, FloatBlock* acc) {
   for (int r = 0; r < kBlockRows; ++r) {
     for (int i = 0; i < kWidth; ++i) acc[r][i] = kNegInf;
   }
@@ -122,8 +121,8 @@ inline __attribute__((always_inline)) void StencilMaxBody(const PaddedVolume& sr
     }
     for (; y < n; ++y) {
       for (int x0 = 0; x0 < n; x0 += kWidth) {
-        StencilBlock<kMultiply, 1>(src.data() + src.Index(x0, y, z), stride, offsets, values,
-                                   count, acc);
+        StencilBlock<kMultiply, 1>(src.data() + src.Index(x0, y, z), stride, offsets, values, count,
+                                   acc);
         const int lanes = std::min(kWidth, n - x0);
         float* o = out + (static_cast<size_t>(z) * n + y) * n + x0;
         for (int i = 0; i < lanes; ++i) o[i] = acc[0][i];
@@ -239,8 +238,7 @@ bool GridTreeSolver::SomeStateUncovered(const Stencil& stencil, int sign, int st
   return covered < n3_;
 }
 
-void GridTreeSolver::Message(const float* src, const Stencil& stencil, int sign,
-                             float* message) {
+void GridTreeSolver::Message(const float* src, const Stencil& stencil, int sign, float* message) {
   padded_.Reset(n_, pad_, multiply() ? kNaN : kNegInf);
   padded_.Fill(src);
   linear_offsets_.resize(stencil.offsets.size());
@@ -249,8 +247,7 @@ void GridTreeSolver::Message(const float* src, const Stencil& stencil, int sign,
   }
   const int count = static_cast<int>(stencil.offsets.size());
   if (multiply()) {
-    StencilMaxMultiply(padded_, n_, linear_offsets_.data(), stencil.values.data(), count,
-                       message);
+    StencilMaxMultiply(padded_, n_, linear_offsets_.data(), stencil.values.data(), count, message);
     for (int i = 0; i < n3_; ++i) {
       if (message[i] < 0.0f || std::isinf(message[i])) {
         if (SomeStateUncovered(stencil, sign, i)) message[i] = std::max(message[i], 0.0f);
@@ -486,8 +483,8 @@ absl::StatusOr<TreeResult> SolveGridTree(int n, const std::vector<int>& parents,
   }
   for (const auto& u : unary) {
     if (u.size() != n3) {
-      return absl::InvalidArgumentError(absl::StrCat("psm: a unary volume has ", u.size(),
-                                                     " bins, expected ", n3));
+      return absl::InvalidArgumentError(
+          absl::StrCat("psm: a unary volume has ", u.size(), " bins, expected ", n3));
     }
   }
   std::shared_ptr<GridWorkspace> local;
@@ -510,9 +507,9 @@ absl::StatusOr<TreeResult> SolveDenseTree(const std::vector<int>& parents,
   }
   for (int j = 1; j < num_joints; ++j) {
     if (pairwise[j].size() != unary[parents[j]].size() * unary[j].size()) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("psm: pairwise table of joint ", j, " has ", pairwise[j].size(),
-                       " entries, expected ", unary[parents[j]].size() * unary[j].size()));
+      return absl::InvalidArgumentError(absl::StrCat("psm: pairwise table of joint ", j, " has ",
+                                                     pairwise[j].size(), " entries, expected ",
+                                                     unary[parents[j]].size() * unary[j].size()));
     }
   }
   const bool multiply = domain == Domain::kSignedProduct;
@@ -520,7 +517,8 @@ absl::StatusOr<TreeResult> SolveDenseTree(const std::vector<int>& parents,
   std::vector<std::vector<int>> argmax(num_joints);  // argmax[c][parent state]
   for (int i = num_joints - 1; i >= 0; --i) {
     const int j = order[i];
-    if (energy[j].empty()) energy[j] = unary[j];
+    if (energy[j].empty())
+      energy[j] = unary[j];
     else {
       for (size_t a = 0; a < energy[j].size(); ++a) {
         energy[j][a] = multiply ? energy[j][a] * unary[j][a] : energy[j][a] + unary[j][a];

@@ -67,8 +67,7 @@ std::shared_ptr<GridWorkspace> NewGridWorkspace();
 absl::StatusOr<TreeResult> SolveGridTree(int n, const std::vector<int>& parents,
                                          const std::vector<std::vector<float>>& unary,
                                          const std::vector<Stencil>& stencils, Domain domain,
-                                         bool with_confidence,
-                                         GridWorkspace* workspace = nullptr);
+                                         bool with_confidence, GridWorkspace* workspace = nullptr);
 
 // Candidate-set tree DP. unary[j] has K_j scores; pairwise[j] is the K_parent × K_j table of
 // limb parents[j] → j, row-major by parent state (pairwise[0] unused). In kLog NotFound when

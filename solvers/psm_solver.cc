@@ -26,9 +26,8 @@ const std::vector<std::string> kLimbLengthNames = {"template", "ground_truth"};
 const std::vector<std::string> kPotentialNames = {"clamped_cosine", "von_mises", "reference"};
 
 Domain DomainOf(const PsmOptions& options) {
-  return options.orientation_potential == OrientationPotential::kReference
-             ? Domain::kSignedProduct
-             : Domain::kLog;
+  return options.orientation_potential == OrientationPotential::kReference ? Domain::kSignedProduct
+                                                                           : Domain::kLog;
 }
 
 // The context of a stencil's potential: the options and the limb's unit IMU direction.
@@ -57,8 +56,8 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void AccumulateTaps
 }
 
 // The unary of one joint at `point` from every view: mean of the sampled heatmaps.
-double MeanHeatmapValue(const std::vector<Camera>& cameras, const HeatmapStack& heatmaps,
-                        int joint, const Eigen::Vector3d& point) {
+double MeanHeatmapValue(const std::vector<Camera>& cameras, const HeatmapStack& heatmaps, int joint,
+                        const Eigen::Vector3d& point) {
   double sum = 0.0;
   for (int v = 0; v < heatmaps.views(); ++v) {
     Eigen::Vector2d pixel;
@@ -149,7 +148,7 @@ double ReferencePairwise(const Eigen::Vector3d& parent, const Eigen::Vector3d& c
 struct PsmSolver::Impl {
   std::vector<float> transposed;  // one view: (H+2)·(W+2)·J, joint-interleaved, zero border
   std::array<int, 3> transposed_shape = {-1, -1, -1};  // H, W, J of `transposed`
-  std::vector<float> accumulator;  // N³ · J
+  std::vector<float> accumulator;                      // N³ · J
   std::vector<std::vector<float>> unary;
   std::shared_ptr<psm::GridWorkspace> workspace = psm::NewGridWorkspace();
 
@@ -234,8 +233,8 @@ void PsmSolver::Impl::GridUnary(const std::vector<Camera>& cameras, const Heatma
 
 std::vector<std::vector<float>> PsmSolver::GridUnary(const std::vector<Camera>& cameras,
                                                      const HeatmapStack& heatmaps,
-                                                     const Eigen::Vector3d& origin,
-                                                     double spacing, int n, Domain domain) {
+                                                     const Eigen::Vector3d& origin, double spacing,
+                                                     int n, Domain domain) {
   Impl impl;
   impl.GridUnary(cameras, heatmaps, origin, spacing, n, domain);
   return impl.unary;
@@ -262,14 +261,13 @@ absl::StatusOr<SolveResult> PsmSolver::Solve(const PoseProblem& problem) {
     return absl::InvalidArgumentError(absl::StrCat(where, ": the frame has no heatmaps"));
   }
   if (heatmaps.views() != static_cast<int>(problem.cameras.size())) {
-    return absl::InvalidArgumentError(absl::StrCat(where, ": ", heatmaps.views(),
-                                                   " heatmap views but ", problem.cameras.size(),
-                                                   " cameras"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        where, ": ", heatmaps.views(), " heatmap views but ", problem.cameras.size(), " cameras"));
   }
   if (heatmaps.joints() != num_joints) {
     return absl::InvalidArgumentError(absl::StrCat(where, ": heatmaps have ", heatmaps.joints(),
-                                                   " joints, skeleton '", skeleton.name,
-                                                   "' has ", num_joints));
+                                                   " joints, skeleton '", skeleton.name, "' has ",
+                                                   num_joints));
   }
   std::vector<int> bone_of_joint(num_joints, -1);
   for (int b = 0; b < skeleton.num_bones(); ++b) {
@@ -319,14 +317,12 @@ absl::StatusOr<SolveResult> PsmSolver::Solve(const PoseProblem& problem) {
   }
 
   // IMU direction per joint (of the bone ending at it); NaN = no orientation term.
-  std::vector<Eigen::Vector3d> imu_of_joint(num_joints,
-                                            Eigen::Vector3d::Constant(std::nan("")));
+  std::vector<Eigen::Vector3d> imu_of_joint(num_joints, Eigen::Vector3d::Constant(std::nan("")));
   if (with_orientation) {
     if (frame.imu_directions.cols() != skeleton.num_imu_limbs()) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(where, ": orpsm needs ", skeleton.num_imu_limbs(),
-                       " IMU directions (one per IMU limb), the frame has ",
-                       frame.imu_directions.cols()));
+      return absl::InvalidArgumentError(absl::StrCat(
+          where, ": orpsm needs ", skeleton.num_imu_limbs(),
+          " IMU directions (one per IMU limb), the frame has ", frame.imu_directions.cols()));
     }
     for (int b = 0; b < skeleton.num_imu_limbs(); ++b) {
       const Eigen::Vector3d direction = frame.imu_directions.col(b);
@@ -348,9 +344,9 @@ absl::StatusOr<SolveResult> PsmSolver::Solve(const PoseProblem& problem) {
     auto triangulated = TriangulateRobust(problem.cameras, PeakObservations(heatmaps, 0),
                                           RobustTriangulationOptions());
     if (!triangulated.ok()) {
-      return absl::Status(triangulated.status().code(),
-                          absl::StrCat(where, ": root: triangulate failed: ",
-                                       triangulated.status().message()));
+      return absl::Status(
+          triangulated.status().code(),
+          absl::StrCat(where, ": root: triangulate failed: ", triangulated.status().message()));
     }
     root = triangulated->point_in_world;
   }
@@ -443,8 +439,7 @@ absl::StatusOr<SolveResult> PsmSolver::Solve(const PoseProblem& problem) {
   result.summary.iterations = 1 + options_.recursive_levels;
   result.summary.final_cost = domain == Domain::kLog ? -last_score : -std::log(last_score);
   result.summary.termination =
-      stalled_levels == 0 ? "CONVERGENCE"
-                          : absl::StrCat("STALLED_LEVELS_", stalled_levels);
+      stalled_levels == 0 ? "CONVERGENCE" : absl::StrCat("STALLED_LEVELS_", stalled_levels);
   result.summary.time_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_time)
           .count();

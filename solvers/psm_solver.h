@@ -45,11 +45,11 @@ enum class OrientationPotential { kNone, kClampedCosine, kVonMises, kReference }
 
 // Options of `psm` / `orpsm` (YAML keys in parentheses).
 struct PsmOptions {
-  double grid_size_mm = 2000.0;     // (grid_size_mm) edge of the first-level cube, mm
-  int bins = 16;                    // (bins) N, bins per axis of the first level
+  double grid_size_mm = 2000.0;      // (grid_size_mm) edge of the first-level cube, mm
+  int bins = 16;                     // (bins) N, bins per axis of the first level
   double limb_tolerance_mm = 150.0;  // (limb_tolerance_mm) ε of the limb-length potential, mm
-  int recursive_levels = 10;        // (recursive_levels) refinement levels after the first
-  int recursive_bins = 2;           // (recursive_bins) R, candidates per axis per level
+  int recursive_levels = 10;         // (recursive_levels) refinement levels after the first
+  int recursive_bins = 2;            // (recursive_bins) R, candidates per axis per level
   // (root) triangulate: robust DLT of the root's heatmap peaks; ground_truth: the frame's
   // true root (the reference protocol).
   PsmRoot root = PsmRoot::kTriangulate;

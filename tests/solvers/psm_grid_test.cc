@@ -55,7 +55,8 @@ BruteForce Enumerate(int n, const std::vector<std::vector<float>>& unary,
     pair[j].resize(static_cast<size_t>(n3) * n3);
     for (int p = 0; p < n3; ++p) {
       for (int c = 0; c < n3; ++c) {
-        pair[j][static_cast<size_t>(p) * n3 + c] = Lookup(stencils[j], Bin(c, n) - Bin(p, n), missing);
+        pair[j][static_cast<size_t>(p) * n3 + c] =
+            Lookup(stencils[j], Bin(c, n) - Bin(p, n), missing);
       }
     }
   }
@@ -191,7 +192,8 @@ TEST(PsmGridTest, NoFeasibleConfigurationIsNotFound) {
   std::vector<std::vector<float>> unary(4, std::vector<float>(n * n * n, 0.0f));
   unary[2].assign(n * n * n, -std::numeric_limits<float>::infinity());
   std::vector<Stencil> stencils(4);
-  for (int j = 1; j < 4; ++j) stencils[j] = MakeLimbStencil(1.0, 1.0, 0.1, Domain::kLog, nullptr, nullptr);
+  for (int j = 1; j < 4; ++j)
+    stencils[j] = MakeLimbStencil(1.0, 1.0, 0.1, Domain::kLog, nullptr, nullptr);
   auto result = SolveGridTree(n, kParents, unary, stencils, Domain::kLog, false);
   EXPECT_EQ(result.status().code(), absl::StatusCode::kNotFound);
 
@@ -206,7 +208,8 @@ TEST(PsmGridTest, TiesGoToTheLowestIndex) {
   const int n = 3;
   std::vector<std::vector<float>> unary(4, std::vector<float>(n * n * n, 0.0f));
   std::vector<Stencil> stencils(4);
-  for (int j = 1; j < 4; ++j) stencils[j] = MakeLimbStencil(1.0, 1.0, 0.01, Domain::kLog, nullptr, nullptr);
+  for (int j = 1; j < 4; ++j)
+    stencils[j] = MakeLimbStencil(1.0, 1.0, 0.01, Domain::kLog, nullptr, nullptr);
   auto result = SolveGridTree(n, kParents, unary, stencils, Domain::kLog, false);
   ASSERT_TRUE(result.ok());
   // Every configuration with unit limbs ties: root bin 0, each child the lowest neighbour.

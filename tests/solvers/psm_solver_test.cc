@@ -86,7 +86,8 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(SceneCase{"psm", "{}"}, SceneCase{"orpsm", "{}"},
                       SceneCase{"orpsm", "{orientation_potential: von_mises, kappa: 4}"},
                       SceneCase{"orpsm", "{orientation_potential: reference}"},
-                      SceneCase{"psm", "{bins: 24, root: ground_truth, limb_lengths: ground_truth}"}),
+                      SceneCase{"psm",
+                                "{bins: 24, root: ground_truth, limb_lengths: ground_truth}"}),
     [](const ::testing::TestParamInfo<SceneCase>& info) {
       return info.param.type + "_" + std::to_string(info.index);
     });
@@ -163,8 +164,8 @@ TEST_F(PsmSceneTest, GridUnaryEqualsDirectSampling) {
   const Eigen::Vector3d origin = truth.col(0) - Eigen::Vector3d::Constant(1000.0);
   const auto linear = PsmSolver::GridUnary(cameras, frame.heatmaps, origin, spacing, n,
                                            psm::Domain::kSignedProduct);
-  const auto logs = PsmSolver::GridUnary(cameras, frame.heatmaps, origin, spacing, n,
-                                         psm::Domain::kLog);
+  const auto logs =
+      PsmSolver::GridUnary(cameras, frame.heatmaps, origin, spacing, n, psm::Domain::kLog);
   ASSERT_EQ(linear.size(), static_cast<size_t>(skeleton_.num_joints()));
   int nonzero = 0, zero = 0;
   for (int j = 0; j < skeleton_.num_joints(); ++j) {
@@ -218,8 +219,7 @@ TEST_F(PsmSceneTest, MissingImuReadingsDropTheOrientationTerm) {
 // A right wrist with two equally strong peaks in every view: at the truth and at the forearm
 // turned by 90° about the elbow (same limb length). The heatmaps are the same in both
 // scenes; only the IMU of the forearm says which peak is the wrist.
-class PsmAmbiguityTest : public PsmSceneTest,
-                         public ::testing::WithParamInterface<std::string> {};
+class PsmAmbiguityTest : public PsmSceneTest, public ::testing::WithParamInterface<std::string> {};
 
 TEST_P(PsmAmbiguityTest, OrpsmResolvesAWristAmbiguityThatPsmCannot) {
   const int wrist = skeleton_.JointIndex("rwri");
@@ -295,8 +295,8 @@ TEST(PsmPotentialTest, ReferencePotentialIsTheAuthorsMaskedRawCosine) {
   EXPECT_NEAR(OrientationPotentialValue(options, parent, child, Eigen::Vector3d(0, 0, -1)),
               2.0 * 3.0 * (-0.8 - 1.0), 1e-12);
   // A zero-length limb has no direction: cos θ = 0.
-  EXPECT_NEAR(OrientationPotentialValue(options, parent, parent, Eigen::Vector3d(0, 0, 1)),
-              -6.0, 1e-12);
+  EXPECT_NEAR(OrientationPotentialValue(options, parent, parent, Eigen::Vector3d(0, 0, 1)), -6.0,
+              1e-12);
 }
 
 TEST(PsmOptionsTest, DefaultsAndValues) {
@@ -344,22 +344,20 @@ TEST_P(PsmBadOptionsTest, IsRejectedNamingTheKey) {
 
 INSTANTIATE_TEST_SUITE_P(
     All, PsmBadOptionsTest,
-    ::testing::Values(BadOptions{"psm", "{binz: 16}", "binz"},
-                      BadOptions{"psm", "{bins: 1}", "bins"},
-                      BadOptions{"psm", "{bins: sixteen}", "bins"},
-                      BadOptions{"psm", "{grid_size_mm: -5}", "grid_size_mm"},
-                      BadOptions{"psm", "{recursive_bins: 1}", "recursive_bins"},
-                      BadOptions{"psm", "{root: centre}", "root"},
-                      BadOptions{"psm", "{limb_lengths: median}", "limb_lengths"},
-                      BadOptions{"psm", "{orientation_potential: von_mises}",
-                                 "orientation_potential"},
-                      BadOptions{"orpsm", "{orientation_potential: cosine}",
-                                 "orientation_potential"},
-                      BadOptions{"orpsm", "{kappa: 3}", "kappa"},
-                      BadOptions{"orpsm", "{orientation_potential: von_mises, kappa: 0}", "kappa"},
-                      BadOptions{"orpsm", "{orientation_potential: reference, orientation_weight: 2}",
-                                 "orientation_weight"},
-                      BadOptions{"orpsm", "{orientation_weight: -1}", "orientation_weight"}));
+    ::testing::Values(
+        BadOptions{"psm", "{binz: 16}", "binz"}, BadOptions{"psm", "{bins: 1}", "bins"},
+        BadOptions{"psm", "{bins: sixteen}", "bins"},
+        BadOptions{"psm", "{grid_size_mm: -5}", "grid_size_mm"},
+        BadOptions{"psm", "{recursive_bins: 1}", "recursive_bins"},
+        BadOptions{"psm", "{root: centre}", "root"},
+        BadOptions{"psm", "{limb_lengths: median}", "limb_lengths"},
+        BadOptions{"psm", "{orientation_potential: von_mises}", "orientation_potential"},
+        BadOptions{"orpsm", "{orientation_potential: cosine}", "orientation_potential"},
+        BadOptions{"orpsm", "{kappa: 3}", "kappa"},
+        BadOptions{"orpsm", "{orientation_potential: von_mises, kappa: 0}", "kappa"},
+        BadOptions{"orpsm", "{orientation_potential: reference, orientation_weight: 2}",
+                   "orientation_weight"},
+        BadOptions{"orpsm", "{orientation_weight: -1}", "orientation_weight"}));
 
 TEST_F(PsmSceneTest, AllZeroHeatmapsAreAnError) {
   const Eigen::Matrix3Xd truth = testing::StandingPose(skeleton_, Eigen::Vector3d(0, 0, 950));
