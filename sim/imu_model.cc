@@ -57,15 +57,27 @@ double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 ImuNoiseModel::ImuNoiseModel(const Skeleton& skeleton, const ImuNoiseOptions& options,
                              std::mt19937_64* rng)
     : skeleton_(skeleton), options_(options) {
-  std::normal_distribution<double> normal(0.0, 1.0);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   for (int b = 0; b < skeleton.num_imu_limbs(); ++b) {
-    Eigen::Vector3d axis(normal(*rng), normal(*rng), normal(*rng));
-    if (axis.norm() < 1e-9) axis = Eigen::Vector3d::UnitX();
     const double angle = options.misalignment_min_deg +
                          uniform(*rng) * (options.misalignment_max_deg - options.misalignment_min_deg);
-    misalignment_.push_back(RotationFromVector(angle * kDegToRad * axis.normalized()));
+    const double azimuth = 2.0 * 3.14159265358979323846 * uniform(*rng);
+    tilt_rad_.push_back(angle * kDegToRad);
+    tilt_azimuth_rad_.push_back(azimuth);
   }
+}
+
+Eigen::Vector3d ImuNoiseModel::Misaligned(int sensor, const Eigen::Vector3d& d,
+                                          const Eigen::Matrix3d& heading) const {
+  // Limb frame: x = d, y = the heading's left axis made orthogonal to d (its forward axis
+  // when the limb points sideways), z = x × y.
+  Eigen::Vector3d y = heading.col(0) - heading.col(0).dot(d) * d;
+  if (y.norm() < 0.3) y = heading.col(1) - heading.col(1).dot(d) * d;
+  y.normalize();
+  const Eigen::Vector3d z = d.cross(y);
+  const double tilt = tilt_rad_[sensor], azimuth = tilt_azimuth_rad_[sensor];
+  return std::cos(tilt) * d +
+         std::sin(tilt) * (std::cos(azimuth) * y + std::sin(azimuth) * z);
 }
 
 std::vector<ImuDirections> ImuNoiseModel::SimulateSequence(
@@ -102,8 +114,7 @@ std::vector<ImuDirections> ImuNoiseModel::SimulateSequence(
       const Eigen::Matrix3d drift =
           Eigen::AngleAxisd(heading[b], Eigen::Vector3d::UnitZ()).toRotationMatrix();
       const Eigen::Matrix3d noise = RotationFromVector(options_.white_noise_deg * kDegToRad * white);
-      measured.col(b) =
-          (drift * noise * body * misalignment_[b] * body.transpose() * d).normalized();
+      measured.col(b) = (drift * noise * Misaligned(b, d, body)).normalized();
     }
     out.push_back(std::move(measured));
   }

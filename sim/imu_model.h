@@ -14,17 +14,17 @@
 namespace orpose::sim {
 
 // Simulated IMU limb directions. For sensor b with true direction d (child − parent, unit):
-//   d̂ = R_z(ψ_b(t)) · R_white(t) · B(t) · M_b · B(t)ᵀ · d
-// where M_b is a fixed misalignment (a turn by an angle uniform in
-// [misalignment_min_deg, misalignment_max_deg] about a random axis), B(t) the subject's
-// heading frame (from the hips: the horizontal left axis, world Z up), so the misalignment
-// turns with the body as a mounting error does; ψ_b a heading drift about world Z following an
+//   d̂ = R_z(ψ_b(t)) · R_white(t) · M_b(d)
+// where M_b(d) tilts d by a fixed angle θ_b (uniform in [misalignment_min_deg,
+// misalignment_max_deg]) towards a fixed azimuth φ_b of a limb frame (x = d, y = the subject's
+// left axis from the hips made orthogonal to d, z = x × y), so the error turns with the limb
+// as a mounting error does and is θ_b whatever the pose; ψ_b a heading drift about world Z following an
 // Ornstein–Uhlenbeck walk, dψ = −ψ/τ dt + σ_d dW (τ = heading_reversion_s; τ = 0 is a pure
 // random walk from 0), started from its stationary law σ_d √(τ/2) and reset per sequence;
 // R_white a per-frame turn with N(0, white_noise_deg²) per axis. `ideal`: d̂ = d.
 struct ImuNoiseOptions {
   bool ideal = false;
-  double misalignment_min_deg = 2.0;          // degrees
+  double misalignment_min_deg = 2.5;          // degrees
   double misalignment_max_deg = 6.0;          // degrees
   double heading_drift_deg_per_sqrt_s = 0.8;  // σ_d, degrees / √s
   double heading_reversion_s = 20.0;          // τ, seconds (0: pure random walk)
@@ -46,7 +46,11 @@ class ImuNoiseModel {
  private:
   const Skeleton& skeleton_;
   const ImuNoiseOptions options_;
-  std::vector<Eigen::Matrix3d> misalignment_;  // per sensor, in the heading frame
+  // The fixed misalignment of sensor `sensor` applied to direction d.
+  Eigen::Vector3d Misaligned(int sensor, const Eigen::Vector3d& d,
+                             const Eigen::Matrix3d& heading) const;
+
+  std::vector<double> tilt_rad_, tilt_azimuth_rad_;  // per sensor
 };
 
 // Angle (degrees) between two unit directions; NaN when either is missing.
