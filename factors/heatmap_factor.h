@@ -12,30 +12,44 @@
 
 namespace orpose {
 
+// What the heatmap term reads outside the map.
+//   kZero: 0, as DESIGN.md states for sampling.
+//   kExtrapolate: the blobs cut by the map's border continue: along each row and column the
+//     last three samples are extended by the parabola through their logarithms (exact for a
+//     Gaussian blob) over kExtrapolationBand pixels, where those samples exceed 2 % of the
+//     map's maximum and the parabola is concave; 0 elsewhere and beyond the band.
+enum class HeatmapOutside { kZero, kExtrapolate };
+
 // One heatmap (H × W, heatmap pixel centres at integer coordinates) made continuous by
-// ceres::BiCubicInterpolator over a ceres::Grid2D. The map is copied with a border of
-// kPadding zeros on every side; Grid2D repeats its boundary values beyond that, so the
-// interpolated value is 0 everywhere outside the map's one-pixel band (DESIGN.md: outside
-// the map the value is 0), and it is C¹ across the map's edge.
+// ceres::BiCubicInterpolator over a ceres::Grid2D. The map is copied into a padded buffer whose
+// border is filled according to HeatmapOutside and ends in kZeroBand zeros; Grid2D repeats its
+// boundary values beyond that, so the interpolated value is 0 far outside the map, and the
+// surface is C¹ across the map's edge.
 class HeatmapInterpolator {
  public:
-  static constexpr int kPadding = 2;
+  static constexpr int kZeroBand = 2;
+  static constexpr int kExtrapolationBand = 6;
 
   // `map` holds height × width values row-major; `heatmap_from_image` is the view's crop.
-  HeatmapInterpolator(const float* map, int height, int width, const Affine2d& heatmap_from_image);
-  HeatmapInterpolator(const HeatmapStack& heatmaps, int view, int joint);
+  HeatmapInterpolator(const float* map, int height, int width, const Affine2d& heatmap_from_image,
+                      HeatmapOutside outside = HeatmapOutside::kZero);
+  HeatmapInterpolator(const HeatmapStack& heatmaps, int view, int joint,
+                      HeatmapOutside outside = HeatmapOutside::kZero);
   HeatmapInterpolator(const HeatmapInterpolator&) = delete;
   HeatmapInterpolator& operator=(const HeatmapInterpolator&) = delete;
 
   // Replaces the map, reusing the storage (a solver keeps its interpolators across frames).
-  void Assign(const float* map, int height, int width, const Affine2d& heatmap_from_image);
-  void Assign(const HeatmapStack& heatmaps, int view, int joint);
+  void Assign(const float* map, int height, int width, const Affine2d& heatmap_from_image,
+              HeatmapOutside outside = HeatmapOutside::kZero);
+  void Assign(const HeatmapStack& heatmaps, int view, int joint,
+              HeatmapOutside outside = HeatmapOutside::kZero);
 
   int height() const { return height_; }
   int width() const { return width_; }
   double max_value() const { return max_value_; }  // the map's largest sample (>= 0)
-  // The interpolant's maximum, searched within one pixel of the largest sample (>= max_value):
-  // between samples the bicubic surface rises above the samples near an off-grid peak.
+  // The interpolant's maximum, searched within one pixel of the largest sample of the padded
+  // buffer (>= max_value): between samples the bicubic surface rises above the samples near an
+  // off-grid peak, and an extrapolated blob may peak outside the map.
   double peak_value() const { return peak_value_; }
   const Affine2d& heatmap_from_image() const { return heatmap_from_image_; }
 
@@ -60,9 +74,13 @@ class HeatmapInterpolator {
  private:
   using Grid = ceres::Grid2D<float, 1>;
 
+  // Continues cut blobs into the border (HeatmapOutside::kExtrapolate).
+  void Extrapolate();
+
   int height_ = 0, width_ = 0;
+  int padding_ = kZeroBand;  // border width on every side, pixels
   Affine2d heatmap_from_image_;
-  std::vector<float> padded_;  // (height + 2 kPadding) × (width + 2 kPadding), row-major
+  std::vector<float> padded_;  // (height + 2 padding_) × (width + 2 padding_), row-major
   double max_value_ = 0.0;
   double peak_value_ = 0.0;
   // Rebuilt by Assign (Grid2D keeps a pointer into padded_; the interpolator a reference to

@@ -63,6 +63,15 @@ absl::Status ValidateProblem(const PoseProblem& problem) {
   return absl::OkStatus();
 }
 
+absl::Status ReadHeatmapExtras(const ConfigNode& term, CeresRefineOptions* options) {
+  ORPOSE_RETURN_IF_ERROR(term.GetInRange("floor", 1e-12, 0.5, &options->heatmap_floor));
+  std::string outside = "zero";
+  ORPOSE_RETURN_IF_ERROR(term.GetEnum("outside", {"zero", "extrapolate"}, &outside));
+  options->heatmap_outside =
+      outside == "zero" ? HeatmapOutside::kZero : HeatmapOutside::kExtrapolate;
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 CeresRefineOptions::CeresRefineOptions() {
@@ -84,8 +93,7 @@ absl::StatusOr<CeresRefineOptions> CeresRefineOptions::FromConfig(const ConfigNo
   options.data_term = data_term == "heatmap" ? DataTerm::kHeatmap : DataTerm::kKeypoint;
   ORPOSE_RETURN_IF_ERROR(ReadTermOptions(node, "heatmap", "sigma", &options.heatmap,
                                          [&options](const ConfigNode& term) {
-                                           return term.GetInRange("floor", 1e-12, 0.5,
-                                                                  &options.heatmap_floor);
+                                           return ReadHeatmapExtras(term, &options);
                                          }));
   ORPOSE_RETURN_IF_ERROR(ReadTermOptions(node, "keypoint", "sigma_px", &options.keypoint));
   ORPOSE_RETURN_IF_ERROR(node.GetInRange("min_confidence", 0.0, 1e12, &options.min_confidence));
@@ -123,9 +131,10 @@ absl::StatusOr<SolveResult> CeresRefineSolver::Solve(const PoseProblem& problem)
       if (options_.data_term == CeresRefineOptions::DataTerm::kHeatmap) {
         if (options_.heatmap.weight == 0.0) continue;
         if (num_interpolators == interpolators_.size()) {
-          interpolators_.push_back(std::make_unique<HeatmapInterpolator>(heatmaps, v, j));
+          interpolators_.push_back(std::make_unique<HeatmapInterpolator>(
+              heatmaps, v, j, options_.heatmap_outside));
         } else {
-          interpolators_[num_interpolators]->Assign(heatmaps, v, j);
+          interpolators_[num_interpolators]->Assign(heatmaps, v, j, options_.heatmap_outside);
         }
         const HeatmapInterpolator* interpolator = interpolators_[num_interpolators].get();
         const double confidence = interpolator->max_value();

@@ -28,10 +28,12 @@ namespace orpose {
 struct CeresRefineOptions {
   enum class DataTerm { kHeatmap, kKeypoint };
   DataTerm data_term = DataTerm::kHeatmap;  // `data_term: heatmap | keypoint`; default heatmap
-  // heatmap: {weight, sigma, floor, loss, loss_scale}; sigma divides the (dimensionless)
-  // residual, default 1; floor: the heatmap factor's floor, default 1e-3.
+  // heatmap: {weight, sigma, floor, outside, loss, loss_scale}; sigma divides the
+  // (dimensionless) residual, default 1; floor: the heatmap factor's floor, default 1e-3;
+  // outside: zero | extrapolate (factors/heatmap_factor.h), default zero.
   TermOptions heatmap{1.0, 1.0, {}};
   double heatmap_floor = 1e-3;
+  HeatmapOutside heatmap_outside = HeatmapOutside::kZero;
   // keypoint: {weight, sigma_px, loss, loss_scale}; default sigma 4 px, huber at 2 σ.
   TermOptions keypoint{1.0, 4.0, {LossOptions::Type::kHuber, 2.0}};
   double min_confidence = 0.0;  // a map whose maximum is below this drops its term; default 0

@@ -1,6 +1,8 @@
 # Total Capture-like simulation (simulated IMUs): orpsm (paper settings, honest protocol, as
 # configs/experiments/tc_orpsm.yaml), then ceres_refine with the heatmap term: the continuous
 # version of the same three potentials, seeded by the grid's answer (docs/refinement.md).
+# outside: extrapolate continues the blobs cut by the crop border (the ankles sit at its lower
+# edge); the solver default is zero, as DESIGN.md samples heatmaps.
 dataset: data/tc_like.h5
 frames: {start: 0, count: -1, step: 1}
 bone_lengths: dataset
@@ -10,7 +12,7 @@ pipeline:
   - {type: orpsm, grid_size_mm: 2000, bins: 16, limb_tolerance_mm: 150, recursive_levels: 10, recursive_bins: 2}
   - type: ceres_refine
     data_term: heatmap
-    heatmap: {weight: 1.0, sigma: 1.0, floor: 0.001, loss: none}
+    heatmap: {weight: 1.0, sigma: 1.0, floor: 0.001, outside: extrapolate, loss: none}
     limb_length: {weight: 1.0, sigma_mm: 20, loss: none}
     imu_orientation: {weight: 1.0, sigma_deg: 10, loss: cauchy, loss_scale: 2.0}
     ceres: {linear_solver: DENSE_NORMAL_CHOLESKY, trust_region_strategy: LEVENBERG_MARQUARDT,

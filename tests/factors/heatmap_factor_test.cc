@@ -180,5 +180,55 @@ TEST(HeatmapFactorTest, ResidualGrowsAwayFromThePeakAndStaysBounded) {
   }
 }
 
+// A blob of peak 0.8, σ = 2 px centred half a pixel below the map's last row (y = 31.5).
+std::vector<float> CutBlobMap() {
+  std::vector<float> map(kSize * kSize);
+  for (int y = 0; y < kSize; ++y) {
+    for (int x = 0; x < kSize; ++x) {
+      const double d2 = (x - 20.0) * (x - 20.0) + (y - 31.5) * (y - 31.5);
+      map[y * kSize + x] = static_cast<float>(0.8 * std::exp(-d2 / 8.0));
+    }
+  }
+  return map;
+}
+
+TEST(HeatmapInterpolatorTest, ExtrapolationContinuesABlobCutByTheBorder) {
+  const std::vector<float> map = CutBlobMap();
+  const HeatmapInterpolator zero(map.data(), kSize, kSize, ShiftAffine(), HeatmapOutside::kZero);
+  const HeatmapInterpolator extended(map.data(), kSize, kSize, ShiftAffine(),
+                                     HeatmapOutside::kExtrapolate);
+  // Inside the map both read the samples.
+  EXPECT_NEAR(extended.Sample(20.0, 30.0), map[30 * kSize + 20], 1e-6);
+  EXPECT_NEAR(extended.max_value(), zero.max_value(), 0.0);
+  // Beyond the border the Gaussian continues (exact for a Gaussian up to float rounding).
+  EXPECT_NEAR(extended.Sample(20.0, 33.0), 0.8 * std::exp(-1.5 * 1.5 / 8.0), 1e-3);
+  EXPECT_EQ(zero.Sample(20.0, 33.0), 0.0);
+  // The surface's maximum is the blob's amplitude, not the cut edge's value.
+  EXPECT_NEAR(extended.peak_value(), 0.8, 0.01);
+  // Far outside the band both are 0.
+  EXPECT_EQ(extended.Sample(20.0, kSize + 12.0), 0.0);
+  EXPECT_EQ(extended.Sample(-15.0, 5.0), 0.0);
+}
+
+TEST(HeatmapFactorTest, ExtrapolationRemovesTheBiasOfACutBlob) {
+  const std::vector<float> map = CutBlobMap();
+  const HeatmapInterpolator zero(map.data(), kSize, kSize, ShiftAffine(), HeatmapOutside::kZero);
+  const HeatmapInterpolator extended(map.data(), kSize, kSize, ShiftAffine(),
+                                     HeatmapOutside::kExtrapolate);
+  const Camera camera = SimpleCamera();
+  // (40, 155, 1000) → image (4, 15.5) → heatmap (20, 31.5), the cut blob's centre.
+  const double truth[3] = {40.0, 155.0, 1000.0};
+  std::unique_ptr<ceres::CostFunction> extended_cost(HeatmapFactor::Create(&camera, &extended));
+  std::unique_ptr<ceres::CostFunction> zero_cost(HeatmapFactor::Create(&camera, &zero));
+  double extended_jacobian[3], zero_jacobian[3];
+  const double extended_residual = Evaluate(*extended_cost, truth, extended_jacobian);
+  const double zero_residual = Evaluate(*zero_cost, truth, zero_jacobian);
+  EXPECT_LT(std::abs(extended_residual), 0.05);
+  EXPECT_GT(zero_residual, 0.2);  // zero padding pulls the optimum inside the map
+  std::string log;
+  Eigen::Vector3d point(43.0, 152.0, 1000.0);  // heatmap (20.3, 31.2): inside one cell
+  EXPECT_TRUE(JacobianMatchesNumeric(*extended_cost, point.data(), 1e-5, &log)) << log;
+}
+
 }  // namespace
 }  // namespace orpose
