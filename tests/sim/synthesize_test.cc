@@ -11,6 +11,7 @@
 #include "core/dataset.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "yaml-cpp/yaml.h"
 
 namespace orpose::sim {
 namespace {
@@ -42,7 +43,12 @@ TEST(SynthesizeTest, WritesADatasetWithHeaderAndFrames) {
   EXPECT_TRUE(header.has_ground_truth);
   ASSERT_TRUE(header.bone_length_template_mm.has_value());
   EXPECT_EQ(header.bone_length_template_mm->size(), 15u);
-  EXPECT_THAT(header.generator_config, HasSubstr("noise_visible_px"));
+  // The resolved config holds every model value, defaults included.
+  const YAML::Node resolved = YAML::Load(header.generator_config);
+  EXPECT_EQ(resolved["detector"]["groups"]["wrist"]["noise_visible_px"].as<double>(),
+            DefaultDetectorOptions().groups[5].noise_visible_px);
+  EXPECT_EQ(resolved["seed"].as<int>(), 7);
+  EXPECT_TRUE(resolved["imu"]["heading_reversion_s"].IsDefined());
   EXPECT_EQ((*reader)->num_frames(), 120);
   absl::StatusOr<Frame> frame = (*reader)->ReadFrame(10);
   ASSERT_TRUE(frame.ok()) << frame.status();
@@ -100,6 +106,18 @@ TEST(SynthesizeTest, ConfigErrorsNameTheKey) {
   EXPECT_THAT(joint.message(), HasSubstr("unknown source joint 'RightPinky'"));
   const absl::Status camera = Synthesize(BuiltinConfig(), {"rig.cameras=[cam9]"}, "", report);
   EXPECT_THAT(camera.message(), HasSubstr("unknown camera 'cam9'"));
+}
+
+TEST(SynthesizeTest, OtherConfigsLoad) {
+  // The Human3.6M-like config (h36m17, the h36m-distortion rig) needs ../shared/data.
+  const std::string probe = std::string(ORPOSE_SHARED_DATA_DIR) + "/mocap/cmu_131_01_walk.bvh";
+  if (!std::ifstream(probe).good()) GTEST_SKIP() << "no " << probe << ": ../shared/data is absent";
+  setenv("ORPOSE_SHARED_DATA_DIR", ORPOSE_SHARED_DATA_DIR, 1);
+  for (const char* name : {"h36m_like.yaml", "totalcapture_like_ideal_imu.yaml"}) {
+    auto simulation = Simulation::Load(ConfigDir() + "/sim/" + name, {"motion.subsample=40"});
+    ASSERT_TRUE(simulation.ok()) << name << ": " << simulation.status();
+    EXPECT_GT((*simulation)->num_frames(), 100) << name;
+  }
 }
 
 TEST(SynthesizeTest, MissingMotionFileIsNotFound) {
