@@ -7,7 +7,8 @@
 // which the fusion skips exactly). Each iteration fuses a fresh copy of the frame;
 // the crop is the same in every iteration, so the per-view geometry (undistortion of the
 // pixel rays) is cached: BM_OrnFusionNewCrop measures the cost when every frame has a new
-// crop, as in a real sequence.
+// crop, as in a real sequence. Without a suffix the widest SIMD the CPU has is used
+// (AVX-512, AVX2 or scalar); *Avx2 and *Scalar force the narrower kernels.
 //
 //   build/bin/bench_orn
 #include <random>
@@ -54,17 +55,20 @@ const BenchScene& Scene(bool distorted, bool sparse) {
   return *scene;
 }
 
-FusionOptions Options(FusionOptions::Type type, int stride) {
+FusionOptions Options(FusionOptions::Type type, int stride,
+                      FusionOptions::Simd simd = FusionOptions::Simd::kAuto) {
   FusionOptions options;
   options.type = type;
   options.stride = stride;
+  options.simd = simd;
   return options;
 }
 
 void RunFusion(benchmark::State& state, FusionOptions::Type type, bool distorted, int stride,
-               bool new_crop, bool sparse = false) {
+               bool new_crop, bool sparse = false,
+               FusionOptions::Simd simd = FusionOptions::Simd::kAuto) {
   const BenchScene& scene = Scene(distorted, sparse);
-  HeatmapFuser fuser(Options(type, stride));
+  HeatmapFuser fuser(Options(type, stride, simd));
   HeatmapStack heatmaps = scene.frame.heatmaps;
   long frame = 0;
   for (auto _ : state) {
@@ -115,6 +119,14 @@ void BM_OrnCrossViewSparse(benchmark::State& state) {
 void BM_OrnCrossViewDistortedNewCropSparse(benchmark::State& state) {
   RunFusion(state, FusionOptions::Type::kOrnCrossView, true, 1, true, true);
 }
+void BM_OrnCrossViewSparseAvx2(benchmark::State& state) {
+  RunFusion(state, FusionOptions::Type::kOrnCrossView, false, 1, false, true,
+            FusionOptions::Simd::kAvx2);
+}
+void BM_OrnCrossViewSparseScalar(benchmark::State& state) {
+  RunFusion(state, FusionOptions::Type::kOrnCrossView, false, 1, false, true,
+            FusionOptions::Simd::kScalar);
+}
 void BM_OrnSameViewSparse(benchmark::State& state) {
   RunFusion(state, FusionOptions::Type::kOrnSameView, false, 1, false, true);
 }
@@ -138,6 +150,8 @@ BENCHMARK(BM_OrnSameView)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OrnCrossViewStride2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OrnCrossViewSparse)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OrnCrossViewDistortedNewCropSparse)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OrnCrossViewSparseAvx2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OrnCrossViewSparseScalar)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OrnSameViewSparse)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OrnCrossViewDirect)->Unit(benchmark::kMillisecond)->Iterations(1);
 

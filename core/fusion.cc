@@ -665,15 +665,106 @@ __attribute__((target("avx2"))) float SampleRayAvx2(const TargetView& view,
   const float result = _mm_cvtss_f32(half);
   return some_outside ? std::max(result, 0.0f) : result;
 }
+
+// The same, sixteen depths at a time (AVX-512F). `depths` must be readable up to k1 + 15.
+template <Distortion kDistortion>
+__attribute__((target("avx512f"))) float SampleRayAvx512(const TargetView& view,
+                                                        const float* padded_map,
+                                                        const float* depths, int k0, int k1,
+                                                        bool some_outside, float ax, float ay,
+                                                        float az, float bx, float by, float bz) {
+  const std::array<float, 6>& g = view.heatmap_from_distorted;
+  const int stride = view.width + 2;
+  const __m512 vax = _mm512_set1_ps(ax), vay = _mm512_set1_ps(ay), vaz = _mm512_set1_ps(az);
+  const __m512 vbx = _mm512_set1_ps(bx), vby = _mm512_set1_ps(by), vbz = _mm512_set1_ps(bz);
+  const __m512 min_depth = _mm512_set1_ps(static_cast<float>(Camera::kMinDepthMm));
+  const __m512 one = _mm512_set1_ps(1.0f), minus_one = _mm512_set1_ps(-1.0f);
+  const __m512 max_x = _mm512_set1_ps(static_cast<float>(view.width));
+  const __m512 max_y = _mm512_set1_ps(static_cast<float>(view.height));
+  const __m512 g0 = _mm512_set1_ps(g[0]), g1 = _mm512_set1_ps(g[1]), g2 = _mm512_set1_ps(g[2]);
+  const __m512 g3 = _mm512_set1_ps(g[3]), g4 = _mm512_set1_ps(g[4]), g5 = _mm512_set1_ps(g[5]);
+  const __m512 zero = _mm512_setzero_ps();
+  const __m512i vstride = _mm512_set1_epi32(stride);
+  __m512 best = _mm512_set1_ps(-std::numeric_limits<float>::infinity());
+  for (int k = k0; k <= k1; k += 16) {
+    const int count = std::min(16, k1 - k + 1);
+    const __mmask16 in_range = static_cast<__mmask16>((1u << count) - 1u);
+    const __m512 d = _mm512_loadu_ps(depths + k);
+    const __m512 mz = _mm512_add_ps(vaz, _mm512_mul_ps(d, vbz));
+    __mmask16 ok = _mm512_cmp_ps_mask(mz, min_depth, _CMP_GE_OQ);
+    const __m512 inv_z = _mm512_div_ps(one, mz);
+    __m512 x = _mm512_mul_ps(_mm512_add_ps(vax, _mm512_mul_ps(d, vbx)), inv_z);
+    __m512 y = _mm512_mul_ps(_mm512_add_ps(vay, _mm512_mul_ps(d, vby)), inv_z);
+    if constexpr (kDistortion != Distortion::kNone) {
+      const __m512 r2 = _mm512_add_ps(_mm512_mul_ps(x, x), _mm512_mul_ps(y, y));
+      ok &= _mm512_cmp_ps_mask(r2, _mm512_set1_ps(view.valid_radius2), _CMP_LE_OQ);
+      const __m512 radial = _mm512_add_ps(
+          one, _mm512_mul_ps(r2, _mm512_add_ps(_mm512_set1_ps(view.k1),
+                                               _mm512_mul_ps(r2, _mm512_add_ps(_mm512_set1_ps(view.k2),
+                                                                               _mm512_mul_ps(r2, _mm512_set1_ps(view.k3)))))));
+      const __m512 p1 = _mm512_set1_ps(view.p1), p2 = _mm512_set1_ps(view.p2);
+      const __m512 two = _mm512_set1_ps(2.0f);
+      __m512 xd, yd;
+      if constexpr (kDistortion == Distortion::kOpenCv) {
+        const __m512 xy = _mm512_mul_ps(x, y);
+        xd = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(x, radial), _mm512_mul_ps(_mm512_mul_ps(two, p1), xy)),
+                           _mm512_mul_ps(p2, _mm512_add_ps(r2, _mm512_mul_ps(two, _mm512_mul_ps(x, x)))));
+        yd = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(y, radial), _mm512_mul_ps(p1, _mm512_add_ps(r2, _mm512_mul_ps(two, _mm512_mul_ps(y, y))))),
+                           _mm512_mul_ps(_mm512_mul_ps(two, p2), xy));
+      } else {
+        const __m512 tangential = _mm512_add_ps(_mm512_mul_ps(p1, y), _mm512_mul_ps(p2, x));
+        const __m512 factor = _mm512_add_ps(radial, tangential);
+        xd = _mm512_add_ps(_mm512_mul_ps(x, factor), _mm512_mul_ps(p2, r2));
+        yd = _mm512_add_ps(_mm512_mul_ps(y, factor), _mm512_mul_ps(p1, r2));
+      }
+      x = xd;
+      y = yd;
+    }
+    const __m512 hx = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(g0, x), _mm512_mul_ps(g1, y)), g2);
+    const __m512 hy = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(g3, x), _mm512_mul_ps(g4, y)), g5);
+    ok &= _mm512_cmp_ps_mask(hx, minus_one, _CMP_GT_OQ) & _mm512_cmp_ps_mask(hx, max_x, _CMP_LT_OQ) &
+          _mm512_cmp_ps_mask(hy, minus_one, _CMP_GT_OQ) & _mm512_cmp_ps_mask(hy, max_y, _CMP_LT_OQ);
+    ok &= in_range;
+    const __m512 px = _mm512_maskz_add_ps(ok, hx, one);
+    const __m512 py = _mm512_maskz_add_ps(ok, hy, one);
+    const __m512i ix = _mm512_cvttps_epi32(px), iy = _mm512_cvttps_epi32(py);
+    const __m512 wx = _mm512_sub_ps(px, _mm512_cvtepi32_ps(ix));
+    const __m512 wy = _mm512_sub_ps(py, _mm512_cvtepi32_ps(iy));
+    const __m512i index = _mm512_add_epi32(_mm512_mullo_epi32(iy, vstride), ix);
+    const __m512 v00 = _mm512_mask_i32gather_ps(zero, ok, index, padded_map, 4);
+    const __m512 v01 = _mm512_mask_i32gather_ps(zero, ok, index, padded_map + 1, 4);
+    const __m512 v10 = _mm512_mask_i32gather_ps(zero, ok, index, padded_map + stride, 4);
+    const __m512 v11 = _mm512_mask_i32gather_ps(zero, ok, index, padded_map + stride + 1, 4);
+    const __m512 top = _mm512_add_ps(v00, _mm512_mul_ps(wx, _mm512_sub_ps(v01, v00)));
+    const __m512 bottom = _mm512_add_ps(v10, _mm512_mul_ps(wx, _mm512_sub_ps(v11, v10)));
+    const __m512 value = _mm512_maskz_add_ps(ok, top, _mm512_mul_ps(wy, _mm512_sub_ps(bottom, top)));
+    // In range: the value (0 where not ok); past k1: ignored.
+    best = _mm512_mask_max_ps(best, in_range, best, value);
+  }
+  const float result = _mm512_reduce_max_ps(best);
+  return some_outside ? std::max(result, 0.0f) : result;
+}
 #endif
 
 using RayKernel = float (*)(const TargetView&, const float*, const float*, int, int, bool, float,
                             float, float, float, float, float);
 
-RayKernel SelectKernel(Distortion distortion) {
+RayKernel SelectKernel(Distortion distortion, FusionOptions::Simd simd) {
 #ifdef ORPOSE_FUSION_HAVE_AVX2
+  using Simd = FusionOptions::Simd;
+  static const bool has_avx512 = __builtin_cpu_supports("avx512f");
+  if (has_avx512 && (simd == Simd::kAuto || simd == Simd::kAvx512)) {
+    switch (distortion) {
+      case Distortion::kNone:
+        return &SampleRayAvx512<Distortion::kNone>;
+      case Distortion::kOpenCv:
+        return &SampleRayAvx512<Distortion::kOpenCv>;
+      case Distortion::kH36m:
+        return &SampleRayAvx512<Distortion::kH36m>;
+    }
+  }
   static const bool has_avx2 = __builtin_cpu_supports("avx2");
-  if (has_avx2) {
+  if (has_avx2 && simd != Simd::kScalar) {
     switch (distortion) {
       case Distortion::kNone:
         return &SampleRayAvx2<Distortion::kNone>;
@@ -820,13 +911,13 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton, const std::vector<Came
   const int K = options_.depth_samples;
 
   // Depth table and the evaluation grid.
-  // The depth table, padded with 8 copies of the last depth for the 8-wide kernel.
-  if (static_cast<int>(s.depths.size()) != K + 8 ||
+  // The depth table, padded with 16 copies of the last depth for the 16-wide kernel.
+  if (static_cast<int>(s.depths.size()) != K + 16 ||
       s.depths.front() != static_cast<float>(options_.depth_min_mm) ||
       s.depths.back() != static_cast<float>(options_.depth_max_mm)) {
     const std::vector<double> depths = LogUniformDepths(options_);
     s.depths.assign(depths.begin(), depths.end());
-    s.depths.resize(K + 8, s.depths.back());
+    s.depths.resize(K + 16, s.depths.back());
   }
   const float log2_depth_min = std::log2(static_cast<float>(options_.depth_min_mm));
   const float index_per_log2 =
@@ -938,7 +1029,7 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton, const std::vector<Came
       if (!cross_view && v != u) continue;
       const Camera& target = cameras[v];
       const TargetView& view = s.views[v].target;
-      const RayKernel kernel = SelectKernel(view.distortion);
+      const RayKernel kernel = SelectKernel(view.distortion, options_.simd);
       const Eigen::Matrix3f target_from_source =
           (target.cam_from_world * source.cam_from_world.transpose()).cast<float>();
       int num_entries = 0;

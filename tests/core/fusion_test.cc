@@ -214,10 +214,11 @@ TEST_F(FusionSceneTest, TypeNoneLeavesHeatmapsUnchanged) {
 // without lens distortion, on noisy maps (non-zero everywhere) and on sparse ones (blobs on
 // an exactly-zero background, where the fast path clips to the non-zero region); 3 views,
 // 32×32, K = 40 to keep it quick.
-class FastMatchesDirectTest : public ::testing::TestWithParam<std::tuple<bool, bool, bool>> {};
+class FastMatchesDirectTest
+    : public ::testing::TestWithParam<std::tuple<bool, bool, bool, FusionOptions::Simd>> {};
 
 TEST_P(FastMatchesDirectTest, SameValues) {
-  const auto [distorted, cross, sparse] = GetParam();
+  const auto [distorted, cross, sparse, simd] = GetParam();
   const Skeleton skeleton = *LoadSkeletonPreset("totalcapture16");
   std::vector<Camera> cameras = testing::RingCameras(3);
   if (distorted) {
@@ -251,6 +252,7 @@ TEST_P(FastMatchesDirectTest, SameValues) {
   }
   FusionOptions options = Options(cross ? FusionOptions::Type::kOrnCrossView : FusionOptions::Type::kOrnSameView);
   options.depth_samples = 40;
+  options.simd = simd;
   options.depth_min_mm = 200.0;
   options.depth_max_mm = 12000.0;
   const std::vector<double> lengths = BoneLengths(skeleton, pose);
@@ -267,7 +269,10 @@ TEST_P(FastMatchesDirectTest, SameValues) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Cameras, FastMatchesDirectTest,
-                         ::testing::Combine(::testing::Bool(), ::testing::Bool(), ::testing::Bool()));
+                         ::testing::Combine(::testing::Bool(), ::testing::Bool(), ::testing::Bool(),
+                                            ::testing::Values(FusionOptions::Simd::kScalar,
+                                                              FusionOptions::Simd::kAvx2,
+                                                              FusionOptions::Simd::kAvx512)));
 
 TEST_F(FusionSceneTest, StrideApproximationIsExactOnItsGridNodes) {
   FusionOptions exact = Options(FusionOptions::Type::kOrnCrossView);
