@@ -1,7 +1,8 @@
 // Ceres refinement (solvers/ceres_refine_solver.h, solvers/sequence_refine_solver.h), one
 // thread, default options of each solver.
 //
-// BM_RefineFrame/<term>: one frame of `ceres_refine` — 4 views (ring rig, 1920×1080), the
+// BM_RefineFrame/<term>: one frame of `ceres_refine` (heatmap_extrapolate: heatmap.outside
+// extrapolate) — 4 views (ring rig, 1920×1080), the
 // totalcapture16 skeleton (16 joints, 15 bones, 8 IMU limbs), 64×64 Gaussian heatmaps, a seed
 // with 30 mm of noise per coordinate (what a grid stage leaves). The time is a whole Solve():
 // heatmap copies into the interpolators (heatmap term) or peak extraction (keypoint term),
@@ -60,10 +61,12 @@ const FrameScene& Frames() {
   return *scene;
 }
 
-void BM_RefineFrame(benchmark::State& state, CeresRefineOptions::DataTerm term) {
+void BM_RefineFrame(benchmark::State& state, CeresRefineOptions::DataTerm term,
+                    HeatmapOutside outside) {
   const FrameScene& scene = Frames();
   CeresRefineOptions options;
   options.data_term = term;
+  options.heatmap_outside = outside;
   CeresRefineSolver solver(options);
   size_t i = 0;
   double error_sum = 0.0, iterations = 0.0;
@@ -88,9 +91,14 @@ void BM_RefineFrame(benchmark::State& state, CeresRefineOptions::DataTerm term) 
     state.counters["ceres_iterations"] = iterations / solves;
   }
 }
-BENCHMARK_CAPTURE(BM_RefineFrame, heatmap, CeresRefineOptions::DataTerm::kHeatmap)
+BENCHMARK_CAPTURE(BM_RefineFrame, heatmap, CeresRefineOptions::DataTerm::kHeatmap,
+                  HeatmapOutside::kZero)
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_RefineFrame, keypoint, CeresRefineOptions::DataTerm::kKeypoint)
+BENCHMARK_CAPTURE(BM_RefineFrame, heatmap_extrapolate, CeresRefineOptions::DataTerm::kHeatmap,
+                  HeatmapOutside::kExtrapolate)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_RefineFrame, keypoint, CeresRefineOptions::DataTerm::kKeypoint,
+                  HeatmapOutside::kZero)
     ->Unit(benchmark::kMillisecond);
 
 struct Clip {
