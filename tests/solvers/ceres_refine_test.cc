@@ -101,6 +101,35 @@ TEST_P(CeresRefineLossTest, EveryRobustLossRefines) {
 INSTANTIATE_TEST_SUITE_P(Losses, CeresRefineLossTest,
                          ::testing::Values("none", "huber", "cauchy", "soft_l1"));
 
+class CeresRefineSolverOptionsTest : public CeresRefineTest,
+                                     public ::testing::WithParamInterface<std::string> {};
+
+TEST_P(CeresRefineSolverOptionsTest, EveryLinearSolverAndStrategyRefines) {
+  auto solver = FromYaml("data_term: keypoint\nceres: " + GetParam());
+  ASSERT_TRUE(solver.ok()) << solver.status();
+  absl::StatusOr<SolveResult> result = (*solver)->Solve(Problem(&seed_));
+  ASSERT_TRUE(result.ok()) << GetParam() << ": " << result.status();
+  EXPECT_LT(Mpjpe(result->pose.joints, truth_), 10.0) << GetParam();
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    CeresOptions, CeresRefineSolverOptionsTest,
+    ::testing::Values("{linear_solver: DENSE_QR}", "{linear_solver: DENSE_NORMAL_CHOLESKY}",
+                      "{linear_solver: SPARSE_NORMAL_CHOLESKY}", "{linear_solver: DENSE_SCHUR}",
+                      "{linear_solver: SPARSE_SCHUR}", "{linear_solver: ITERATIVE_SCHUR}",
+                      "{linear_solver: CGNR}", "{trust_region_strategy: DOGLEG}",
+                      "{num_threads: 2, max_iterations: 30, function_tolerance: 1.0e-8}",
+                      "{sparse_linear_algebra_library: EIGEN_SPARSE, "
+                      "linear_solver: SPARSE_NORMAL_CHOLESKY}"));
+
+TEST_F(CeresRefineTest, ExtrapolatedOutsideRefinesToo) {
+  auto solver = FromYaml("heatmap: {outside: extrapolate}");
+  ASSERT_TRUE(solver.ok()) << solver.status();
+  absl::StatusOr<SolveResult> result = (*solver)->Solve(Problem(&seed_));
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_LT(Mpjpe(result->pose.joints, truth_), 10.0);
+}
+
 TEST_F(CeresRefineTest, ImuTermFixesAWristWhoseHeatmapsPointElsewhere) {
   // Every view's right-wrist map shows a second, stronger blob 250 mm off the truth along a
   // direction that bends the forearm; the IMU and limb terms keep the wrist on its forearm.
@@ -199,6 +228,7 @@ INSTANTIATE_TEST_SUITE_P(
                                 "ceres"},
                       BadOption{"data_term: heatmaps", "data_term"},
                       BadOption{"heatmap: {loss: huberr}", "heatmap.loss"},
+                      BadOption{"heatmap: {outside: clamp}", "heatmap.outside"},
                       BadOption{"keypoint: {sigma_px: -2}", "keypoint.sigma_px"},
                       BadOption{"limb_length: {sigma_deg: 2}", "limb_length.sigma_deg"},
                       BadOption{"imu_orientation: {weight: -1}", "imu_orientation.weight"},
