@@ -64,6 +64,35 @@ std::string ResolvePath(const std::string& path, const std::string& config_path)
   return DirName(config_path) + "/" + path;
 }
 
+// Adds to `user` every key of `defaults` it lacks (recursively in mappings), keeping the user's
+// own nodes (and their line numbers).
+void AddMissingDefaults(const YAML::Node& defaults, YAML::Node user) {
+  for (const auto& entry : defaults) {
+    const std::string key = entry.first.as<std::string>();
+    if (!user[key]) {
+      user[key] = YAML::Clone(entry.second);
+    } else if (entry.second.IsMap() && user[key].IsMap()) {
+      AddMissingDefaults(entry.second, user[key]);
+    }
+  }
+}
+
+// Every model section of the config filled with the defaults, so that `--set` can reach any
+// parameter and the stored config is complete.
+void FillModelDefaults(YAML::Node* root) {
+  const std::pair<const char*, YAML::Node> sections[] = {
+      {"crop", CropOptionsToYaml(CropOptions())},
+      {"detector", DetectorOptionsToYaml(DefaultDetectorOptions())},
+      {"imu", ImuNoiseOptionsToYaml(ImuNoiseOptions())}};
+  for (const auto& [name, defaults] : sections) {
+    if (!(*root)[name]) {
+      (*root)[name] = defaults;
+    } else if ((*root)[name].IsMap()) {
+      AddMissingDefaults(defaults, (*root)[name]);
+    }
+  }
+}
+
 struct Sequence {
   std::string name, subject, action;
   double dt_s = 0.0;
@@ -119,7 +148,8 @@ absl::Status SimulationImpl::Init(const std::string& config_path,
                                   const std::vector<std::string>& overrides) {
   config_path_ = config_path;
   ORPOSE_ASSIGN_OR_RETURN(const ConfigNode loaded, ConfigNode::LoadFile(config_path));
-  root_ = YAML::Clone(loaded.yaml());
+  root_ = loaded.yaml();  // not a clone: clones lose the line numbers
+  if (root_.IsMap()) FillModelDefaults(&root_);
   for (const std::string& assignment : overrides) {
     ORPOSE_RETURN_IF_ERROR(ApplyOverride(assignment, &root_));
   }

@@ -120,6 +120,29 @@ TEST(SynthesizeTest, OtherConfigsLoad) {
   }
 }
 
+TEST(SynthesizeTest, ConfigErrorsNameTheLine) {
+  const std::string config = TempPath("typo.yaml");
+  {
+    std::ofstream out(config);
+    out << "seed: 1\n"
+           "skeleton: totalcapture16\n"
+           "rig: {file: " << ConfigDir() << "/rigs/totalcapture_ring.yaml}\n"
+           "motion:\n"
+           "  sources: [{format: builtin, joint_map: m}]\n"
+           "  joint_maps: {m: {}}\n"
+           "detector:\n"
+           "  groups:\n"
+           "    knee: {noise_visble_px: 1}\n";
+  }
+  std::ostringstream report;
+  const absl::Status status = Synthesize(config, {}, "", report);
+  ASSERT_FALSE(status.ok());
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(status.message(), HasSubstr(config + ":9:"));
+  EXPECT_THAT(status.message(), HasSubstr("detector.groups.knee.noise_visble_px"));
+  std::remove(config.c_str());
+}
+
 TEST(SynthesizeTest, MissingMotionFileIsNotFound) {
   const std::string config = TempPath("missing.yaml");
   {
