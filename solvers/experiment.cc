@@ -200,6 +200,7 @@ std::string MetricsMarkdown(const ExperimentResult& result, const std::string& c
 
 // Per stage: the Ceres-style summaries, reduced to what a researcher compares.
 struct StageLog {
+  long solves = 0;  // frames for a frame stage, clips for a sequence stage
   double iterations = 0.0;
   double initial_cost = 0.0, final_cost = 0.0;
   long costed = 0;
@@ -217,12 +218,13 @@ std::string SolverSummaryJson(const ExperimentResult& result, const std::vector<
       terminations.push_back(absl::StrCat(JsonString(name), ": ", count));
     }
     for (const std::string& message : log.first_failures) failures.push_back(JsonString(message));
-    const double frames = std::max<double>(1.0, result.frames);
+    const double solves = std::max<double>(1.0, log.solves);
     stages.push_back(absl::StrCat(
         "    {\"stage\": ", JsonString(figures.name),
         ", \"time_ms_per_frame\": ", JsonNumber(figures.time_ms_per_frame),
         ", \"failed_frames\": ", figures.failed_frames,
-        ", \"mean_iterations\": ", JsonNumber(log.iterations / frames),
+        ", \"solves\": ", log.solves,
+        ", \"mean_iterations_per_solve\": ", JsonNumber(log.iterations / solves),
         ", \"mean_initial_cost\": ",
         JsonNumber(log.costed > 0 ? log.initial_cost / log.costed : NAN),
         ", \"mean_final_cost\": ", JsonNumber(log.costed > 0 ? log.final_cost / log.costed : NAN),
@@ -235,6 +237,7 @@ std::string SolverSummaryJson(const ExperimentResult& result, const std::vector<
 }
 
 void RecordSummary(const SolveSummary& summary, StageLog* log) {
+  ++log->solves;
   log->iterations += summary.iterations;
   if (std::isfinite(summary.initial_cost) && std::isfinite(summary.final_cost)) {
     log->initial_cost += summary.initial_cost;
