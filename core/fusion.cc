@@ -666,6 +666,10 @@ __attribute__((target("avx2"))) float SampleRayAvx2(const TargetView& view,
   return some_outside ? std::max(result, 0.0f) : result;
 }
 
+// GCC 12's own AVX-512 intrinsics (_mm512_undefined_* inside the conversions) trip these.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 // The same, sixteen depths at a time (AVX-512F). `depths` must be readable up to k1 + 15.
 template <Distortion kDistortion>
 __attribute__((target("avx512f"))) float SampleRayAvx512(const TargetView& view,
@@ -744,6 +748,7 @@ __attribute__((target("avx512f"))) float SampleRayAvx512(const TargetView& view,
   const float result = _mm512_reduce_max_ps(best);
   return some_outside ? std::max(result, 0.0f) : result;
 }
+#pragma GCC diagnostic pop
 #endif
 
 using RayKernel = float (*)(const TargetView&, const float*, const float*, int, int, bool, float,
@@ -1106,8 +1111,13 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton, const std::vector<Came
                                          a[2], b.x(), b.y(), b.z()));
             spans[num_spans++] = {k0, k1};
           }
+          if (num_spans == 0) continue;  // every sample 0: the sum gains 0
           // Do the spans cover 0 .. K − 1?
-          std::sort(spans.begin(), spans.begin() + num_spans);
+          for (int i = 1; i < num_spans; ++i) {  // insertion sort by first sample
+            for (int j = i; j > 0 && spans[j].first < spans[j - 1].first; --j) {
+              std::swap(spans[j], spans[j - 1]);
+            }
+          }
           int covered = 0;  // samples 0 .. covered − 1 are covered
           for (int i = 0; i < num_spans && spans[i].first <= covered; ++i) {
             covered = std::max(covered, spans[i].second + 1);
