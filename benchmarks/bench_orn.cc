@@ -1,14 +1,16 @@
-// ORN heatmap fusion (core/fusion.h), one frame, single thread: 4 views (ring rig,
-// 1920×1080), the totalcapture16 skeleton with its 8 IMU limbs (16 terms), 64×64 heatmaps,
-// K = 200 depths over [100, 10000] mm. The heatmaps are Gaussian blobs at the projected
-// joints (σ = 2 px, cut at 5σ) on a uniform noise floor in [0, 0.02] (dense: no sample is
-// exactly zero, the worst case, like a network's raw output), or without it (*Sparse: the
-// exactly-zero background that the simulator's heatmaps have, about 90% of the pixels,
-// which the fusion skips exactly). Each iteration fuses a fresh copy of the frame;
-// the crop is the same in every iteration, so the per-view geometry (undistortion of the
-// pixel rays) is cached: BM_OrnFusionNewCrop measures the cost when every frame has a new
-// crop, as in a real sequence. Without a suffix the widest SIMD the CPU has is used
-// (AVX-512, AVX2 or scalar); *Avx2 and *Scalar force the narrower kernels.
+// ORN heatmap fusion (core/fusion.h), one frame, single thread: 4 views (ring
+// rig, 1920×1080), the totalcapture16 skeleton with its 8 IMU limbs (16 terms),
+// 64×64 heatmaps, K = 200 depths over [100, 10000] mm. The heatmaps are
+// Gaussian blobs at the projected joints (σ = 2 px, cut at 5σ) on a uniform
+// noise floor in [0, 0.02] (dense: no sample is exactly zero, the worst case,
+// like a network's raw output), or without it (*Sparse: the exactly-zero
+// background that the simulator's heatmaps have, about 90% of the pixels, which
+// the fusion skips exactly). Each iteration fuses a fresh copy of the frame;
+// the crop is the same in every iteration, so the per-view geometry
+// (undistortion of the pixel rays) is cached: BM_OrnFusionNewCrop measures the
+// cost when every frame has a new crop, as in a real sequence. Without a suffix
+// the widest SIMD the CPU has is used (AVX-512, AVX2 or scalar); *Avx2 and
+// *Scalar force the narrower kernels.
 //
 //   build/bin/bench_orn
 #include <random>
@@ -43,9 +45,10 @@ const BenchScene& Scene(bool distorted, bool sparse) {
       camera.p2 = -0.0005;
     }
   }
-  const Eigen::Matrix3Xd pose =
-      testing::StandingPose(scene->skeleton, Eigen::Vector3d(0.0, 0.0, 950.0), 0.7);
-  scene->frame = testing::RenderFrame(scene->skeleton, scene->cameras, pose, 64, 2.0);
+  const Eigen::Matrix3Xd pose = testing::StandingPose(
+      scene->skeleton, Eigen::Vector3d(0.0, 0.0, 950.0), 0.7);
+  scene->frame =
+      testing::RenderFrame(scene->skeleton, scene->cameras, pose, 64, 2.0);
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<float> noise(0.0f, 0.02f);
   if (!sparse) {
@@ -64,8 +67,8 @@ FusionOptions Options(FusionOptions::Type type, int stride,
   return options;
 }
 
-void RunFusion(benchmark::State& state, FusionOptions::Type type, bool distorted, int stride,
-               bool new_crop, bool sparse = false,
+void RunFusion(benchmark::State& state, FusionOptions::Type type,
+               bool distorted, int stride, bool new_crop, bool sparse = false,
                FusionOptions::Simd simd = FusionOptions::Simd::kAuto) {
   const BenchScene& scene = Scene(distorted, sparse);
   HeatmapFuser fuser(Options(type, stride, simd));
@@ -75,7 +78,8 @@ void RunFusion(benchmark::State& state, FusionOptions::Type type, bool distorted
     state.PauseTiming();
     heatmaps = scene.frame.heatmaps;
     if (new_crop) {
-      // Shift every crop by a fraction of a pixel: the cached geometry is recomputed.
+      // Shift every crop by a fraction of a pixel: the cached geometry is
+      // recomputed.
       for (int v = 0; v < heatmaps.views(); ++v) {
         Affine2d affine = heatmaps.heatmap_from_image(v);
         affine(0, 2) += 1e-3 * (++frame % 100);
@@ -83,8 +87,9 @@ void RunFusion(benchmark::State& state, FusionOptions::Type type, bool distorted
       }
     }
     state.ResumeTiming();
-    const absl::Status status = fuser.Fuse(scene.skeleton, scene.cameras, scene.bone_lengths,
-                                           scene.frame.imu_directions, &heatmaps);
+    const absl::Status status =
+        fuser.Fuse(scene.skeleton, scene.cameras, scene.bone_lengths,
+                   scene.frame.imu_directions, &heatmaps);
     if (!status.ok()) {
       state.SkipWithError(std::string(status.message()).c_str());
       break;
@@ -135,9 +140,11 @@ void BM_OrnCrossViewDirect(benchmark::State& state) {
   for (auto _ : state) {
     HeatmapStack heatmaps = scene.frame.heatmaps;
     const absl::Status status =
-        FuseHeatmapsDirect(Options(FusionOptions::Type::kOrnCrossView, 1), scene.skeleton,
-                           scene.cameras, scene.bone_lengths, scene.frame.imu_directions, &heatmaps);
-    if (!status.ok()) state.SkipWithError(std::string(status.message()).c_str());
+        FuseHeatmapsDirect(Options(FusionOptions::Type::kOrnCrossView, 1),
+                           scene.skeleton, scene.cameras, scene.bone_lengths,
+                           scene.frame.imu_directions, &heatmaps);
+    if (!status.ok())
+      state.SkipWithError(std::string(status.message()).c_str());
     benchmark::DoNotOptimize(heatmaps.values().data());
   }
 }

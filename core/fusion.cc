@@ -31,66 +31,78 @@ struct FusionTerm {
   Eigen::Vector3d offset_mm = Eigen::Vector3d::Zero();
 };
 
-absl::Status ValidateInputs(const FusionOptions& options, const Skeleton& skeleton,
+absl::Status ValidateInputs(const FusionOptions& options,
+                            const Skeleton& skeleton,
                             const std::vector<Camera>& cameras,
                             const std::vector<double>& bone_lengths_mm,
-                            const ImuDirections& imu_directions, const HeatmapStack* heatmaps) {
+                            const ImuDirections& imu_directions,
+                            const HeatmapStack* heatmaps) {
   ORPOSE_RETURN_IF_ERROR(options.Validate());
-  if (heatmaps == nullptr) return absl::InvalidArgumentError("fusion: no heatmaps given");
+  if (heatmaps == nullptr)
+    return absl::InvalidArgumentError("fusion: no heatmaps given");
   if (options.type == FusionOptions::Type::kNone) return absl::OkStatus();
-  if (heatmaps->empty()) return absl::InvalidArgumentError("fusion: the heatmap stack is empty");
+  if (heatmaps->empty())
+    return absl::InvalidArgumentError("fusion: the heatmap stack is empty");
   if (heatmaps->views() != static_cast<int>(cameras.size())) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "fusion: %d heatmap views but %d cameras", heatmaps->views(), cameras.size()));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("fusion: %d heatmap views but %d cameras",
+                        heatmaps->views(), cameras.size()));
   }
   if (heatmaps->joints() != skeleton.num_joints()) {
-    return absl::InvalidArgumentError(
-        absl::StrFormat("fusion: heatmaps have %d joints but skeleton '%s' has %d",
-                        heatmaps->joints(), skeleton.name, skeleton.num_joints()));
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "fusion: heatmaps have %d joints but skeleton '%s' has %d",
+        heatmaps->joints(), skeleton.name, skeleton.num_joints()));
   }
   if (static_cast<int>(bone_lengths_mm.size()) != skeleton.num_bones()) {
-    return absl::InvalidArgumentError(
-        absl::StrFormat("fusion: %d bone lengths given but skeleton '%s' has %d bones",
-                        bone_lengths_mm.size(), skeleton.name, skeleton.num_bones()));
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "fusion: %d bone lengths given but skeleton '%s' has %d bones",
+        bone_lengths_mm.size(), skeleton.name, skeleton.num_bones()));
   }
   if (imu_directions.cols() != skeleton.num_imu_limbs()) {
-    return absl::InvalidArgumentError(
-        absl::StrFormat("fusion: %d IMU directions given but skeleton '%s' has %d IMU limbs",
-                        imu_directions.cols(), skeleton.name, skeleton.num_imu_limbs()));
-  }
-  if (static_cast<int>(skeleton.imu_limb_bones.size()) != skeleton.num_imu_limbs()) {
     return absl::InvalidArgumentError(absl::StrFormat(
-        "fusion: skeleton '%s' has %d IMU limbs but %d IMU limb bones", skeleton.name,
-        skeleton.num_imu_limbs(), skeleton.imu_limb_bones.size()));
+        "fusion: %d IMU directions given but skeleton '%s' has %d IMU limbs",
+        imu_directions.cols(), skeleton.name, skeleton.num_imu_limbs()));
+  }
+  if (static_cast<int>(skeleton.imu_limb_bones.size()) !=
+      skeleton.num_imu_limbs()) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "fusion: skeleton '%s' has %d IMU limbs but %d IMU limb bones",
+        skeleton.name, skeleton.num_imu_limbs(),
+        skeleton.imu_limb_bones.size()));
   }
   for (int b = 0; b < skeleton.num_imu_limbs(); ++b) {
     const int bone = skeleton.imu_limb_bones[b];
     if (bone < 0 || bone >= skeleton.num_bones()) {
       return absl::InvalidArgumentError(absl::StrFormat(
-          "fusion: skeleton '%s': IMU limb %d refers to bone %d", skeleton.name, b, bone));
+          "fusion: skeleton '%s': IMU limb %d refers to bone %d", skeleton.name,
+          b, bone));
     }
     const double length = bone_lengths_mm[bone];
     if (!std::isfinite(length) || length < 0.0) {
       return absl::InvalidArgumentError(absl::StrFormat(
-          "fusion: bone length of IMU limb %d (%s-%s) must be finite and >= 0, found %g", b,
-          skeleton.joint_names[skeleton.imu_limbs[b].parent],
+          "fusion: bone length of IMU limb %d (%s-%s) must be finite and >= 0, "
+          "found %g",
+          b, skeleton.joint_names[skeleton.imu_limbs[b].parent],
           skeleton.joint_names[skeleton.imu_limbs[b].child], length));
     }
   }
   for (size_t v = 0; v < cameras.size(); ++v) {
     ORPOSE_RETURN_IF_ERROR(cameras[v].Validate());
-    const Eigen::Matrix2d linear = heatmaps->heatmap_from_image(v).leftCols<2>();
+    const Eigen::Matrix2d linear =
+        heatmaps->heatmap_from_image(v).leftCols<2>();
     if (!heatmaps->heatmap_from_image(v).allFinite() ||
         !(std::abs(linear.determinant()) > 1e-12)) {
-      return absl::InvalidArgumentError(absl::StrFormat(
-          "fusion: view %d: the crop affine heatmap_from_image is singular or not finite", v));
+      return absl::InvalidArgumentError(
+          absl::StrFormat("fusion: view %d: the crop affine heatmap_from_image "
+                          "is singular or not finite",
+                          v));
     }
   }
   return absl::OkStatus();
 }
 
-// The terms of every IMU limb with a reading, in limb order, and per joint the number of
-// terms that enhance it.
+// The terms of every IMU limb with a reading, in limb order, and per joint the
+// number of terms that enhance it.
 std::vector<FusionTerm> MakeTerms(const Skeleton& skeleton,
                                   const std::vector<double>& bone_lengths_mm,
                                   const ImuDirections& imu_directions,
@@ -103,7 +115,8 @@ std::vector<FusionTerm> MakeTerms(const Skeleton& skeleton,
     const Bone& limb = skeleton.imu_limbs[b];
     const Eigen::Vector3d limb_vector =
         direction.normalized() * bone_lengths_mm[skeleton.imu_limb_bones[b]];
-    // The child from the parent: Q = P − o·l is where the parent is when the child is at P.
+    // The child from the parent: Q = P − o·l is where the parent is when the
+    // child is at P.
     terms.push_back({limb.child, limb.parent, -limb_vector});
     terms.push_back({limb.parent, limb.child, limb_vector});
     ++(*terms_per_joint)[limb.child];
@@ -114,31 +127,39 @@ std::vector<FusionTerm> MakeTerms(const Skeleton& skeleton,
 
 std::vector<double> LogUniformDepths(const FusionOptions& options) {
   std::vector<double> depths(options.depth_samples);
-  const double log_ratio = std::log(options.depth_max_mm / options.depth_min_mm);
+  const double log_ratio =
+      std::log(options.depth_max_mm / options.depth_min_mm);
   for (int k = 0; k < options.depth_samples; ++k) {
-    depths[k] = options.depth_min_mm * std::exp(log_ratio * k / (options.depth_samples - 1));
+    depths[k] = options.depth_min_mm *
+                std::exp(log_ratio * k / (options.depth_samples - 1));
   }
   return depths;
 }
 
-// λ H1 + (1 − λ) T̄ for every joint with at least one term; `term_sum` holds Σ over terms of
-// T at every pixel, [V][J][H·W].
-void Blend(const FusionOptions& options, const std::vector<int>& terms_per_joint,
+// λ H1 + (1 − λ) T̄ for every joint with at least one term; `term_sum` holds Σ
+// over terms of T at every pixel, [V][J][H·W].
+void Blend(const FusionOptions& options,
+           const std::vector<int>& terms_per_joint,
            const std::vector<float>& term_sum, HeatmapStack* heatmaps) {
-  const size_t pixels = static_cast<size_t>(heatmaps->height()) * heatmaps->width();
+  const size_t pixels =
+      static_cast<size_t>(heatmaps->height()) * heatmaps->width();
   const float lambda = static_cast<float>(options.lambda);
   for (int v = 0; v < heatmaps->views(); ++v) {
     for (int j = 0; j < heatmaps->joints(); ++j) {
       if (terms_per_joint[j] == 0) continue;
       const float scale = (1.0f - lambda) / terms_per_joint[j];
       float* map = heatmaps->map(v, j);
-      const float* sum = term_sum.data() + (static_cast<size_t>(v) * heatmaps->joints() + j) * pixels;
-      for (size_t p = 0; p < pixels; ++p) map[p] = lambda * map[p] + scale * sum[p];
+      const float* sum =
+          term_sum.data() +
+          (static_cast<size_t>(v) * heatmaps->joints() + j) * pixels;
+      for (size_t p = 0; p < pixels; ++p)
+        map[p] = lambda * map[p] + scale * sum[p];
     }
   }
 }
 
-// log2 to about 2e-4, for a sample index that is then widened by one on each side.
+// log2 to about 2e-4, for a sample index that is then widened by one on each
+// side.
 inline float ApproxLog2(float x) {
   uint32_t bits;
   std::memcpy(&bits, &x, sizeof(bits));
@@ -148,11 +169,13 @@ inline float ApproxLog2(float x) {
   std::memcpy(&mantissa, &bits, sizeof(mantissa));
   const float t = (mantissa - 1.0f) / (mantissa + 1.0f);
   const float t2 = t * t;
-  return exponent + 2.8853900817779268f * t * (1.0f + t2 * (1.0f / 3.0f + t2 * 0.2f));
+  return exponent +
+         2.8853900817779268f * t * (1.0f + t2 * (1.0f / 3.0f + t2 * 0.2f));
 }
 
-// The evaluation grid of one axis: 0, s, 2s, ... and the last index; for every index the
-// grid cell to its left and the interpolation weight of the cell's right node.
+// The evaluation grid of one axis: 0, s, 2s, ... and the last index; for every
+// index the grid cell to its left and the interpolation weight of the cell's
+// right node.
 struct AxisGrid {
   std::vector<int> nodes;
   std::vector<int> cell;
@@ -167,15 +190,17 @@ AxisGrid MakeAxisGrid(int size, int stride) {
   grid.weight.resize(size);
   int c = 0;
   for (int i = 0; i < size; ++i) {
-    while (c + 1 < static_cast<int>(grid.nodes.size()) - 1 && grid.nodes[c + 1] <= i) ++c;
+    while (c + 1 < static_cast<int>(grid.nodes.size()) - 1 &&
+           grid.nodes[c + 1] <= i)
+      ++c;
     if (grid.nodes.size() == 1) {
       grid.cell[i] = 0;
       grid.weight[i] = 0.0f;
       continue;
     }
     grid.cell[i] = c;
-    grid.weight[i] =
-        static_cast<float>(i - grid.nodes[c]) / static_cast<float>(grid.nodes[c + 1] - grid.nodes[c]);
+    grid.weight[i] = static_cast<float>(i - grid.nodes[c]) /
+                     static_cast<float>(grid.nodes[c + 1] - grid.nodes[c]);
   }
   return grid;
 }
@@ -191,28 +216,34 @@ double LensValidRadius(const Camera& camera) {
     for (double v : vs) {
       Eigen::Vector2d normalized = camera.UndistortPixel(Eigen::Vector2d(u, v));
       if (!normalized.allFinite()) {
-        normalized = Eigen::Vector2d((u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy);
+        normalized = Eigen::Vector2d((u - camera.cx) / camera.fx,
+                                     (v - camera.cy) / camera.fy);
       }
       corner_radius = std::max(corner_radius, normalized.norm());
     }
   }
-  // d/dr [r (1 + k1 r² + k2 r⁴ + k3 r⁶)] = 1 + 3 k1 r² + 5 k2 r⁴ + 7 k3 r⁶ must stay > 0.
+  // d/dr [r (1 + k1 r² + k2 r⁴ + k3 r⁶)] = 1 + 3 k1 r² + 5 k2 r⁴ + 7 k3 r⁶ must
+  // stay > 0.
   const double limit = 1.5 * corner_radius;
   constexpr int kSteps = 4000;
   for (int i = 1; i <= kSteps; ++i) {
     const double r = limit * i / kSteps;
     const double r2 = r * r;
-    const double slope = 1.0 + r2 * (3.0 * camera.k1 + r2 * (5.0 * camera.k2 + r2 * 7.0 * camera.k3));
+    const double slope =
+        1.0 +
+        r2 * (3.0 * camera.k1 + r2 * (5.0 * camera.k2 + r2 * 7.0 * camera.k3));
     if (!(slope > 0.0)) return limit * (i - 1) / kSteps;
   }
   return limit;
 }
 
-absl::StatusOr<FusionOptions> FusionOptions::FromConfig(const ConfigNode& node) {
+absl::StatusOr<FusionOptions> FusionOptions::FromConfig(
+    const ConfigNode& node) {
   FusionOptions options;
   std::string type;
   if (!node.Has("type")) return node.MissingKey("type");
-  ORPOSE_RETURN_IF_ERROR(node.GetEnum("type", {"none", "orn_same_view", "orn_cross_view"}, &type));
+  ORPOSE_RETURN_IF_ERROR(
+      node.GetEnum("type", {"none", "orn_same_view", "orn_cross_view"}, &type));
   if (type == "none") {
     options.type = Type::kNone;
   } else if (type == "orn_same_view") {
@@ -221,24 +252,28 @@ absl::StatusOr<FusionOptions> FusionOptions::FromConfig(const ConfigNode& node) 
     options.type = Type::kOrnCrossView;
   }
   if (node.Has("lambda")) {
-    ORPOSE_RETURN_IF_ERROR(node.GetInRange("lambda", 0.0, 1.0, &options.lambda));
+    ORPOSE_RETURN_IF_ERROR(
+        node.GetInRange("lambda", 0.0, 1.0, &options.lambda));
   }
   if (node.Has("depth_samples")) {
-    ORPOSE_RETURN_IF_ERROR(node.GetInRange("depth_samples", 2, 100000, &options.depth_samples));
+    ORPOSE_RETURN_IF_ERROR(
+        node.GetInRange("depth_samples", 2, 100000, &options.depth_samples));
   }
   if (node.Has("depth_range_mm")) {
     std::vector<double> range;
     ORPOSE_RETURN_IF_ERROR(node.Get("depth_range_mm", &range));
     if (range.size() != 2) {
-      return node.Error("depth_range_mm",
-                        absl::StrCat("expected [min, max] (two numbers, mm), found ",
-                                     range.size(), " values"));
+      return node.Error(
+          "depth_range_mm",
+          absl::StrCat("expected [min, max] (two numbers, mm), found ",
+                       range.size(), " values"));
     }
-    if (!(std::isfinite(range[0]) && std::isfinite(range[1]) && range[0] > 0.0 &&
-          range[1] > range[0])) {
-      return node.Error("depth_range_mm",
-                        absl::StrFormat("expected 0 < min < max (finite, mm), found [%g, %g]",
-                                        range[0], range[1]));
+    if (!(std::isfinite(range[0]) && std::isfinite(range[1]) &&
+          range[0] > 0.0 && range[1] > range[0])) {
+      return node.Error(
+          "depth_range_mm",
+          absl::StrFormat("expected 0 < min < max (finite, mm), found [%g, %g]",
+                          range[0], range[1]));
     }
     options.depth_min_mm = range[0];
     options.depth_max_mm = range[1];
@@ -252,22 +287,24 @@ absl::StatusOr<FusionOptions> FusionOptions::FromConfig(const ConfigNode& node) 
 
 absl::Status FusionOptions::Validate() const {
   if (!(lambda >= 0.0 && lambda <= 1.0)) {
-    return absl::InvalidArgumentError(
-        absl::StrFormat("fusion.lambda: expected a number in [0, 1], found %g", lambda));
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "fusion.lambda: expected a number in [0, 1], found %g", lambda));
   }
   if (depth_samples < 2) {
-    return absl::InvalidArgumentError(
-        absl::StrFormat("fusion.depth_samples: expected an integer >= 2, found %d", depth_samples));
-  }
-  if (!(std::isfinite(depth_min_mm) && std::isfinite(depth_max_mm) && depth_min_mm > 0.0 &&
-        depth_max_mm > depth_min_mm)) {
     return absl::InvalidArgumentError(absl::StrFormat(
-        "fusion.depth_range_mm: expected 0 < min < max (finite, mm), found [%g, %g]",
-        depth_min_mm, depth_max_mm));
+        "fusion.depth_samples: expected an integer >= 2, found %d",
+        depth_samples));
+  }
+  if (!(std::isfinite(depth_min_mm) && std::isfinite(depth_max_mm) &&
+        depth_min_mm > 0.0 && depth_max_mm > depth_min_mm)) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("fusion.depth_range_mm: expected 0 < min < max "
+                        "(finite, mm), found [%g, %g]",
+                        depth_min_mm, depth_max_mm));
   }
   if (stride < 1) {
-    return absl::InvalidArgumentError(
-        absl::StrFormat("fusion.stride: expected an integer >= 1, found %d", stride));
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "fusion.stride: expected an integer >= 1, found %d", stride));
   }
   return absl::OkStatus();
 }
@@ -287,12 +324,14 @@ std::string FusionOptions::TypeName() const {
 // ---------------------------------------------------------------------------------------
 // The direct evaluation.
 
-absl::Status FuseHeatmapsDirect(const FusionOptions& options, const Skeleton& skeleton,
+absl::Status FuseHeatmapsDirect(const FusionOptions& options,
+                                const Skeleton& skeleton,
                                 const std::vector<Camera>& cameras,
                                 const std::vector<double>& bone_lengths_mm,
-                                const ImuDirections& imu_directions, HeatmapStack* heatmaps) {
-  ORPOSE_RETURN_IF_ERROR(
-      ValidateInputs(options, skeleton, cameras, bone_lengths_mm, imu_directions, heatmaps));
+                                const ImuDirections& imu_directions,
+                                HeatmapStack* heatmaps) {
+  ORPOSE_RETURN_IF_ERROR(ValidateInputs(
+      options, skeleton, cameras, bone_lengths_mm, imu_directions, heatmaps));
   if (options.type == FusionOptions::Type::kNone) return absl::OkStatus();
   std::vector<int> terms_per_joint;
   const std::vector<FusionTerm> terms =
@@ -300,7 +339,8 @@ absl::Status FuseHeatmapsDirect(const FusionOptions& options, const Skeleton& sk
   if (terms.empty()) return absl::OkStatus();
 
   const HeatmapStack original = *heatmaps;
-  const int num_views = heatmaps->views(), width = heatmaps->width(), height = heatmaps->height();
+  const int num_views = heatmaps->views(), width = heatmaps->width(),
+            height = heatmaps->height();
   const size_t pixels = static_cast<size_t>(width) * height;
   const std::vector<double> depths = LogUniformDepths(options);
   std::vector<double> valid_radius2(num_views);
@@ -308,17 +348,21 @@ absl::Status FuseHeatmapsDirect(const FusionOptions& options, const Skeleton& sk
     const double r = LensValidRadius(cameras[v]);
     valid_radius2[v] = r * r;
   }
-  std::vector<float> term_sum(static_cast<size_t>(num_views) * heatmaps->joints() * pixels, 0.0f);
+  std::vector<float> term_sum(
+      static_cast<size_t>(num_views) * heatmaps->joints() * pixels, 0.0f);
   const bool cross_view = options.type == FusionOptions::Type::kOrnCrossView;
   for (int u = 0; u < num_views; ++u) {
     const Camera& source = cameras[u];
     for (int y = 0; y < height; ++y) {
       for (int x = 0; x < width; ++x) {
-        const Eigen::Vector2d pixel_in_image = original.HeatmapToImage(u, Eigen::Vector2d(x, y));
-        const Eigen::Vector2d normalized = source.UndistortPixel(pixel_in_image);
+        const Eigen::Vector2d pixel_in_image =
+            original.HeatmapToImage(u, Eigen::Vector2d(x, y));
+        const Eigen::Vector2d normalized =
+            source.UndistortPixel(pixel_in_image);
         if (!normalized.allFinite()) continue;  // no ray: every sample is 0
         const Eigen::Vector3d ray_in_world =
-            source.cam_from_world.transpose() * Eigen::Vector3d(normalized.x(), normalized.y(), 1.0);
+            source.cam_from_world.transpose() *
+            Eigen::Vector3d(normalized.x(), normalized.y(), 1.0);
         for (const FusionTerm& term : terms) {
           double sum = 0.0;
           int targets = 0;
@@ -327,20 +371,28 @@ absl::Status FuseHeatmapsDirect(const FusionOptions& options, const Skeleton& sk
             ++targets;
             double best = -kInfinity;
             for (double depth : depths) {
-              const Eigen::Vector3d q = source.center_in_world + depth * ray_in_world + term.offset_mm;
+              const Eigen::Vector3d q = source.center_in_world +
+                                        depth * ray_in_world + term.offset_mm;
               const Eigen::Vector3d q_in_cam = cameras[v].PointInCam(q);
               double value = 0.0;
               if (q_in_cam.z() >= Camera::kMinDepthMm &&
-                  q_in_cam.head<2>().squaredNorm() <= valid_radius2[v] * q_in_cam.z() * q_in_cam.z()) {
-                const std::optional<Eigen::Vector2d> projected = cameras[v].Project(q);
-                if (projected) value = original.SampleImage(v, term.source_joint, *projected);
+                  q_in_cam.head<2>().squaredNorm() <=
+                      valid_radius2[v] * q_in_cam.z() * q_in_cam.z()) {
+                const std::optional<Eigen::Vector2d> projected =
+                    cameras[v].Project(q);
+                if (projected)
+                  value =
+                      original.SampleImage(v, term.source_joint, *projected);
               }
               best = std::max(best, value);
             }
             sum += best;
           }
-          term_sum[(static_cast<size_t>(u) * heatmaps->joints() + term.target_joint) * pixels +
-                   static_cast<size_t>(y) * width + x] += static_cast<float>(sum / targets);
+          term_sum[(static_cast<size_t>(u) * heatmaps->joints() +
+                    term.target_joint) *
+                       pixels +
+                   static_cast<size_t>(y) * width + x] +=
+              static_cast<float>(sum / targets);
         }
       }
     }
@@ -352,20 +404,22 @@ absl::Status FuseHeatmapsDirect(const FusionOptions& options, const Skeleton& sk
 // ---------------------------------------------------------------------------------------
 // The fast path.
 //
-// For source view u, target view v and a term with offset t, the samples of pixel Y are,
-// in camera v,  m_k = a + d_k b,  with a = R_v (C_u − C_v + t) (per frame and term) and
-// b = R_v R_uᵀ (x, y, 1) (per pixel). Every constraint that makes a sample land in the
-// target map — z ≥ 1 mm and four half-planes n·(m_x/m_z, m_y/m_z) ≤ c bounding the crop's
-// region in undistorted normalised coordinates — is linear in d_k:  d_k (n·b_xy − c b_z)
-// ≤ c a_z − n·a_xy.  So the samples that can be non-zero form one index interval, computed
-// per ray from per-pixel and per-term factors; only those samples are projected (exactly,
-// with the full lens model) and sampled. The samples outside the interval are exactly 0.
+// For source view u, target view v and a term with offset t, the samples of
+// pixel Y are, in camera v,  m_k = a + d_k b,  with a = R_v (C_u − C_v + t)
+// (per frame and term) and b = R_v R_uᵀ (x, y, 1) (per pixel). Every constraint
+// that makes a sample land in the target map — z ≥ 1 mm and four half-planes
+// n·(m_x/m_z, m_y/m_z) ≤ c bounding the crop's region in undistorted normalised
+// coordinates — is linear in d_k:  d_k (n·b_xy − c b_z) ≤ c a_z − n·a_xy.  So
+// the samples that can be non-zero form one index interval, computed per ray
+// from per-pixel and per-term factors; only those samples are projected
+// (exactly, with the full lens model) and sampled. The samples outside the
+// interval are exactly 0.
 
 namespace {
 
-// Projection of camera-frame points into one target heatmap, in float, and the directions
-// of the half-planes that bound a heatmap rectangle's region in undistorted normalised
-// coordinates.
+// Projection of camera-frame points into one target heatmap, in float, and the
+// directions of the half-planes that bound a heatmap rectangle's region in
+// undistorted normalised coordinates.
 struct TargetView {
   std::array<float, 6> heatmap_from_distorted;  // heatmap = G (x', y', 1)
   Distortion distortion = Distortion::kNone;
@@ -376,8 +430,8 @@ struct TargetView {
   // distorted normalised = D (heatmap − g).
   Eigen::Matrix2d distorted_from_heatmap = Eigen::Matrix2d::Identity();
   Eigen::Vector2d heatmap_offset = Eigen::Vector2d::Zero();
-  // Outward unit normals of the images of the heatmap's x = const and y = const edges
-  // (order: y = y0, x = x1, y = y1, x = x0).
+  // Outward unit normals of the images of the heatmap's x = const and y = const
+  // edges (order: y = y0, x = x1, y = y1, x = x0).
   std::array<Eigen::Vector2d, 4> normals;
   std::array<std::array<float, 2>, 4> normals_f;
 };
@@ -391,8 +445,8 @@ struct ViewKey {
   Distortion distortion = Distortion::kNone;
   int width = 0, height = 0, image_width = 0, image_height = 0, stride = 0;
 
-  static ViewKey Of(const Camera& camera, const Affine2d& affine, int width, int height,
-                    int stride) {
+  static ViewKey Of(const Camera& camera, const Affine2d& affine, int width,
+                    int height, int stride) {
     ViewKey key;
     key.heatmap_from_image = affine;
     key.cam_from_world = camera.cam_from_world;
@@ -408,15 +462,17 @@ struct ViewKey {
     return key;
   }
   bool operator==(const ViewKey& o) const {
-    return heatmap_from_image == o.heatmap_from_image && cam_from_world == o.cam_from_world &&
+    return heatmap_from_image == o.heatmap_from_image &&
+           cam_from_world == o.cam_from_world &&
            center_in_world == o.center_in_world && intrinsics == o.intrinsics &&
-           distortion == o.distortion && width == o.width && height == o.height &&
-           image_width == o.image_width && image_height == o.image_height && stride == o.stride;
+           distortion == o.distortion && width == o.width &&
+           height == o.height && image_width == o.image_width &&
+           image_height == o.image_height && stride == o.stride;
   }
 };
 
-// Per view: its role as a target and, as a source, the undistorted normalised coordinates
-// of the evaluation pixels (NaN when the undistortion fails).
+// Per view: its role as a target and, as a source, the undistorted normalised
+// coordinates of the evaluation pixels (NaN when the undistortion fails).
 struct ViewGeometry {
   ViewKey key;
   bool valid = false;
@@ -425,7 +481,8 @@ struct ViewGeometry {
   std::vector<uint8_t> has_ray;
 };
 
-TargetView MakeTargetView(const Camera& camera, const Affine2d& heatmap_from_image, int width,
+TargetView MakeTargetView(const Camera& camera,
+                          const Affine2d& heatmap_from_image, int width,
                           int height) {
   TargetView view;
   view.width = width;
@@ -437,9 +494,10 @@ TargetView MakeTargetView(const Camera& camera, const Affine2d& heatmap_from_ima
   view.p1 = static_cast<float>(camera.p1);
   view.p2 = static_cast<float>(camera.p2);
   view.valid_radius = LensValidRadius(camera);
-  view.valid_radius2 = std::isfinite(view.valid_radius)
-                           ? static_cast<float>(view.valid_radius * view.valid_radius)
-                           : std::numeric_limits<float>::infinity();
+  view.valid_radius2 =
+      std::isfinite(view.valid_radius)
+          ? static_cast<float>(view.valid_radius * view.valid_radius)
+          : std::numeric_limits<float>::infinity();
   // heatmap = A (fx x' + cx, fy y' + cy) + a.
   const Eigen::Matrix2d a = heatmap_from_image.leftCols<2>();
   const Eigen::Vector2d offset = heatmap_from_image.col(2);
@@ -447,43 +505,58 @@ TargetView MakeTargetView(const Camera& camera, const Affine2d& heatmap_from_ima
   g.col(0) = a.col(0) * camera.fx;
   g.col(1) = a.col(1) * camera.fy;
   g.col(2) = a * Eigen::Vector2d(camera.cx, camera.cy) + offset;
-  view.heatmap_from_distorted = {static_cast<float>(g(0, 0)), static_cast<float>(g(0, 1)),
-                                 static_cast<float>(g(0, 2)), static_cast<float>(g(1, 0)),
-                                 static_cast<float>(g(1, 1)), static_cast<float>(g(1, 2))};
+  view.heatmap_from_distorted = {
+      static_cast<float>(g(0, 0)), static_cast<float>(g(0, 1)),
+      static_cast<float>(g(0, 2)), static_cast<float>(g(1, 0)),
+      static_cast<float>(g(1, 1)), static_cast<float>(g(1, 2))};
   view.distorted_from_heatmap = g.leftCols<2>().inverse();
   view.heatmap_offset = g.col(2);
-  // A rectangle of the heatmap is a parallelogram in distorted normalised coordinates.
+  // A rectangle of the heatmap is a parallelogram in distorted normalised
+  // coordinates.
   const std::array<Eigen::Vector2d, 4> corners = {
-      view.distorted_from_heatmap * (Eigen::Vector2d(0.0, 0.0) - view.heatmap_offset),
-      view.distorted_from_heatmap * (Eigen::Vector2d(1.0, 0.0) - view.heatmap_offset),
-      view.distorted_from_heatmap * (Eigen::Vector2d(1.0, 1.0) - view.heatmap_offset),
-      view.distorted_from_heatmap * (Eigen::Vector2d(0.0, 1.0) - view.heatmap_offset)};
-  const Eigen::Vector2d centroid = (corners[0] + corners[1] + corners[2] + corners[3]) / 4.0;
+      view.distorted_from_heatmap *
+          (Eigen::Vector2d(0.0, 0.0) - view.heatmap_offset),
+      view.distorted_from_heatmap *
+          (Eigen::Vector2d(1.0, 0.0) - view.heatmap_offset),
+      view.distorted_from_heatmap *
+          (Eigen::Vector2d(1.0, 1.0) - view.heatmap_offset),
+      view.distorted_from_heatmap *
+          (Eigen::Vector2d(0.0, 1.0) - view.heatmap_offset)};
+  const Eigen::Vector2d centroid =
+      (corners[0] + corners[1] + corners[2] + corners[3]) / 4.0;
   for (int i = 0; i < 4; ++i) {
     const Eigen::Vector2d edge = corners[(i + 1) % 4] - corners[i];
     Eigen::Vector2d normal(edge.y(), -edge.x());
     normal.normalize();
-    if (normal.dot(0.5 * (corners[i] + corners[(i + 1) % 4]) - centroid) < 0.0) normal = -normal;
+    if (normal.dot(0.5 * (corners[i] + corners[(i + 1) % 4]) - centroid) < 0.0)
+      normal = -normal;
     view.normals[i] = normal;
-    view.normals_f[i] = {static_cast<float>(normal.x()), static_cast<float>(normal.y())};
+    view.normals_f[i] = {static_cast<float>(normal.x()),
+                         static_cast<float>(normal.y())};
   }
   return view;
 }
 
-// Offsets c of the four half-planes n_i·m ≤ c_i (m undistorted normalised) that contain
-// every m whose projection falls in the heatmap rectangle (x0, x1) × (y0, y1). Without
-// distortion the region is the parallelogram itself (exact). With distortion the region is
-// bounded by the undistorted rectangle boundary: the offsets go through the outermost of
-// `samples_per_edge` undistorted boundary points per edge, plus a margin for the curvature
-// between them; if the boundary leaves the lens model's valid radius, the valid disk bounds
-// the region instead (every sample checks the radius).
-std::array<float, 4> RegionOffsets(const Camera& camera, const TargetView& view, double x0,
-                                   double y0, double x1, double y1, int samples_per_edge) {
+// Offsets c of the four half-planes n_i·m ≤ c_i (m undistorted normalised) that
+// contain every m whose projection falls in the heatmap rectangle (x0, x1) ×
+// (y0, y1). Without distortion the region is the parallelogram itself (exact).
+// With distortion the region is bounded by the undistorted rectangle boundary:
+// the offsets go through the outermost of `samples_per_edge` undistorted
+// boundary points per edge, plus a margin for the curvature between them; if
+// the boundary leaves the lens model's valid radius, the valid disk bounds the
+// region instead (every sample checks the radius).
+std::array<float, 4> RegionOffsets(const Camera& camera, const TargetView& view,
+                                   double x0, double y0, double x1, double y1,
+                                   int samples_per_edge) {
   const std::array<Eigen::Vector2d, 4> corners = {
-      view.distorted_from_heatmap * (Eigen::Vector2d(x0, y0) - view.heatmap_offset),
-      view.distorted_from_heatmap * (Eigen::Vector2d(x1, y0) - view.heatmap_offset),
-      view.distorted_from_heatmap * (Eigen::Vector2d(x1, y1) - view.heatmap_offset),
-      view.distorted_from_heatmap * (Eigen::Vector2d(x0, y1) - view.heatmap_offset)};
+      view.distorted_from_heatmap *
+          (Eigen::Vector2d(x0, y0) - view.heatmap_offset),
+      view.distorted_from_heatmap *
+          (Eigen::Vector2d(x1, y0) - view.heatmap_offset),
+      view.distorted_from_heatmap *
+          (Eigen::Vector2d(x1, y1) - view.heatmap_offset),
+      view.distorted_from_heatmap *
+          (Eigen::Vector2d(x0, y1) - view.heatmap_offset)};
   std::array<double, 4> offsets;
   offsets.fill(-kInfinity);
   if (camera.distortion == Distortion::kNone) {
@@ -498,11 +571,13 @@ std::array<float, 4> RegionOffsets(const Camera& camera, const TargetView& view,
     for (int e = 0; e < 4 && inside_valid_radius; ++e) {
       for (int s = 0; s < samples_per_edge; ++s) {
         const Eigen::Vector2d distorted =
-            corners[e] + (corners[(e + 1) % 4] - corners[e]) * (static_cast<double>(s) / samples_per_edge);
+            corners[e] + (corners[(e + 1) % 4] - corners[e]) *
+                             (static_cast<double>(s) / samples_per_edge);
         const Eigen::Vector2d pixel(camera.fx * distorted.x() + camera.cx,
                                     camera.fy * distorted.y() + camera.cy);
         const Eigen::Vector2d undistorted = camera.UndistortPixel(pixel);
-        if (!undistorted.allFinite() || undistorted.norm() > view.valid_radius) {
+        if (!undistorted.allFinite() ||
+            undistorted.norm() > view.valid_radius) {
           inside_valid_radius = false;
           break;
         }
@@ -521,14 +596,16 @@ std::array<float, 4> RegionOffsets(const Camera& camera, const TargetView& view,
           static_cast<float>(offsets[2]), static_cast<float>(offsets[3])};
 }
 
-// Samples one ray's interval [k0, k1] and returns the maximum, including 0 when any sample
-// of the K is outside the map or does not project.
+// Samples one ray's interval [k0, k1] and returns the maximum, including 0 when
+// any sample of the K is outside the map or does not project.
 template <Distortion kDistortion>
-inline float SampleRay(const TargetView& view, const float* padded_map, const float* depths,
-                       int k0, int k1, bool some_outside, float ax, float ay, float az, float bx,
-                       float by, float bz) {
+inline float SampleRay(const TargetView& view, const float* padded_map,
+                       const float* depths, int k0, int k1, bool some_outside,
+                       float ax, float ay, float az, float bx, float by,
+                       float bz) {
   const std::array<float, 6>& g = view.heatmap_from_distorted;
-  const float max_x = static_cast<float>(view.width), max_y = static_cast<float>(view.height);
+  const float max_x = static_cast<float>(view.width),
+              max_y = static_cast<float>(view.height);
   const int stride = view.width + 2;
   float best = some_outside ? 0.0f : -std::numeric_limits<float>::infinity();
   for (int k = k0; k <= k1; ++k) {
@@ -547,11 +624,14 @@ inline float SampleRay(const TargetView& view, const float* padded_map, const fl
         best = std::max(best, 0.0f);
         continue;
       }
-      const float radial = 1.0f + r2 * (view.k1 + r2 * (view.k2 + r2 * view.k3));
+      const float radial =
+          1.0f + r2 * (view.k1 + r2 * (view.k2 + r2 * view.k3));
       float xd, yd;
       if constexpr (kDistortion == Distortion::kOpenCv) {
-        xd = x * radial + 2.0f * view.p1 * x * y + view.p2 * (r2 + 2.0f * x * x);
-        yd = y * radial + view.p1 * (r2 + 2.0f * y * y) + 2.0f * view.p2 * x * y;
+        xd =
+            x * radial + 2.0f * view.p1 * x * y + view.p2 * (r2 + 2.0f * x * x);
+        yd =
+            y * radial + view.p1 * (r2 + 2.0f * y * y) + 2.0f * view.p2 * x * y;
       } else {
         const float tangential = view.p1 * y + view.p2 * x;
         xd = x * (radial + tangential) + view.p2 * r2;
@@ -579,31 +659,36 @@ inline float SampleRay(const TargetView& view, const float* padded_map, const fl
 }
 
 #ifdef ORPOSE_FUSION_HAVE_AVX2
-// The same as SampleRay, eight depths at a time (AVX2 gathers for the bilinear corners).
-// `depths` must be readable up to index k1 + 7.
+// The same as SampleRay, eight depths at a time (AVX2 gathers for the bilinear
+// corners). `depths` must be readable up to index k1 + 7.
 template <Distortion kDistortion>
-__attribute__((target("avx2"))) float SampleRayAvx2(const TargetView& view,
-                                                    const float* padded_map, const float* depths,
-                                                    int k0, int k1, bool some_outside, float ax,
-                                                    float ay, float az, float bx, float by,
-                                                    float bz) {
+__attribute__((target("avx2"))) float SampleRayAvx2(
+    const TargetView& view, const float* padded_map, const float* depths,
+    int k0, int k1, bool some_outside, float ax, float ay, float az, float bx,
+    float by, float bz) {
   const std::array<float, 6>& g = view.heatmap_from_distorted;
   const int stride = view.width + 2;
-  const __m256 vax = _mm256_set1_ps(ax), vay = _mm256_set1_ps(ay), vaz = _mm256_set1_ps(az);
-  const __m256 vbx = _mm256_set1_ps(bx), vby = _mm256_set1_ps(by), vbz = _mm256_set1_ps(bz);
-  const __m256 min_depth = _mm256_set1_ps(static_cast<float>(Camera::kMinDepthMm));
+  const __m256 vax = _mm256_set1_ps(ax), vay = _mm256_set1_ps(ay),
+               vaz = _mm256_set1_ps(az);
+  const __m256 vbx = _mm256_set1_ps(bx), vby = _mm256_set1_ps(by),
+               vbz = _mm256_set1_ps(bz);
+  const __m256 min_depth =
+      _mm256_set1_ps(static_cast<float>(Camera::kMinDepthMm));
   const __m256 one = _mm256_set1_ps(1.0f), minus_one = _mm256_set1_ps(-1.0f);
   const __m256 max_x = _mm256_set1_ps(static_cast<float>(view.width));
   const __m256 max_y = _mm256_set1_ps(static_cast<float>(view.height));
-  const __m256 g0 = _mm256_set1_ps(g[0]), g1 = _mm256_set1_ps(g[1]), g2 = _mm256_set1_ps(g[2]);
-  const __m256 g3 = _mm256_set1_ps(g[3]), g4 = _mm256_set1_ps(g[4]), g5 = _mm256_set1_ps(g[5]);
-  const __m256 minus_infinity = _mm256_set1_ps(-std::numeric_limits<float>::infinity());
+  const __m256 g0 = _mm256_set1_ps(g[0]), g1 = _mm256_set1_ps(g[1]),
+               g2 = _mm256_set1_ps(g[2]);
+  const __m256 g3 = _mm256_set1_ps(g[3]), g4 = _mm256_set1_ps(g[4]),
+               g5 = _mm256_set1_ps(g[5]);
+  const __m256 minus_infinity =
+      _mm256_set1_ps(-std::numeric_limits<float>::infinity());
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   const __m256i vstride = _mm256_set1_epi32(stride);
   __m256 best = minus_infinity;
   for (int k = k0; k <= k1; k += 8) {
-    const __m256 in_range = _mm256_castsi256_ps(
-        _mm256_cmpgt_epi32(_mm256_set1_epi32(k1 - k + 1), lane));  // k + lane <= k1
+    const __m256 in_range = _mm256_castsi256_ps(_mm256_cmpgt_epi32(
+        _mm256_set1_epi32(k1 - k + 1), lane));  // k + lane <= k1
     const __m256 d = _mm256_loadu_ps(depths + k);
     const __m256 mz = _mm256_add_ps(vaz, _mm256_mul_ps(d, vbz));
     __m256 ok = _mm256_cmp_ps(mz, min_depth, _CMP_GE_OQ);
@@ -612,22 +697,40 @@ __attribute__((target("avx2"))) float SampleRayAvx2(const TargetView& view,
     __m256 y = _mm256_mul_ps(_mm256_add_ps(vay, _mm256_mul_ps(d, vby)), inv_z);
     if constexpr (kDistortion != Distortion::kNone) {
       const __m256 r2 = _mm256_add_ps(_mm256_mul_ps(x, x), _mm256_mul_ps(y, y));
-      ok = _mm256_and_ps(ok, _mm256_cmp_ps(r2, _mm256_set1_ps(view.valid_radius2), _CMP_LE_OQ));
+      ok = _mm256_and_ps(
+          ok,
+          _mm256_cmp_ps(r2, _mm256_set1_ps(view.valid_radius2), _CMP_LE_OQ));
       const __m256 radial = _mm256_add_ps(
-          one, _mm256_mul_ps(r2, _mm256_add_ps(_mm256_set1_ps(view.k1),
-                                               _mm256_mul_ps(r2, _mm256_add_ps(_mm256_set1_ps(view.k2),
-                                                                               _mm256_mul_ps(r2, _mm256_set1_ps(view.k3)))))));
+          one,
+          _mm256_mul_ps(
+              r2,
+              _mm256_add_ps(
+                  _mm256_set1_ps(view.k1),
+                  _mm256_mul_ps(
+                      r2, _mm256_add_ps(
+                              _mm256_set1_ps(view.k2),
+                              _mm256_mul_ps(r2, _mm256_set1_ps(view.k3)))))));
       const __m256 p1 = _mm256_set1_ps(view.p1), p2 = _mm256_set1_ps(view.p2);
       const __m256 two = _mm256_set1_ps(2.0f);
       __m256 xd, yd;
       if constexpr (kDistortion == Distortion::kOpenCv) {
         const __m256 xy = _mm256_mul_ps(x, y);
-        xd = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(x, radial), _mm256_mul_ps(_mm256_mul_ps(two, p1), xy)),
-                           _mm256_mul_ps(p2, _mm256_add_ps(r2, _mm256_mul_ps(two, _mm256_mul_ps(x, x)))));
-        yd = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(y, radial), _mm256_mul_ps(p1, _mm256_add_ps(r2, _mm256_mul_ps(two, _mm256_mul_ps(y, y))))),
-                           _mm256_mul_ps(_mm256_mul_ps(two, p2), xy));
+        xd = _mm256_add_ps(
+            _mm256_add_ps(_mm256_mul_ps(x, radial),
+                          _mm256_mul_ps(_mm256_mul_ps(two, p1), xy)),
+            _mm256_mul_ps(
+                p2,
+                _mm256_add_ps(r2, _mm256_mul_ps(two, _mm256_mul_ps(x, x)))));
+        yd = _mm256_add_ps(
+            _mm256_add_ps(
+                _mm256_mul_ps(y, radial),
+                _mm256_mul_ps(
+                    p1, _mm256_add_ps(
+                            r2, _mm256_mul_ps(two, _mm256_mul_ps(y, y))))),
+            _mm256_mul_ps(_mm256_mul_ps(two, p2), xy));
       } else {
-        const __m256 tangential = _mm256_add_ps(_mm256_mul_ps(p1, y), _mm256_mul_ps(p2, x));
+        const __m256 tangential =
+            _mm256_add_ps(_mm256_mul_ps(p1, y), _mm256_mul_ps(p2, x));
         const __m256 factor = _mm256_add_ps(radial, tangential);
         xd = _mm256_add_ps(_mm256_mul_ps(x, factor), _mm256_mul_ps(p2, r2));
         yd = _mm256_add_ps(_mm256_mul_ps(y, factor), _mm256_mul_ps(p1, r2));
@@ -635,13 +738,18 @@ __attribute__((target("avx2"))) float SampleRayAvx2(const TargetView& view,
       x = xd;
       y = yd;
     }
-    const __m256 hx = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(g0, x), _mm256_mul_ps(g1, y)), g2);
-    const __m256 hy = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(g3, x), _mm256_mul_ps(g4, y)), g5);
-    ok = _mm256_and_ps(ok, _mm256_and_ps(_mm256_cmp_ps(hx, minus_one, _CMP_GT_OQ),
-                                         _mm256_cmp_ps(hx, max_x, _CMP_LT_OQ)));
-    ok = _mm256_and_ps(ok, _mm256_and_ps(_mm256_cmp_ps(hy, minus_one, _CMP_GT_OQ),
-                                         _mm256_cmp_ps(hy, max_y, _CMP_LT_OQ)));
-    // Padded coordinates (> 0 where ok, so truncation is floor); 0 elsewhere (a safe index).
+    const __m256 hx = _mm256_add_ps(
+        _mm256_add_ps(_mm256_mul_ps(g0, x), _mm256_mul_ps(g1, y)), g2);
+    const __m256 hy = _mm256_add_ps(
+        _mm256_add_ps(_mm256_mul_ps(g3, x), _mm256_mul_ps(g4, y)), g5);
+    ok = _mm256_and_ps(ok,
+                       _mm256_and_ps(_mm256_cmp_ps(hx, minus_one, _CMP_GT_OQ),
+                                     _mm256_cmp_ps(hx, max_x, _CMP_LT_OQ)));
+    ok = _mm256_and_ps(ok,
+                       _mm256_and_ps(_mm256_cmp_ps(hy, minus_one, _CMP_GT_OQ),
+                                     _mm256_cmp_ps(hy, max_y, _CMP_LT_OQ)));
+    // Padded coordinates (> 0 where ok, so truncation is floor); 0 elsewhere (a
+    // safe index).
     const __m256 px = _mm256_and_ps(ok, _mm256_add_ps(hx, one));
     const __m256 py = _mm256_and_ps(ok, _mm256_add_ps(hy, one));
     const __m256i ix = _mm256_cvttps_epi32(px), iy = _mm256_cvttps_epi32(py);
@@ -652,41 +760,52 @@ __attribute__((target("avx2"))) float SampleRayAvx2(const TargetView& view,
     const __m256 v01 = _mm256_i32gather_ps(padded_map + 1, index, 4);
     const __m256 v10 = _mm256_i32gather_ps(padded_map + stride, index, 4);
     const __m256 v11 = _mm256_i32gather_ps(padded_map + stride + 1, index, 4);
-    const __m256 top = _mm256_add_ps(v00, _mm256_mul_ps(wx, _mm256_sub_ps(v01, v00)));
-    const __m256 bottom = _mm256_add_ps(v10, _mm256_mul_ps(wx, _mm256_sub_ps(v11, v10)));
-    __m256 value = _mm256_add_ps(top, _mm256_mul_ps(wy, _mm256_sub_ps(bottom, top)));
-    value = _mm256_and_ps(ok, value);                              // outside: 0
-    value = _mm256_blendv_ps(minus_infinity, value, in_range);     // past k1: ignored
+    const __m256 top =
+        _mm256_add_ps(v00, _mm256_mul_ps(wx, _mm256_sub_ps(v01, v00)));
+    const __m256 bottom =
+        _mm256_add_ps(v10, _mm256_mul_ps(wx, _mm256_sub_ps(v11, v10)));
+    __m256 value =
+        _mm256_add_ps(top, _mm256_mul_ps(wy, _mm256_sub_ps(bottom, top)));
+    value = _mm256_and_ps(ok, value);  // outside: 0
+    value =
+        _mm256_blendv_ps(minus_infinity, value, in_range);  // past k1: ignored
     best = _mm256_max_ps(best, value);
   }
-  __m128 half = _mm_max_ps(_mm256_castps256_ps128(best), _mm256_extractf128_ps(best, 1));
+  __m128 half =
+      _mm_max_ps(_mm256_castps256_ps128(best), _mm256_extractf128_ps(best, 1));
   half = _mm_max_ps(half, _mm_movehl_ps(half, half));
   half = _mm_max_ss(half, _mm_shuffle_ps(half, half, 1));
   const float result = _mm_cvtss_f32(half);
   return some_outside ? std::max(result, 0.0f) : result;
 }
 
-// GCC 12's own AVX-512 intrinsics (_mm512_undefined_* inside the conversions) trip these.
+// GCC 12's own AVX-512 intrinsics (_mm512_undefined_* inside the conversions)
+// trip these.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-// The same, sixteen depths at a time (AVX-512F). `depths` must be readable up to k1 + 15.
+// The same, sixteen depths at a time (AVX-512F). `depths` must be readable up
+// to k1 + 15.
 template <Distortion kDistortion>
-__attribute__((target("avx512f"))) float SampleRayAvx512(const TargetView& view,
-                                                        const float* padded_map,
-                                                        const float* depths, int k0, int k1,
-                                                        bool some_outside, float ax, float ay,
-                                                        float az, float bx, float by, float bz) {
+__attribute__((target("avx512f"))) float SampleRayAvx512(
+    const TargetView& view, const float* padded_map, const float* depths,
+    int k0, int k1, bool some_outside, float ax, float ay, float az, float bx,
+    float by, float bz) {
   const std::array<float, 6>& g = view.heatmap_from_distorted;
   const int stride = view.width + 2;
-  const __m512 vax = _mm512_set1_ps(ax), vay = _mm512_set1_ps(ay), vaz = _mm512_set1_ps(az);
-  const __m512 vbx = _mm512_set1_ps(bx), vby = _mm512_set1_ps(by), vbz = _mm512_set1_ps(bz);
-  const __m512 min_depth = _mm512_set1_ps(static_cast<float>(Camera::kMinDepthMm));
+  const __m512 vax = _mm512_set1_ps(ax), vay = _mm512_set1_ps(ay),
+               vaz = _mm512_set1_ps(az);
+  const __m512 vbx = _mm512_set1_ps(bx), vby = _mm512_set1_ps(by),
+               vbz = _mm512_set1_ps(bz);
+  const __m512 min_depth =
+      _mm512_set1_ps(static_cast<float>(Camera::kMinDepthMm));
   const __m512 one = _mm512_set1_ps(1.0f), minus_one = _mm512_set1_ps(-1.0f);
   const __m512 max_x = _mm512_set1_ps(static_cast<float>(view.width));
   const __m512 max_y = _mm512_set1_ps(static_cast<float>(view.height));
-  const __m512 g0 = _mm512_set1_ps(g[0]), g1 = _mm512_set1_ps(g[1]), g2 = _mm512_set1_ps(g[2]);
-  const __m512 g3 = _mm512_set1_ps(g[3]), g4 = _mm512_set1_ps(g[4]), g5 = _mm512_set1_ps(g[5]);
+  const __m512 g0 = _mm512_set1_ps(g[0]), g1 = _mm512_set1_ps(g[1]),
+               g2 = _mm512_set1_ps(g[2]);
+  const __m512 g3 = _mm512_set1_ps(g[3]), g4 = _mm512_set1_ps(g[4]),
+               g5 = _mm512_set1_ps(g[5]);
   const __m512 zero = _mm512_setzero_ps();
   const __m512i vstride = _mm512_set1_epi32(stride);
   __m512 best = _mm512_set1_ps(-std::numeric_limits<float>::infinity());
@@ -701,22 +820,39 @@ __attribute__((target("avx512f"))) float SampleRayAvx512(const TargetView& view,
     __m512 y = _mm512_mul_ps(_mm512_add_ps(vay, _mm512_mul_ps(d, vby)), inv_z);
     if constexpr (kDistortion != Distortion::kNone) {
       const __m512 r2 = _mm512_add_ps(_mm512_mul_ps(x, x), _mm512_mul_ps(y, y));
-      ok &= _mm512_cmp_ps_mask(r2, _mm512_set1_ps(view.valid_radius2), _CMP_LE_OQ);
+      ok &= _mm512_cmp_ps_mask(r2, _mm512_set1_ps(view.valid_radius2),
+                               _CMP_LE_OQ);
       const __m512 radial = _mm512_add_ps(
-          one, _mm512_mul_ps(r2, _mm512_add_ps(_mm512_set1_ps(view.k1),
-                                               _mm512_mul_ps(r2, _mm512_add_ps(_mm512_set1_ps(view.k2),
-                                                                               _mm512_mul_ps(r2, _mm512_set1_ps(view.k3)))))));
+          one,
+          _mm512_mul_ps(
+              r2,
+              _mm512_add_ps(
+                  _mm512_set1_ps(view.k1),
+                  _mm512_mul_ps(
+                      r2, _mm512_add_ps(
+                              _mm512_set1_ps(view.k2),
+                              _mm512_mul_ps(r2, _mm512_set1_ps(view.k3)))))));
       const __m512 p1 = _mm512_set1_ps(view.p1), p2 = _mm512_set1_ps(view.p2);
       const __m512 two = _mm512_set1_ps(2.0f);
       __m512 xd, yd;
       if constexpr (kDistortion == Distortion::kOpenCv) {
         const __m512 xy = _mm512_mul_ps(x, y);
-        xd = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(x, radial), _mm512_mul_ps(_mm512_mul_ps(two, p1), xy)),
-                           _mm512_mul_ps(p2, _mm512_add_ps(r2, _mm512_mul_ps(two, _mm512_mul_ps(x, x)))));
-        yd = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(y, radial), _mm512_mul_ps(p1, _mm512_add_ps(r2, _mm512_mul_ps(two, _mm512_mul_ps(y, y))))),
-                           _mm512_mul_ps(_mm512_mul_ps(two, p2), xy));
+        xd = _mm512_add_ps(
+            _mm512_add_ps(_mm512_mul_ps(x, radial),
+                          _mm512_mul_ps(_mm512_mul_ps(two, p1), xy)),
+            _mm512_mul_ps(
+                p2,
+                _mm512_add_ps(r2, _mm512_mul_ps(two, _mm512_mul_ps(x, x)))));
+        yd = _mm512_add_ps(
+            _mm512_add_ps(
+                _mm512_mul_ps(y, radial),
+                _mm512_mul_ps(
+                    p1, _mm512_add_ps(
+                            r2, _mm512_mul_ps(two, _mm512_mul_ps(y, y))))),
+            _mm512_mul_ps(_mm512_mul_ps(two, p2), xy));
       } else {
-        const __m512 tangential = _mm512_add_ps(_mm512_mul_ps(p1, y), _mm512_mul_ps(p2, x));
+        const __m512 tangential =
+            _mm512_add_ps(_mm512_mul_ps(p1, y), _mm512_mul_ps(p2, x));
         const __m512 factor = _mm512_add_ps(radial, tangential);
         xd = _mm512_add_ps(_mm512_mul_ps(x, factor), _mm512_mul_ps(p2, r2));
         yd = _mm512_add_ps(_mm512_mul_ps(y, factor), _mm512_mul_ps(p1, r2));
@@ -724,10 +860,14 @@ __attribute__((target("avx512f"))) float SampleRayAvx512(const TargetView& view,
       x = xd;
       y = yd;
     }
-    const __m512 hx = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(g0, x), _mm512_mul_ps(g1, y)), g2);
-    const __m512 hy = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(g3, x), _mm512_mul_ps(g4, y)), g5);
-    ok &= _mm512_cmp_ps_mask(hx, minus_one, _CMP_GT_OQ) & _mm512_cmp_ps_mask(hx, max_x, _CMP_LT_OQ) &
-          _mm512_cmp_ps_mask(hy, minus_one, _CMP_GT_OQ) & _mm512_cmp_ps_mask(hy, max_y, _CMP_LT_OQ);
+    const __m512 hx = _mm512_add_ps(
+        _mm512_add_ps(_mm512_mul_ps(g0, x), _mm512_mul_ps(g1, y)), g2);
+    const __m512 hy = _mm512_add_ps(
+        _mm512_add_ps(_mm512_mul_ps(g3, x), _mm512_mul_ps(g4, y)), g5);
+    ok &= _mm512_cmp_ps_mask(hx, minus_one, _CMP_GT_OQ) &
+          _mm512_cmp_ps_mask(hx, max_x, _CMP_LT_OQ) &
+          _mm512_cmp_ps_mask(hy, minus_one, _CMP_GT_OQ) &
+          _mm512_cmp_ps_mask(hy, max_y, _CMP_LT_OQ);
     ok &= in_range;
     const __m512 px = _mm512_maskz_add_ps(ok, hx, one);
     const __m512 py = _mm512_maskz_add_ps(ok, hy, one);
@@ -736,12 +876,18 @@ __attribute__((target("avx512f"))) float SampleRayAvx512(const TargetView& view,
     const __m512 wy = _mm512_sub_ps(py, _mm512_cvtepi32_ps(iy));
     const __m512i index = _mm512_add_epi32(_mm512_mullo_epi32(iy, vstride), ix);
     const __m512 v00 = _mm512_mask_i32gather_ps(zero, ok, index, padded_map, 4);
-    const __m512 v01 = _mm512_mask_i32gather_ps(zero, ok, index, padded_map + 1, 4);
-    const __m512 v10 = _mm512_mask_i32gather_ps(zero, ok, index, padded_map + stride, 4);
-    const __m512 v11 = _mm512_mask_i32gather_ps(zero, ok, index, padded_map + stride + 1, 4);
-    const __m512 top = _mm512_add_ps(v00, _mm512_mul_ps(wx, _mm512_sub_ps(v01, v00)));
-    const __m512 bottom = _mm512_add_ps(v10, _mm512_mul_ps(wx, _mm512_sub_ps(v11, v10)));
-    const __m512 value = _mm512_maskz_add_ps(ok, top, _mm512_mul_ps(wy, _mm512_sub_ps(bottom, top)));
+    const __m512 v01 =
+        _mm512_mask_i32gather_ps(zero, ok, index, padded_map + 1, 4);
+    const __m512 v10 =
+        _mm512_mask_i32gather_ps(zero, ok, index, padded_map + stride, 4);
+    const __m512 v11 =
+        _mm512_mask_i32gather_ps(zero, ok, index, padded_map + stride + 1, 4);
+    const __m512 top =
+        _mm512_add_ps(v00, _mm512_mul_ps(wx, _mm512_sub_ps(v01, v00)));
+    const __m512 bottom =
+        _mm512_add_ps(v10, _mm512_mul_ps(wx, _mm512_sub_ps(v11, v10)));
+    const __m512 value = _mm512_maskz_add_ps(
+        ok, top, _mm512_mul_ps(wy, _mm512_sub_ps(bottom, top)));
     // In range: the value (0 where not ok); past k1: ignored.
     best = _mm512_mask_max_ps(best, in_range, best, value);
   }
@@ -751,8 +897,9 @@ __attribute__((target("avx512f"))) float SampleRayAvx512(const TargetView& view,
 #pragma GCC diagnostic pop
 #endif
 
-using RayKernel = float (*)(const TargetView&, const float*, const float*, int, int, bool, float,
-                            float, float, float, float, float);
+using RayKernel = float (*)(const TargetView&, const float*, const float*, int,
+                            int, bool, float, float, float, float, float,
+                            float);
 
 RayKernel SelectKernel(Distortion distortion, FusionOptions::Simd simd) {
 #ifdef ORPOSE_FUSION_HAVE_AVX2
@@ -791,14 +938,16 @@ RayKernel SelectKernel(Distortion distortion, FusionOptions::Simd simd) {
   return &SampleRay<Distortion::kNone>;
 }
 
-// The rectangles (x0, x1) × (y0, y1), open, outside which the bilinear samples of a map are
-// exactly 0: the bounding boxes of its 8-connected groups of non-zero pixels widened by one
-// pixel, overlapping ones merged, at most `max_boxes` (the closest merged first).
+// The rectangles (x0, x1) × (y0, y1), open, outside which the bilinear samples
+// of a map are exactly 0: the bounding boxes of its 8-connected groups of
+// non-zero pixels widened by one pixel, overlapping ones merged, at most
+// `max_boxes` (the closest merged first).
 struct Box {
   double x0, y0, x1, y1;
 };
-std::vector<Box> NonZeroBoxes(const float* map, int width, int height, int max_boxes,
-                              std::vector<int>* labels, std::vector<int>* stack) {
+std::vector<Box> NonZeroBoxes(const float* map, int width, int height,
+                              int max_boxes, std::vector<int>* labels,
+                              std::vector<int>* stack) {
   std::vector<Box> boxes;
   labels->assign(static_cast<size_t>(width) * height, -1);
   for (int start = 0; start < width * height; ++start) {
@@ -830,7 +979,8 @@ std::vector<Box> NonZeroBoxes(const float* map, int width, int height, int max_b
     boxes.push_back({box.x0 - 1.0, box.y0 - 1.0, box.x1 + 1.0, box.y1 + 1.0});
   }
   auto merged = [](const Box& a, const Box& b) {
-    return Box{std::min(a.x0, b.x0), std::min(a.y0, b.y0), std::max(a.x1, b.x1), std::max(a.y1, b.y1)};
+    return Box{std::min(a.x0, b.x0), std::min(a.y0, b.y0), std::max(a.x1, b.x1),
+               std::max(a.y1, b.y1)};
   };
   auto area = [](const Box& a) { return (a.x1 - a.x0) * (a.y1 - a.y0); };
   bool changed = true;
@@ -840,7 +990,8 @@ std::vector<Box> NonZeroBoxes(const float* map, int width, int height, int max_b
       for (size_t j = i + 1; j < boxes.size() && !changed; ++j) {
         const Box& a = boxes[i];
         const Box& b = boxes[j];
-        const bool overlap = a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1;
+        const bool overlap =
+            a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1;
         const bool too_many = static_cast<int>(boxes.size()) > max_boxes;
         if (!overlap && !too_many) continue;
         if (too_many && !overlap) {
@@ -882,7 +1033,8 @@ struct HeatmapFuser::Impl {
   int grid_width = -1, grid_height = -1, grid_stride = -1;
 };
 
-HeatmapFuser::HeatmapFuser(const FusionOptions& options) : options_(options), impl_(new Impl) {}
+HeatmapFuser::HeatmapFuser(const FusionOptions& options)
+    : options_(options), impl_(new Impl) {}
 HeatmapFuser::~HeatmapFuser() { delete impl_; }
 HeatmapFuser::HeatmapFuser(HeatmapFuser&& other) noexcept
     : options_(other.options_), impl_(other.impl_) {
@@ -898,11 +1050,13 @@ HeatmapFuser& HeatmapFuser::operator=(HeatmapFuser&& other) noexcept {
   return *this;
 }
 
-absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton, const std::vector<Camera>& cameras,
+absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
+                                const std::vector<Camera>& cameras,
                                 const std::vector<double>& bone_lengths_mm,
-                                const ImuDirections& imu_directions, HeatmapStack* heatmaps) {
-  ORPOSE_RETURN_IF_ERROR(
-      ValidateInputs(options_, skeleton, cameras, bone_lengths_mm, imu_directions, heatmaps));
+                                const ImuDirections& imu_directions,
+                                HeatmapStack* heatmaps) {
+  ORPOSE_RETURN_IF_ERROR(ValidateInputs(
+      options_, skeleton, cameras, bone_lengths_mm, imu_directions, heatmaps));
   if (options_.type == FusionOptions::Type::kNone) return absl::OkStatus();
   if (impl_ == nullptr) impl_ = new Impl;
   Impl& s = *impl_;
@@ -916,7 +1070,8 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton, const std::vector<Came
   const int K = options_.depth_samples;
 
   // Depth table and the evaluation grid.
-  // The depth table, padded with 16 copies of the last depth for the 16-wide kernel.
+  // The depth table, padded with 16 copies of the last depth for the 16-wide
+  // kernel.
   if (static_cast<int>(s.depths.size()) != K + 16 ||
       s.depths.front() != static_cast<float>(options_.depth_min_mm) ||
       s.depths.back() != static_cast<float>(options_.depth_max_mm)) {
@@ -924,10 +1079,12 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton, const std::vector<Came
     s.depths.assign(depths.begin(), depths.end());
     s.depths.resize(K + 16, s.depths.back());
   }
-  const float log2_depth_min = std::log2(static_cast<float>(options_.depth_min_mm));
-  const float index_per_log2 =
-      static_cast<float>((K - 1) / std::log2(options_.depth_max_mm / options_.depth_min_mm));
-  if (s.grid_width != width || s.grid_height != height || s.grid_stride != options_.stride) {
+  const float log2_depth_min =
+      std::log2(static_cast<float>(options_.depth_min_mm));
+  const float index_per_log2 = static_cast<float>(
+      (K - 1) / std::log2(options_.depth_max_mm / options_.depth_min_mm));
+  if (s.grid_width != width || s.grid_height != height ||
+      s.grid_stride != options_.stride) {
     s.grid_x = MakeAxisGrid(width, options_.stride);
     s.grid_y = MakeAxisGrid(height, options_.stride);
     s.grid_width = width;
@@ -941,12 +1098,13 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton, const std::vector<Came
   // Per-view geometry, recomputed only when the camera or the crop changed.
   s.views.resize(num_views);
   for (int v = 0; v < num_views; ++v) {
-    const ViewKey key =
-        ViewKey::Of(cameras[v], heatmaps->heatmap_from_image(v), width, height, options_.stride);
+    const ViewKey key = ViewKey::Of(cameras[v], heatmaps->heatmap_from_image(v),
+                                    width, height, options_.stride);
     ViewGeometry& view = s.views[v];
     if (view.valid && view.key == key) continue;
     view.key = key;
-    view.target = MakeTargetView(cameras[v], heatmaps->heatmap_from_image(v), width, height);
+    view.target = MakeTargetView(cameras[v], heatmaps->heatmap_from_image(v),
+                                 width, height);
     view.ray_x.resize(eval_pixels);
     view.ray_y.resize(eval_pixels);
     view.has_ray.resize(eval_pixels);
@@ -955,7 +1113,8 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton, const std::vector<Came
         const size_t e = static_cast<size_t>(ey) * eval_width + ex;
         const Eigen::Vector2d pixel_in_image = heatmaps->HeatmapToImage(
             v, Eigen::Vector2d(s.grid_x.nodes[ex], s.grid_y.nodes[ey]));
-        const Eigen::Vector2d normalized = cameras[v].UndistortPixel(pixel_in_image);
+        const Eigen::Vector2d normalized =
+            cameras[v].UndistortPixel(pixel_in_image);
         view.has_ray[e] = normalized.allFinite();
         view.ray_x[e] = static_cast<float>(normalized.x());
         view.ray_y[e] = static_cast<float>(normalized.y());
@@ -967,28 +1126,33 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton, const std::vector<Came
   // Zero-padded copies of the input maps (H2 is always the input).
   const int padded_width = width + 2;
   const size_t padded_size = static_cast<size_t>(padded_width) * (height + 2);
-  s.padded.assign(static_cast<size_t>(num_views) * num_joints * padded_size, 0.0f);
+  s.padded.assign(static_cast<size_t>(num_views) * num_joints * padded_size,
+                  0.0f);
   std::vector<bool> is_source(num_joints, false);
   for (const FusionTerm& term : terms) is_source[term.source_joint] = true;
   for (int v = 0; v < num_views; ++v) {
     for (int j = 0; j < num_joints; ++j) {
       if (!is_source[j]) continue;
-      float* padded = s.padded.data() + (static_cast<size_t>(v) * num_joints + j) * padded_size;
+      float* padded = s.padded.data() +
+                      (static_cast<size_t>(v) * num_joints + j) * padded_size;
       const float* map = heatmaps->map(v, j);
       for (int y = 0; y < height; ++y) {
-        std::memcpy(padded + (y + 1) * padded_width + 1, map + static_cast<size_t>(y) * width,
+        std::memcpy(padded + (y + 1) * padded_width + 1,
+                    map + static_cast<size_t>(y) * width,
                     sizeof(float) * width);
       }
     }
   }
-  s.term_sum.assign(static_cast<size_t>(num_views) * num_joints * eval_pixels, 0.0f);
+  s.term_sum.assign(static_cast<size_t>(num_views) * num_joints * eval_pixels,
+                    0.0f);
 
-  // Where each source map can be non-zero: bilinear samples are exactly 0 outside the
-  // boxes of NonZeroBoxes. The clipping uses those boxes instead of the whole map, which
-  // skips exactly-zero samples and changes nothing else.
+  // Where each source map can be non-zero: bilinear samples are exactly 0
+  // outside the boxes of NonZeroBoxes. The clipping uses those boxes instead of
+  // the whole map, which skips exactly-zero samples and changes nothing else.
   constexpr int kMaxBoxes = 4;
   struct MapRegion {
-    std::vector<std::array<float, 4>> box_offsets;  // per box, the half-plane offsets c_i
+    std::vector<std::array<float, 4>>
+        box_offsets;  // per box, the half-plane offsets c_i
   };
   std::vector<MapRegion> regions(static_cast<size_t>(num_views) * num_joints);
   std::vector<int> labels, stack;
@@ -996,10 +1160,13 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton, const std::vector<Came
     for (int j = 0; j < num_joints; ++j) {
       if (!is_source[j]) continue;
       MapRegion& region = regions[static_cast<size_t>(v) * num_joints + j];
-      for (const Box& box : NonZeroBoxes(heatmaps->map(v, j), width, height, kMaxBoxes, &labels, &stack)) {
-        const bool large = box.x1 - box.x0 > 0.5 * width || box.y1 - box.y0 > 0.5 * height;
-        region.box_offsets.push_back(RegionOffsets(cameras[v], s.views[v].target, box.x0, box.y0,
-                                                   box.x1, box.y1, large ? 64 : 12));
+      for (const Box& box : NonZeroBoxes(heatmaps->map(v, j), width, height,
+                                         kMaxBoxes, &labels, &stack)) {
+        const bool large =
+            box.x1 - box.x0 > 0.5 * width || box.y1 - box.y0 > 0.5 * height;
+        region.box_offsets.push_back(
+            RegionOffsets(cameras[v], s.views[v].target, box.x0, box.y0, box.x1,
+                          box.y1, large ? 64 : 12));
       }
     }
   }
@@ -1007,10 +1174,12 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton, const std::vector<Came
   const bool cross_view = options_.type == FusionOptions::Type::kOrnCrossView;
   const int num_terms = static_cast<int>(terms.size());
   std::vector<std::array<float, 3>> term_a(num_terms);
-  // Per (term, box) entry, as structure of arrays: a_z − 1 mm, and per half-plane c_i and
-  // β_i = c_i a_z − n_i·a_xy. A term's entries are consecutive: [entry_begin[t], entry_begin[t+1]).
+  // Per (term, box) entry, as structure of arrays: a_z − 1 mm, and per
+  // half-plane c_i and β_i = c_i a_z − n_i·a_xy. A term's entries are
+  // consecutive: [entry_begin[t], entry_begin[t+1]).
   const int max_entries = num_terms * kMaxBoxes;
-  std::vector<float> soa_az1(max_entries), ray_lo(max_entries), ray_hi(max_entries);
+  std::vector<float> soa_az1(max_entries), ray_lo(max_entries),
+      ray_hi(max_entries);
   std::array<std::vector<float>, 4> soa_c, soa_beta;
   for (int i = 0; i < 4; ++i) {
     soa_c[i].resize(max_entries);
@@ -1027,8 +1196,9 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton, const std::vector<Came
     const int num_targets = cross_view ? num_views : 1;
     const float target_weight = 1.0f / num_targets;
     for (int t = 0; t < num_terms; ++t) {
-      term_out[t] = s.term_sum.data() +
-                    (static_cast<size_t>(u) * num_joints + terms[t].target_joint) * eval_pixels;
+      term_out[t] = s.term_sum.data() + (static_cast<size_t>(u) * num_joints +
+                                         terms[t].target_joint) *
+                                            eval_pixels;
     }
     for (int v = 0; v < num_views; ++v) {
       if (!cross_view && v != u) continue;
@@ -1036,39 +1206,48 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton, const std::vector<Came
       const TargetView& view = s.views[v].target;
       const RayKernel kernel = SelectKernel(view.distortion, options_.simd);
       const Eigen::Matrix3f target_from_source =
-          (target.cam_from_world * source.cam_from_world.transpose()).cast<float>();
+          (target.cam_from_world * source.cam_from_world.transpose())
+              .cast<float>();
       int num_entries = 0;
       for (int t = 0; t < num_terms; ++t) {
         const Eigen::Vector3d a = target.cam_from_world *
-                                  (source.center_in_world - target.center_in_world + terms[t].offset_mm);
-        term_a[t] = {static_cast<float>(a.x()), static_cast<float>(a.y()), static_cast<float>(a.z())};
+                                  (source.center_in_world -
+                                   target.center_in_world + terms[t].offset_mm);
+        term_a[t] = {static_cast<float>(a.x()), static_cast<float>(a.y()),
+                     static_cast<float>(a.z())};
         entry_begin[t] = num_entries;
-        const MapRegion& region = regions[static_cast<size_t>(v) * num_joints + terms[t].source_joint];
+        const MapRegion& region = regions[static_cast<size_t>(v) * num_joints +
+                                          terms[t].source_joint];
         for (const std::array<float, 4>& offsets : region.box_offsets) {
-          soa_az1[num_entries] = static_cast<float>(a.z() - Camera::kMinDepthMm);
+          soa_az1[num_entries] =
+              static_cast<float>(a.z() - Camera::kMinDepthMm);
           for (int i = 0; i < 4; ++i) {
             const Eigen::Vector2d& n = view.normals[i];
             soa_c[i][num_entries] = offsets[i];
-            soa_beta[i][num_entries] =
-                static_cast<float>(offsets[i] * a.z() - n.x() * a.x() - n.y() * a.y());
+            soa_beta[i][num_entries] = static_cast<float>(
+                offsets[i] * a.z() - n.x() * a.x() - n.y() * a.y());
           }
           ++num_entries;
         }
       }
       entry_begin[num_terms] = num_entries;
-      if (num_entries == 0) continue;  // every source map all zero: every term gains 0
+      if (num_entries == 0)
+        continue;  // every source map all zero: every term gains 0
       for (size_t e = 0; e < eval_pixels; ++e) {
-        if (!source_view.has_ray[e]) continue;  // every sample 0: the sum gains 0
+        if (!source_view.has_ray[e])
+          continue;  // every sample 0: the sum gains 0
         const Eigen::Vector3f b =
-            target_from_source * Eigen::Vector3f(source_view.ray_x[e], source_view.ray_y[e], 1.0f);
+            target_from_source *
+            Eigen::Vector3f(source_view.ray_x[e], source_view.ray_y[e], 1.0f);
         // d·α ≤ β per constraint, α = n·b_xy − c b_z.
         std::array<float, 4> normal_dot_b;
         for (int i = 0; i < 4; ++i) {
-          normal_dot_b[i] = view.normals_f[i][0] * b.x() + view.normals_f[i][1] * b.y();
+          normal_dot_b[i] =
+              view.normals_f[i][0] * b.x() + view.normals_f[i][1] * b.y();
         }
-        // The depth interval of every entry at once (structure of arrays, vectorisable):
-        // each constraint d·α ≤ β lowers hi (α > 0) or raises lo (α < 0); α = 0 with β < 0
-        // admits no depth.
+        // The depth interval of every entry at once (structure of arrays,
+        // vectorisable): each constraint d·α ≤ β lowers hi (α > 0) or raises lo
+        // (α < 0); α = 0 with β < 0 admits no depth.
         const float bz = b.z();
         for (int n = 0; n < num_entries; ++n) {
           float l = depth_min, h = depth_max;
@@ -1080,7 +1259,8 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton, const std::vector<Came
             l = (alpha == 0.0f && beta < 0.0f) ? kNoDepth : l;
           }
           for (int i = 0; i < 4; ++i) {
-            const float alpha = normal_dot_b[i] - soa_c[i][n] * bz, beta = soa_beta[i][n];
+            const float alpha = normal_dot_b[i] - soa_c[i][n] * bz,
+                        beta = soa_beta[i][n];
             const float ratio = beta / alpha;
             h = alpha > 0.0f ? std::min(h, ratio) : h;
             l = alpha < 0.0f ? std::max(l, ratio) : l;
@@ -1091,8 +1271,8 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton, const std::vector<Came
         }
         for (int t = 0; t < num_terms; ++t) {
           const std::array<float, 3>& a = term_a[t];
-          // The samples of every box's interval; the others are exactly 0, and 0 enters the
-          // maximum unless the intervals cover all K samples.
+          // The samples of every box's interval; the others are exactly 0, and
+          // 0 enters the maximum unless the intervals cover all K samples.
           float best = -std::numeric_limits<float>::infinity();
           std::array<std::pair<int, int>, kMaxBoxes> spans;
           int num_spans = 0;
@@ -1100,20 +1280,28 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton, const std::vector<Came
             const float lo = ray_lo[n], hi = ray_hi[n];
             if (!(lo <= hi)) continue;
             const int k0 = std::max(
-                0, static_cast<int>(std::floor((ApproxLog2(lo) - log2_depth_min) * index_per_log2)) - 1);
+                0, static_cast<int>(std::floor(
+                       (ApproxLog2(lo) - log2_depth_min) * index_per_log2)) -
+                       1);
             const int k1 = std::min(
-                K - 1, static_cast<int>(std::ceil((ApproxLog2(hi) - log2_depth_min) * index_per_log2)) + 1);
+                K - 1,
+                static_cast<int>(std::ceil((ApproxLog2(hi) - log2_depth_min) *
+                                           index_per_log2)) +
+                    1);
             if (k0 > k1) continue;
             const float* padded =
                 s.padded.data() +
-                (static_cast<size_t>(v) * num_joints + terms[t].source_joint) * padded_size;
-            best = std::max(best, kernel(view, padded, s.depths.data(), k0, k1, false, a[0], a[1],
-                                         a[2], b.x(), b.y(), b.z()));
+                (static_cast<size_t>(v) * num_joints + terms[t].source_joint) *
+                    padded_size;
+            best = std::max(
+                best, kernel(view, padded, s.depths.data(), k0, k1, false, a[0],
+                             a[1], a[2], b.x(), b.y(), b.z()));
             spans[num_spans++] = {k0, k1};
           }
           if (num_spans == 0) continue;  // every sample 0: the sum gains 0
           // Do the spans cover 0 .. K − 1?
-          for (int i = 1; i < num_spans; ++i) {  // insertion sort by first sample
+          for (int i = 1; i < num_spans;
+               ++i) {  // insertion sort by first sample
             for (int j = i; j > 0 && spans[j].first < spans[j - 1].first; --j) {
               std::swap(spans[j], spans[j - 1]);
             }
@@ -1139,8 +1327,11 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton, const std::vector<Came
   for (int v = 0; v < num_views; ++v) {
     for (int j = 0; j < num_joints; ++j) {
       if (terms_per_joint[j] == 0) continue;
-      const float* coarse = s.term_sum.data() + (static_cast<size_t>(v) * num_joints + j) * eval_pixels;
-      float* full = s.full_sum.data() + (static_cast<size_t>(v) * num_joints + j) * pixels;
+      const float* coarse =
+          s.term_sum.data() +
+          (static_cast<size_t>(v) * num_joints + j) * eval_pixels;
+      float* full = s.full_sum.data() +
+                    (static_cast<size_t>(v) * num_joints + j) * pixels;
       for (int y = 0; y < height; ++y) {
         const int cy = s.grid_y.cell[y];
         const float wy = s.grid_y.weight[y];
@@ -1150,9 +1341,11 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton, const std::vector<Came
           const float wx = s.grid_x.weight[x];
           const int cx1 = std::min(cx + 1, eval_width - 1);
           const float top = coarse[cy * eval_width + cx] +
-                            wx * (coarse[cy * eval_width + cx1] - coarse[cy * eval_width + cx]);
+                            wx * (coarse[cy * eval_width + cx1] -
+                                  coarse[cy * eval_width + cx]);
           const float bottom = coarse[cy1 * eval_width + cx] +
-                               wx * (coarse[cy1 * eval_width + cx1] - coarse[cy1 * eval_width + cx]);
+                               wx * (coarse[cy1 * eval_width + cx1] -
+                                     coarse[cy1 * eval_width + cx]);
           full[static_cast<size_t>(y) * width + x] = top + wy * (bottom - top);
         }
       }
@@ -1162,12 +1355,15 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton, const std::vector<Came
   return absl::OkStatus();
 }
 
-absl::Status FuseHeatmaps(const FusionOptions& options, const Skeleton& skeleton,
+absl::Status FuseHeatmaps(const FusionOptions& options,
+                          const Skeleton& skeleton,
                           const std::vector<Camera>& cameras,
                           const std::vector<double>& bone_lengths_mm,
-                          const ImuDirections& imu_directions, HeatmapStack* heatmaps) {
+                          const ImuDirections& imu_directions,
+                          HeatmapStack* heatmaps) {
   HeatmapFuser fuser(options);
-  return fuser.Fuse(skeleton, cameras, bone_lengths_mm, imu_directions, heatmaps);
+  return fuser.Fuse(skeleton, cameras, bone_lengths_mm, imu_directions,
+                    heatmaps);
 }
 
 }  // namespace orpose

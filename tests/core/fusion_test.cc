@@ -25,7 +25,8 @@ class FusionSceneTest : public ::testing::Test {
     ASSERT_TRUE(skeleton.ok()) << skeleton.status();
     skeleton_ = *skeleton;
     cameras_ = testing::RingCameras(4);
-    pose_ = testing::StandingPose(skeleton_, Eigen::Vector3d(0.0, 0.0, 950.0), 0.6);
+    pose_ =
+        testing::StandingPose(skeleton_, Eigen::Vector3d(0.0, 0.0, 950.0), 0.6);
     frame_ = testing::RenderFrame(skeleton_, cameras_, pose_, 64, 2.0);
     bone_lengths_ = BoneLengths(skeleton_, pose_);
     wrist_ = skeleton_.JointIndex("rwri");
@@ -35,7 +36,8 @@ class FusionSceneTest : public ::testing::Test {
   }
 
   Eigen::Vector2d TruthInHeatmap(int view, int joint) const {
-    return frame_.heatmaps.ImageToHeatmap(view, *cameras_[view].Project(pose_.col(joint)));
+    return frame_.heatmaps.ImageToHeatmap(
+        view, *cameras_[view].Project(pose_.col(joint)));
   }
 
   void Blank(int view, int joint, HeatmapStack* heatmaps) const {
@@ -55,34 +57,41 @@ TEST_F(FusionSceneTest, CrossViewRecoversTheBlankedWristAtItsTrueLocation) {
   HeatmapStack heatmaps = frame_.heatmaps;
   Blank(0, wrist_, &heatmaps);
   ASSERT_EQ(FindPeak(heatmaps, 0, wrist_).value, 0.0);
-  ASSERT_TRUE(FuseHeatmaps(Options(FusionOptions::Type::kOrnCrossView), skeleton_, cameras_,
-                           bone_lengths_, frame_.imu_directions, &heatmaps)
+  ASSERT_TRUE(FuseHeatmaps(Options(FusionOptions::Type::kOrnCrossView),
+                           skeleton_, cameras_, bone_lengths_,
+                           frame_.imu_directions, &heatmaps)
                   .ok());
   const HeatmapPeak peak = FindPeak(heatmaps, 0, wrist_);
   const Eigen::Vector2d truth = TruthInHeatmap(0, wrist_);
   EXPECT_GT(peak.value, 0.2);
   EXPECT_LT((peak.pixel_in_heatmap - truth).norm(), 1.5)
-      << "peak " << peak.pixel_in_heatmap.transpose() << " truth " << truth.transpose();
+      << "peak " << peak.pixel_in_heatmap.transpose() << " truth "
+      << truth.transpose();
   // The visible views keep their peak at the truth.
   for (int v = 1; v < 4; ++v) {
-    EXPECT_LT((FindPeak(heatmaps, v, wrist_).pixel_in_heatmap - TruthInHeatmap(v, wrist_)).norm(), 1.5);
+    EXPECT_LT((FindPeak(heatmaps, v, wrist_).pixel_in_heatmap -
+               TruthInHeatmap(v, wrist_))
+                  .norm(),
+              1.5);
   }
 }
 
-// The pixels whose fused value is at least 3/4 of the map's maximum: how many, and the
-// farthest from `center` (heatmap px).
+// The pixels whose fused value is at least 3/4 of the map's maximum: how many,
+// and the farthest from `center` (heatmap px).
 struct Spread {
   int pixels = 0;
   double extent = 0.0;
 };
-Spread HighRegion(const HeatmapStack& heatmaps, int view, int joint, const Eigen::Vector2d& center) {
+Spread HighRegion(const HeatmapStack& heatmaps, int view, int joint,
+                  const Eigen::Vector2d& center) {
   const double peak = FindPeak(heatmaps, view, joint).value;
   Spread spread;
   for (int y = 0; y < heatmaps.height(); ++y) {
     for (int x = 0; x < heatmaps.width(); ++x) {
       if (heatmaps.at(view, joint, y, x) < 0.75 * peak) continue;
       ++spread.pixels;
-      spread.extent = std::max(spread.extent, (Eigen::Vector2d(x, y) - center).norm());
+      spread.extent =
+          std::max(spread.extent, (Eigen::Vector2d(x, y) - center).norm());
     }
   }
   return spread;
@@ -92,11 +101,13 @@ TEST_F(FusionSceneTest, SameViewSmearsAlongALineWhereCrossViewDoesNot) {
   HeatmapStack same = frame_.heatmaps;
   Blank(0, wrist_, &same);
   HeatmapStack cross = same;
-  ASSERT_TRUE(FuseHeatmaps(Options(FusionOptions::Type::kOrnSameView), skeleton_, cameras_,
-                           bone_lengths_, frame_.imu_directions, &same)
+  ASSERT_TRUE(FuseHeatmaps(Options(FusionOptions::Type::kOrnSameView),
+                           skeleton_, cameras_, bone_lengths_,
+                           frame_.imu_directions, &same)
                   .ok());
-  ASSERT_TRUE(FuseHeatmaps(Options(FusionOptions::Type::kOrnCrossView), skeleton_, cameras_,
-                           bone_lengths_, frame_.imu_directions, &cross)
+  ASSERT_TRUE(FuseHeatmaps(Options(FusionOptions::Type::kOrnCrossView),
+                           skeleton_, cameras_, bone_lengths_,
+                           frame_.imu_directions, &cross)
                   .ok());
   const Eigen::Vector2d truth = TruthInHeatmap(0, wrist_);
   const Spread same_spread = HighRegion(same, 0, wrist_, truth);
@@ -104,15 +115,17 @@ TEST_F(FusionSceneTest, SameViewSmearsAlongALineWhereCrossViewDoesNot) {
   // Same view: a band of high values tens of pixels long through the truth.
   EXPECT_GT(same_spread.extent, 20.0);
   EXPECT_GT(same_spread.pixels, 3 * cross_spread.pixels);
-  EXPECT_GT(same.Sample(0, wrist_, truth.x(), truth.y()), 0.8 * FindPeak(same, 0, wrist_).value);
-  // Cross view: the lines of the views meet at the truth, a compact blob (the opposite
-  // view's line nearly coincides with the own view's, which is why 3/4 and not 1/2).
+  EXPECT_GT(same.Sample(0, wrist_, truth.x(), truth.y()),
+            0.8 * FindPeak(same, 0, wrist_).value);
+  // Cross view: the lines of the views meet at the truth, a compact blob (the
+  // opposite view's line nearly coincides with the own view's, which is why 3/4
+  // and not 1/2).
   EXPECT_LT(cross_spread.extent, 6.0);
 }
 
-// Constant source maps make the maxima known by hand: wherever a ray's samples land inside
-// a target map, max_k H2^v = c_v. Checked at the centre pixel of every view, whose ray
-// passes through the middle of every crop.
+// Constant source maps make the maxima known by hand: wherever a ray's samples
+// land inside a target map, max_k H2^v = c_v. Checked at the centre pixel of
+// every view, whose ray passes through the middle of every crop.
 TEST_F(FusionSceneTest, EquationsTwoAndThreeOnConstantMaps) {
   const int shoulder = skeleton_.JointIndex("rsho");
   HeatmapStack input = frame_.heatmaps;
@@ -121,7 +134,9 @@ TEST_F(FusionSceneTest, EquationsTwoAndThreeOnConstantMaps) {
   for (int v = 0; v < 4; ++v) {
     for (int j : {wrist_, elbow_, shoulder}) {
       float* map = input.map(v, j);
-      const float value = j == wrist_ ? wrist_value[v] : j == shoulder ? shoulder_value[v] : 0.2f;
+      const float value = j == wrist_     ? wrist_value[v]
+                          : j == shoulder ? shoulder_value[v]
+                                          : 0.2f;
       std::fill(map, map + 64 * 64, value);
     }
   }
@@ -129,29 +144,37 @@ TEST_F(FusionSceneTest, EquationsTwoAndThreeOnConstantMaps) {
   const double wrist_mean = (0.6 + 1.0 + 0.2 + 0.4) / 4.0;
   const double shoulder_mean = (0.8 + 0.1 + 0.3 + 0.5) / 4.0;
   const double elbow_mean = 0.2;
-  for (auto type : {FusionOptions::Type::kOrnSameView, FusionOptions::Type::kOrnCrossView}) {
+  for (auto type : {FusionOptions::Type::kOrnSameView,
+                    FusionOptions::Type::kOrnCrossView}) {
     for (bool direct : {false, true}) {
-      SCOPED_TRACE(std::string(direct ? "direct " : "fast ") + Options(type).TypeName());
+      SCOPED_TRACE(std::string(direct ? "direct " : "fast ") +
+                   Options(type).TypeName());
       HeatmapStack heatmaps = input;
       const auto fuse = direct ? FuseHeatmapsDirect : FuseHeatmaps;
-      ASSERT_TRUE(fuse(Options(type), skeleton_, cameras_, bone_lengths_, frame_.imu_directions,
-                       &heatmaps)
+      ASSERT_TRUE(fuse(Options(type), skeleton_, cameras_, bone_lengths_,
+                       frame_.imu_directions, &heatmaps)
                       .ok());
       for (int v = 0; v < 4; ++v) {
         const bool cross = type == FusionOptions::Type::kOrnCrossView;
-        // The wrist is on one IMU limb (relb→rwri): Eq. 2 / Eq. 3 with H2 = the elbow.
+        // The wrist is on one IMU limb (relb→rwri): Eq. 2 / Eq. 3 with H2 = the
+        // elbow.
         const double wrist_term = cross ? elbow_mean : 0.2;
-        EXPECT_NEAR(heatmaps.at(v, wrist_, 32, 32), lambda * wrist_value[v] + (1 - lambda) * wrist_term,
-                    1e-5);
-        // The elbow is on two: the average of the term from the wrist and from the shoulder,
-        // both computed from the input maps even though the wrist map is fused too.
+        EXPECT_NEAR(heatmaps.at(v, wrist_, 32, 32),
+                    lambda * wrist_value[v] + (1 - lambda) * wrist_term, 1e-5);
+        // The elbow is on two: the average of the term from the wrist and from
+        // the shoulder, both computed from the input maps even though the wrist
+        // map is fused too.
         const double from_wrist = cross ? wrist_mean : wrist_value[v];
         const double from_shoulder = cross ? shoulder_mean : shoulder_value[v];
-        EXPECT_NEAR(heatmaps.at(v, elbow_, 32, 32),
-                    lambda * h1 + (1 - lambda) * 0.5 * (from_wrist + from_shoulder), 1e-5);
+        EXPECT_NEAR(
+            heatmaps.at(v, elbow_, 32, 32),
+            lambda * h1 + (1 - lambda) * 0.5 * (from_wrist + from_shoulder),
+            1e-5);
         // The shoulder is on one (rsho→relb).
         EXPECT_NEAR(heatmaps.at(v, shoulder, 32, 32),
-                    lambda * shoulder_value[v] + (1 - lambda) * (cross ? elbow_mean : 0.2), 1e-5);
+                    lambda * shoulder_value[v] +
+                        (1 - lambda) * (cross ? elbow_mean : 0.2),
+                    1e-5);
       }
     }
   }
@@ -160,8 +183,9 @@ TEST_F(FusionSceneTest, EquationsTwoAndThreeOnConstantMaps) {
 
 TEST_F(FusionSceneTest, JointsWithoutImuLimbAreUnchanged) {
   HeatmapStack heatmaps = frame_.heatmaps;
-  ASSERT_TRUE(FuseHeatmaps(Options(FusionOptions::Type::kOrnCrossView), skeleton_, cameras_,
-                           bone_lengths_, frame_.imu_directions, &heatmaps)
+  ASSERT_TRUE(FuseHeatmaps(Options(FusionOptions::Type::kOrnCrossView),
+                           skeleton_, cameras_, bone_lengths_,
+                           frame_.imu_directions, &heatmaps)
                   .ok());
   for (const char* name : {"root", "belly", "neck", "nose"}) {
     const int j = skeleton_.JointIndex(name);
@@ -174,14 +198,18 @@ TEST_F(FusionSceneTest, JointsWithoutImuLimbAreUnchanged) {
 }
 
 TEST_F(FusionSceneTest, MissingImuReadingLeavesItsJointsUnchanged) {
-  for (auto type : {FusionOptions::Type::kOrnSameView, FusionOptions::Type::kOrnCrossView}) {
+  for (auto type : {FusionOptions::Type::kOrnSameView,
+                    FusionOptions::Type::kOrnCrossView}) {
     // Every reading missing: nothing changes.
     HeatmapStack heatmaps = frame_.heatmaps;
     ImuDirections missing = frame_.imu_directions;
     missing.setConstant(std::nan(""));
-    ASSERT_TRUE(FuseHeatmaps(Options(type), skeleton_, cameras_, bone_lengths_, missing, &heatmaps).ok());
+    ASSERT_TRUE(FuseHeatmaps(Options(type), skeleton_, cameras_, bone_lengths_,
+                             missing, &heatmaps)
+                    .ok());
     EXPECT_EQ(heatmaps.values(), frame_.heatmaps.values());
-    // Only the forearm missing: the wrist is unchanged, the elbow still gets its upper-arm term.
+    // Only the forearm missing: the wrist is unchanged, the elbow still gets
+    // its upper-arm term.
     int forearm = -1;
     for (int b = 0; b < skeleton_.num_imu_limbs(); ++b) {
       if (skeleton_.imu_limbs[b].child == wrist_) forearm = b;
@@ -190,12 +218,16 @@ TEST_F(FusionSceneTest, MissingImuReadingLeavesItsJointsUnchanged) {
     heatmaps = frame_.heatmaps;
     missing = frame_.imu_directions;
     missing.col(forearm).setConstant(std::nan(""));
-    ASSERT_TRUE(FuseHeatmaps(Options(type), skeleton_, cameras_, bone_lengths_, missing, &heatmaps).ok());
+    ASSERT_TRUE(FuseHeatmaps(Options(type), skeleton_, cameras_, bone_lengths_,
+                             missing, &heatmaps)
+                    .ok());
     bool elbow_changed = false;
     for (int v = 0; v < 4; ++v) {
       for (int p = 0; p < 64 * 64; ++p) {
-        ASSERT_EQ(heatmaps.map(v, wrist_)[p], frame_.heatmaps.map(v, wrist_)[p]);
-        elbow_changed |= heatmaps.map(v, elbow_)[p] != frame_.heatmaps.map(v, elbow_)[p];
+        ASSERT_EQ(heatmaps.map(v, wrist_)[p],
+                  frame_.heatmaps.map(v, wrist_)[p]);
+        elbow_changed |=
+            heatmaps.map(v, elbow_)[p] != frame_.heatmaps.map(v, elbow_)[p];
       }
     }
     EXPECT_TRUE(elbow_changed);
@@ -204,18 +236,20 @@ TEST_F(FusionSceneTest, MissingImuReadingLeavesItsJointsUnchanged) {
 
 TEST_F(FusionSceneTest, TypeNoneLeavesHeatmapsUnchanged) {
   HeatmapStack heatmaps = frame_.heatmaps;
-  ASSERT_TRUE(FuseHeatmaps(Options(FusionOptions::Type::kNone), skeleton_, cameras_, bone_lengths_,
-                           frame_.imu_directions, &heatmaps)
+  ASSERT_TRUE(FuseHeatmaps(Options(FusionOptions::Type::kNone), skeleton_,
+                           cameras_, bone_lengths_, frame_.imu_directions,
+                           &heatmaps)
                   .ok());
   EXPECT_EQ(heatmaps.values(), frame_.heatmaps.values());
 }
 
-// The fast path against the direct evaluation of the equations, sample by sample, with and
-// without lens distortion, on noisy maps (non-zero everywhere) and on sparse ones (blobs on
-// an exactly-zero background, where the fast path clips to the non-zero region); 3 views,
-// 32×32, K = 40 to keep it quick.
+// The fast path against the direct evaluation of the equations, sample by
+// sample, with and without lens distortion, on noisy maps (non-zero everywhere)
+// and on sparse ones (blobs on an exactly-zero background, where the fast path
+// clips to the non-zero region); 3 views, 32×32, K = 40 to keep it quick.
 class FastMatchesDirectTest
-    : public ::testing::TestWithParam<std::tuple<bool, bool, bool, FusionOptions::Simd>> {};
+    : public ::testing::TestWithParam<
+          std::tuple<bool, bool, bool, FusionOptions::Simd>> {};
 
 TEST_P(FastMatchesDirectTest, SameValues) {
   const auto [distorted, cross, sparse, simd] = GetParam();
@@ -231,62 +265,78 @@ TEST_P(FastMatchesDirectTest, SameValues) {
       cameras[v].p2 = -0.001;
     }
   }
-  const Eigen::Matrix3Xd pose = testing::StandingPose(skeleton, Eigen::Vector3d(300.0, -200.0, 950.0), 1.1);
+  const Eigen::Matrix3Xd pose = testing::StandingPose(
+      skeleton, Eigen::Vector3d(300.0, -200.0, 950.0), 1.1);
   Frame frame = testing::RenderFrame(skeleton, cameras, pose, 32, 1.5);
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<float> noise(0.0f, 0.3f);
   if (!sparse) {
     for (float& value : frame.heatmaps.values()) value += noise(rng);
   } else {
-    // Five more small blobs per map: several separate non-zero regions (more than the fast
-    // path keeps apart, so some get merged).
+    // Five more small blobs per map: several separate non-zero regions (more
+    // than the fast path keeps apart, so some get merged).
     std::uniform_real_distribution<double> where(0.0, 31.0);
     for (int v = 0; v < 3; ++v) {
       for (int j = 0; j < skeleton.num_joints(); ++j) {
         for (int blob = 0; blob < 5; ++blob) {
           const Eigen::Vector2d in_heatmap(where(rng), where(rng));
-          testing::AddBlob(frame.heatmaps.HeatmapToImage(v, in_heatmap), 0.7, 0.8, v, j, &frame.heatmaps);
+          testing::AddBlob(frame.heatmaps.HeatmapToImage(v, in_heatmap), 0.7,
+                           0.8, v, j, &frame.heatmaps);
         }
       }
     }
   }
-  FusionOptions options = Options(cross ? FusionOptions::Type::kOrnCrossView : FusionOptions::Type::kOrnSameView);
+  FusionOptions options = Options(cross ? FusionOptions::Type::kOrnCrossView
+                                        : FusionOptions::Type::kOrnSameView);
   options.depth_samples = 40;
   options.simd = simd;
   options.depth_min_mm = 200.0;
   options.depth_max_mm = 12000.0;
   const std::vector<double> lengths = BoneLengths(skeleton, pose);
   HeatmapStack fast = frame.heatmaps, direct = frame.heatmaps;
-  ASSERT_TRUE(FuseHeatmaps(options, skeleton, cameras, lengths, frame.imu_directions, &fast).ok());
-  ASSERT_TRUE(FuseHeatmapsDirect(options, skeleton, cameras, lengths, frame.imu_directions, &direct).ok());
+  ASSERT_TRUE(FuseHeatmaps(options, skeleton, cameras, lengths,
+                           frame.imu_directions, &fast)
+                  .ok());
+  ASSERT_TRUE(FuseHeatmapsDirect(options, skeleton, cameras, lengths,
+                                 frame.imu_directions, &direct)
+                  .ok());
   double max_difference = 0.0, max_change = 0.0;
   for (size_t i = 0; i < fast.values().size(); ++i) {
-    max_difference = std::max(max_difference, std::abs(double(fast.values()[i]) - direct.values()[i]));
-    max_change = std::max(max_change, std::abs(double(direct.values()[i]) - frame.heatmaps.values()[i]));
+    max_difference =
+        std::max(max_difference,
+                 std::abs(double(fast.values()[i]) - direct.values()[i]));
+    max_change = std::max(max_change, std::abs(double(direct.values()[i]) -
+                                               frame.heatmaps.values()[i]));
   }
   EXPECT_LT(max_difference, 1e-4);
   EXPECT_GT(max_change, 0.1);  // the comparison is not vacuous
 }
 
-INSTANTIATE_TEST_SUITE_P(Cameras, FastMatchesDirectTest,
-                         ::testing::Combine(::testing::Bool(), ::testing::Bool(), ::testing::Bool(),
-                                            ::testing::Values(FusionOptions::Simd::kScalar,
-                                                              FusionOptions::Simd::kAvx2,
-                                                              FusionOptions::Simd::kAvx512)));
+INSTANTIATE_TEST_SUITE_P(
+    Cameras, FastMatchesDirectTest,
+    ::testing::Combine(::testing::Bool(), ::testing::Bool(), ::testing::Bool(),
+                       ::testing::Values(FusionOptions::Simd::kScalar,
+                                         FusionOptions::Simd::kAvx2,
+                                         FusionOptions::Simd::kAvx512)));
 
 TEST_F(FusionSceneTest, StrideApproximationIsExactOnItsGridNodes) {
   FusionOptions exact = Options(FusionOptions::Type::kOrnCrossView);
   FusionOptions strided = exact;
   strided.stride = 2;
   HeatmapStack a = frame_.heatmaps, b = frame_.heatmaps;
-  ASSERT_TRUE(FuseHeatmaps(exact, skeleton_, cameras_, bone_lengths_, frame_.imu_directions, &a).ok());
-  ASSERT_TRUE(FuseHeatmaps(strided, skeleton_, cameras_, bone_lengths_, frame_.imu_directions, &b).ok());
+  ASSERT_TRUE(FuseHeatmaps(exact, skeleton_, cameras_, bone_lengths_,
+                           frame_.imu_directions, &a)
+                  .ok());
+  ASSERT_TRUE(FuseHeatmaps(strided, skeleton_, cameras_, bone_lengths_,
+                           frame_.imu_directions, &b)
+                  .ok());
   double max_off_node = 0.0;
   for (int v = 0; v < 4; ++v) {
     for (int y = 0; y < 64; ++y) {
       for (int x = 0; x < 64; ++x) {
         const bool node = (x % 2 == 0 || x == 63) && (y % 2 == 0 || y == 63);
-        const double difference = std::abs(a.at(v, wrist_, y, x) - b.at(v, wrist_, y, x));
+        const double difference =
+            std::abs(a.at(v, wrist_, y, x) - b.at(v, wrist_, y, x));
         if (node) {
           ASSERT_NEAR(difference, 0.0, 1e-6) << x << "," << y;
         } else {
@@ -300,13 +350,23 @@ TEST_F(FusionSceneTest, StrideApproximationIsExactOnItsGridNodes) {
 
 TEST_F(FusionSceneTest, ReusingAFuserAcrossFramesGivesTheSameResult) {
   HeatmapFuser fuser(Options(FusionOptions::Type::kOrnCrossView));
-  const Eigen::Matrix3Xd other_pose = testing::StandingPose(skeleton_, Eigen::Vector3d(200.0, 100.0, 950.0), 2.0);
-  const Frame other = testing::RenderFrame(skeleton_, cameras_, other_pose, 64, 2.0);
+  const Eigen::Matrix3Xd other_pose = testing::StandingPose(
+      skeleton_, Eigen::Vector3d(200.0, 100.0, 950.0), 2.0);
+  const Frame other =
+      testing::RenderFrame(skeleton_, cameras_, other_pose, 64, 2.0);
   HeatmapStack first = other.heatmaps;
-  ASSERT_TRUE(fuser.Fuse(skeleton_, cameras_, bone_lengths_, other.imu_directions, &first).ok());
+  ASSERT_TRUE(fuser
+                  .Fuse(skeleton_, cameras_, bone_lengths_,
+                        other.imu_directions, &first)
+                  .ok());
   HeatmapStack second = frame_.heatmaps, fresh = frame_.heatmaps;
-  ASSERT_TRUE(fuser.Fuse(skeleton_, cameras_, bone_lengths_, frame_.imu_directions, &second).ok());
-  ASSERT_TRUE(FuseHeatmaps(fuser.options(), skeleton_, cameras_, bone_lengths_, frame_.imu_directions, &fresh).ok());
+  ASSERT_TRUE(fuser
+                  .Fuse(skeleton_, cameras_, bone_lengths_,
+                        frame_.imu_directions, &second)
+                  .ok());
+  ASSERT_TRUE(FuseHeatmaps(fuser.options(), skeleton_, cameras_, bone_lengths_,
+                           frame_.imu_directions, &fresh)
+                  .ok());
   EXPECT_EQ(second.values(), fresh.values());
 }
 
@@ -314,18 +374,23 @@ TEST_F(FusionSceneTest, InconsistentInputsAreErrors) {
   const FusionOptions options = Options(FusionOptions::Type::kOrnCrossView);
   HeatmapStack heatmaps = frame_.heatmaps;
   std::vector<Camera> three(cameras_.begin(), cameras_.begin() + 3);
-  absl::Status status = FuseHeatmaps(options, skeleton_, three, bone_lengths_, frame_.imu_directions, &heatmaps);
+  absl::Status status = FuseHeatmaps(options, skeleton_, three, bone_lengths_,
+                                     frame_.imu_directions, &heatmaps);
   EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(status.message(), HasSubstr("4 heatmap views but 3 cameras"));
-  std::vector<double> short_lengths(bone_lengths_.begin(), bone_lengths_.end() - 1);
-  status = FuseHeatmaps(options, skeleton_, cameras_, short_lengths, frame_.imu_directions, &heatmaps);
+  std::vector<double> short_lengths(bone_lengths_.begin(),
+                                    bone_lengths_.end() - 1);
+  status = FuseHeatmaps(options, skeleton_, cameras_, short_lengths,
+                        frame_.imu_directions, &heatmaps);
   EXPECT_THAT(status.message(), HasSubstr("bone lengths"));
   ImuDirections two = frame_.imu_directions.leftCols(2);
-  status = FuseHeatmaps(options, skeleton_, cameras_, bone_lengths_, two, &heatmaps);
+  status =
+      FuseHeatmaps(options, skeleton_, cameras_, bone_lengths_, two, &heatmaps);
   EXPECT_THAT(status.message(), HasSubstr("IMU directions"));
   FusionOptions bad = options;
   bad.lambda = 1.5;
-  status = FuseHeatmaps(bad, skeleton_, cameras_, bone_lengths_, frame_.imu_directions, &heatmaps);
+  status = FuseHeatmaps(bad, skeleton_, cameras_, bone_lengths_,
+                        frame_.imu_directions, &heatmaps);
   EXPECT_THAT(status.message(), HasSubstr("fusion.lambda"));
   EXPECT_EQ(heatmaps.values(), frame_.heatmaps.values());
 }
@@ -340,7 +405,8 @@ absl::StatusOr<FusionOptions> Parse(const std::string& text) {
 
 TEST(FusionOptionsTest, ReadsEveryField) {
   absl::StatusOr<FusionOptions> options = Parse(
-      "fusion: {type: orn_same_view, lambda: 0.3, depth_samples: 64, depth_range_mm: [200, 9000], "
+      "fusion: {type: orn_same_view, lambda: 0.3, depth_samples: 64, "
+      "depth_range_mm: [200, 9000], "
       "stride: 2}\n");
   ASSERT_TRUE(options.ok()) << options.status();
   EXPECT_EQ(options->type, FusionOptions::Type::kOrnSameView);
@@ -367,17 +433,22 @@ TEST(FusionOptionsTest, BadConfigsAreErrorsNamingTheKey) {
       {"fusion: {type: orn_crossview}\n", "fusion.type"},
       {"fusion: {lambda: 0.5}\n", "type"},
       {"fusion: {type: orn_cross_view, lambda: 1.5}\n", "fusion.lambda"},
-      {"fusion: {type: orn_cross_view, depth_samples: 1}\n", "fusion.depth_samples"},
-      {"fusion: {type: orn_cross_view, depth_range_mm: [100]}\n", "fusion.depth_range_mm"},
-      {"fusion: {type: orn_cross_view, depth_range_mm: [5000, 100]}\n", "fusion.depth_range_mm"},
-      {"fusion: {type: orn_cross_view, depth_range_mm: [0, 100]}\n", "fusion.depth_range_mm"},
+      {"fusion: {type: orn_cross_view, depth_samples: 1}\n",
+       "fusion.depth_samples"},
+      {"fusion: {type: orn_cross_view, depth_range_mm: [100]}\n",
+       "fusion.depth_range_mm"},
+      {"fusion: {type: orn_cross_view, depth_range_mm: [5000, 100]}\n",
+       "fusion.depth_range_mm"},
+      {"fusion: {type: orn_cross_view, depth_range_mm: [0, 100]}\n",
+       "fusion.depth_range_mm"},
       {"fusion: {type: orn_cross_view, lamda: 0.5}\n", "lamda"},
       {"fusion: {type: orn_cross_view, stride: 0}\n", "fusion.stride"},
   };
   for (const Case& c : cases) {
     const absl::StatusOr<FusionOptions> options = Parse(c.text);
     ASSERT_FALSE(options.ok()) << c.text;
-    EXPECT_EQ(options.status().code(), absl::StatusCode::kInvalidArgument) << c.text;
+    EXPECT_EQ(options.status().code(), absl::StatusCode::kInvalidArgument)
+        << c.text;
     EXPECT_THAT(options.status().message(), HasSubstr(c.expected)) << c.text;
     EXPECT_THAT(options.status().message(), HasSubstr("exp.yaml")) << c.text;
   }
