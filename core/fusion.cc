@@ -806,8 +806,11 @@ __attribute__((target("avx512f"))) float SampleRayAvx512(
                g2 = _mm512_set1_ps(g[2]);
   const __m512 g3 = _mm512_set1_ps(g[3]), g4 = _mm512_set1_ps(g[4]),
                g5 = _mm512_set1_ps(g[5]);
-  const __m512 zero = _mm512_setzero_ps();
   const __m512i vstride = _mm512_set1_epi32(stride);
+  const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20,
+                                         22, 24, 26, 28, 30);
+  const __m512i odd = _mm512_setr_epi32(1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21,
+                                        23, 25, 27, 29, 31);
   __m512 best = _mm512_set1_ps(-std::numeric_limits<float>::infinity());
   for (int k = k0; k <= k1; k += 16) {
     const int count = std::min(16, k1 - k + 1);
@@ -875,13 +878,26 @@ __attribute__((target("avx512f"))) float SampleRayAvx512(
     const __m512 wx = _mm512_sub_ps(px, _mm512_cvtepi32_ps(ix));
     const __m512 wy = _mm512_sub_ps(py, _mm512_cvtepi32_ps(iy));
     const __m512i index = _mm512_add_epi32(_mm512_mullo_epi32(iy, vstride), ix);
-    const __m512 v00 = _mm512_mask_i32gather_ps(zero, ok, index, padded_map, 4);
-    const __m512 v01 =
-        _mm512_mask_i32gather_ps(zero, ok, index, padded_map + 1, 4);
-    const __m512 v10 =
-        _mm512_mask_i32gather_ps(zero, ok, index, padded_map + stride, 4);
-    const __m512 v11 =
-        _mm512_mask_i32gather_ps(zero, ok, index, padded_map + stride + 1, 4);
+    // Each corner pair (left, right) is 8 contiguous bytes: gather it as one
+    // double, then split the pairs into left and right corners with two
+    // permutes.
+    const __m256i index_lo = _mm512_castsi512_si256(index);
+    const __m256i index_hi = _mm512_extracti64x4_epi64(index, 1);
+    const __mmask8 ok_lo = static_cast<__mmask8>(ok);
+    const __mmask8 ok_hi = static_cast<__mmask8>(ok >> 8);
+    const __m512d zero_pd = _mm512_setzero_pd();
+    const __m512 top_lo = _mm512_castpd_ps(
+        _mm512_mask_i32gather_pd(zero_pd, ok_lo, index_lo, padded_map, 4));
+    const __m512 top_hi = _mm512_castpd_ps(
+        _mm512_mask_i32gather_pd(zero_pd, ok_hi, index_hi, padded_map, 4));
+    const __m512 bottom_lo = _mm512_castpd_ps(_mm512_mask_i32gather_pd(
+        zero_pd, ok_lo, index_lo, padded_map + stride, 4));
+    const __m512 bottom_hi = _mm512_castpd_ps(_mm512_mask_i32gather_pd(
+        zero_pd, ok_hi, index_hi, padded_map + stride, 4));
+    const __m512 v00 = _mm512_permutex2var_ps(top_lo, even, top_hi);
+    const __m512 v01 = _mm512_permutex2var_ps(top_lo, odd, top_hi);
+    const __m512 v10 = _mm512_permutex2var_ps(bottom_lo, even, bottom_hi);
+    const __m512 v11 = _mm512_permutex2var_ps(bottom_lo, odd, bottom_hi);
     const __m512 top =
         _mm512_add_ps(v00, _mm512_mul_ps(wx, _mm512_sub_ps(v01, v00)));
     const __m512 bottom =
