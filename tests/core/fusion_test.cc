@@ -178,7 +178,6 @@ TEST_F(FusionSceneTest, EquationsTwoAndThreeOnConstantMaps) {
       }
     }
   }
-  (void)h1;
 }
 
 TEST_F(FusionSceneTest, JointsWithoutImuLimbAreUnchanged) {
