@@ -158,8 +158,9 @@ void Blend(const FusionOptions& options,
   }
 }
 
-// log2 to about 2e-4, for a sample index that is then widened by one on each
-// side.
+// log2 to within kApproxLog2Error (a quadratic in the mantissa, no division),
+// for a sample index that is then widened by a margin covering that error.
+constexpr float kApproxLog2Error = 0.005f;
 inline float ApproxLog2(float x) {
   uint32_t bits;
   std::memcpy(&bits, &x, sizeof(bits));
@@ -167,10 +168,8 @@ inline float ApproxLog2(float x) {
   bits = (bits & 0x007fffffu) | 0x3f800000u;  // mantissa in [1, 2)
   float mantissa;
   std::memcpy(&mantissa, &bits, sizeof(mantissa));
-  const float t = (mantissa - 1.0f) / (mantissa + 1.0f);
-  const float t2 = t * t;
-  return exponent +
-         2.8853900817779268f * t * (1.0f + t2 * (1.0f / 3.0f + t2 * 0.2f));
+  return exponent + (-0.34484843f * mantissa + 2.02466578f) * mantissa -
+         1.67487759f;
 }
 
 // The evaluation grid of one axis: 0, s, 2s, ... and the last index; for every
@@ -1099,6 +1098,9 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
       std::log2(static_cast<float>(options_.depth_min_mm));
   const float index_per_log2 = static_cast<float>(
       (K - 1) / std::log2(options_.depth_max_mm / options_.depth_min_mm));
+  // The index error of the approximate log (plus float rounding): each interval
+  // is widened by it on both sides before rounding outwards.
+  const float index_error = kApproxLog2Error * index_per_log2 + 1e-2f;
   if (s.grid_width != width || s.grid_height != height ||
       s.grid_stride != options_.stride) {
     s.grid_x = MakeAxisGrid(width, options_.stride);
@@ -1297,13 +1299,12 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
             if (!(lo <= hi)) continue;
             const int k0 = std::max(
                 0, static_cast<int>(std::floor(
-                       (ApproxLog2(lo) - log2_depth_min) * index_per_log2)) -
-                       1);
+                       (ApproxLog2(lo) - log2_depth_min) * index_per_log2 -
+                       index_error)));
             const int k1 = std::min(
-                K - 1,
-                static_cast<int>(std::ceil((ApproxLog2(hi) - log2_depth_min) *
-                                           index_per_log2)) +
-                    1);
+                K - 1, static_cast<int>(std::ceil(
+                           (ApproxLog2(hi) - log2_depth_min) * index_per_log2 +
+                           index_error)));
             if (k0 > k1) continue;
             const float* padded =
                 s.padded.data() +
