@@ -2,9 +2,3 @@ file(GLOB ORPOSE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_com
 add_executable(orpose orpose_main.cc ${ORPOSE_CLI_SOURCES})
 target_link_libraries(orpose PRIVATE orpose::solvers orpose::sim gflags glog::glog)
 set_target_properties(orpose PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
-# While the commands are being written, main() lists only those whose file exists.
-foreach(command_source ${ORPOSE_CLI_SOURCES})
-  get_filename_component(command_name ${command_source} NAME_WE)
-  string(TOUPPER ${command_name} command_macro)
-  target_compile_definitions(orpose PRIVATE ORPOSE_HAVE_${command_macro})
-endforeach()

@@ -42,29 +42,21 @@ struct Command {
 
 const std::vector<Command>& Commands() {
   static const std::vector<Command> kCommands = {
-#ifdef ORPOSE_HAVE_RUN_COMMAND
       {"run", &RunRunCommand,
        "orpose run --config C [--data D] [--out DIR] [--set key.path=value]...\n"
        "  Runs an experiment: the 2D fusion stage and the solver pipeline of config C over\n"
        "  the dataset, writing predictions.h5, metrics.json, metrics.md, solver_summary.json\n"
        "  and config.resolved.yaml into DIR (default: outputs.dir or results/<config name>)."},
-#endif
-#ifdef ORPOSE_HAVE_SYNTH_COMMAND
       {"synth", &RunSynthCommand,
        "orpose synth --config S --out D.h5 [--set key.path=value]...\n"
        "  Synthesizes a benchmark dataset from motion capture with simulation config S and\n"
        "  prints the simulated detector's PCKh beside the paper's SimpleNet row."},
-#endif
-#ifdef ORPOSE_HAVE_INFO_COMMAND
       {"info", &RunInfoCommand,
        "orpose info --data D\n"
        "  Prints a summary of dataset D: skeleton, cameras, heatmaps, frames, sequences."},
-#endif
-#ifdef ORPOSE_HAVE_FIGURE_COMMAND
       {"figure", &RunFigureCommand,
-       "orpose figure --data D --out F.png [flags]\n"
+       "orpose figure --data D --out F.png [--frame N] [--view V] [--joint J] [--set fusion.key=value]...\n"
        "  Draws one frame's heatmaps before and after ORN fusion (the paper's Fig. 4)."},
-#endif
   };
   return kCommands;
 }
@@ -75,6 +67,27 @@ void PrintUsage(std::ostream& out) {
   for (const Command& command : Commands()) out << "  " << command.usage << "\n\n";
   out << "  orpose help <command>   the flags of one command\n"
          "Exit codes: 0 success, 2 bad input (message on stderr), 1 internal failure.\n";
+}
+
+// The usage of one command and the flags it reads: the shared ones it names in its usage line
+// and those its own examples/<name>_command.cc defines.
+void PrintCommandHelp(const Command& command, std::ostream& out) {
+  out << command.usage << "\n\nflags:\n";
+  std::vector<gflags::CommandLineFlagInfo> flags;
+  gflags::GetAllFlags(&flags);
+  const std::string own_file = std::string(command.name) + "_command.cc";
+  const std::string usage = command.usage;
+  for (const gflags::CommandLineFlagInfo& flag : flags) {
+    const bool own = absl::EndsWith(flag.filename, own_file);
+    const bool shared = absl::EndsWith(flag.filename, "orpose_main.cc") &&
+                        usage.find("--" + flag.name + " ") != std::string::npos;
+    if (!own && !shared) continue;
+    out << "  --" << flag.name << " (" << flag.type << ", default '" << flag.default_value
+        << "'): " << flag.description << "\n";
+  }
+  if (usage.find("--set") != std::string::npos) {
+    out << "  --set key.path=value (repeatable): overrides one config value, parsed as YAML\n";
+  }
 }
 
 const Command* FindCommand(const std::string& name) {
@@ -99,7 +112,7 @@ int main(int argc, char** argv) {
         std::cerr << "orpose: unknown command '" << argv[2] << "'\n";
         return kExitBadInput;
       }
-      std::cout << command->usage << "\n";
+      orpose::PrintCommandHelp(*command, std::cout);
       return 0;
     }
     orpose::PrintUsage(argc < 2 ? std::cerr : std::cout);
@@ -126,7 +139,7 @@ int main(int argc, char** argv) {
     } else if (absl::StartsWith(arg, "--set=")) {
       context.overrides.push_back(arg.substr(6));
     } else if (arg == "--help" || arg == "-h") {
-      std::cout << command->usage << "\n";
+      orpose::PrintCommandHelp(*command, std::cout);
       return 0;
     } else {
       remaining.push_back(argv[i]);
