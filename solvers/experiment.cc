@@ -1,5 +1,7 @@
 #include "solvers/experiment.h"
 
+#include <sys/stat.h>
+
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -208,7 +210,10 @@ struct StageLog {
   std::vector<std::string> first_failures;  // a few messages, in frame order
 };
 
-std::string SolverSummaryJson(const ExperimentResult& result, const std::vector<StageLog>& logs) {
+// `dataset_identity` names the file the run read (path, size, modification time), so runs on
+// different versions of a regenerated dataset can be told apart.
+std::string SolverSummaryJson(const ExperimentResult& result, const std::vector<StageLog>& logs,
+                              const std::string& dataset_identity) {
   std::vector<std::string> stages;
   for (std::size_t s = 0; s < result.stages.size(); ++s) {
     const StageFigures& figures = result.stages[s];
@@ -233,7 +238,17 @@ std::string SolverSummaryJson(const ExperimentResult& result, const std::vector<
         ", \"pa_mpjpe_mm\": ", JsonGroupTable(figures.pa_mpjpe_mm),
         ", \"first_failures\": [", absl::StrJoin(failures, ", "), "]}"));
   }
-  return absl::StrCat("{\n  \"stages\": [\n", absl::StrJoin(stages, ",\n"), "\n  ]\n}\n");
+  return absl::StrCat("{\n  \"dataset\": ", dataset_identity, ",\n  \"stages\": [\n",
+                      absl::StrJoin(stages, ",\n"), "\n  ]\n}\n");
+}
+
+std::string DatasetIdentity(const std::string& path, int64_t frames_in_file) {
+  struct stat info {};
+  const bool found = ::stat(path.c_str(), &info) == 0;
+  return absl::StrCat("{\"path\": ", JsonString(path), ", \"bytes\": ",
+                      found ? static_cast<int64_t>(info.st_size) : 0,
+                      ", \"modified_unix_s\": ", found ? static_cast<int64_t>(info.st_mtime) : 0,
+                      ", \"frames_in_file\": ", frames_in_file, "}");
 }
 
 void RecordSummary(const SolveSummary& summary, StageLog* log) {
@@ -478,7 +493,7 @@ absl::StatusOr<ExperimentResult> RunExperiment(const ExperimentRequest& request,
   ORPOSE_RETURN_IF_ERROR(
       WriteTextFileAtomically((dir / "metrics.md").string(), result.metrics_markdown));
   ORPOSE_RETURN_IF_ERROR(WriteTextFileAtomically((dir / "solver_summary.json").string(),
-                                                 SolverSummaryJson(result, logs)));
+                                                 SolverSummaryJson(result, logs, DatasetIdentity(config.dataset_path, available))));
   YAML::Node resolved = YAML::Clone(document);
   resolved["dataset"] = config.dataset_path;
   YAML::Emitter emitter;
