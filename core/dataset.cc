@@ -14,6 +14,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/string_view.h"
+#include "core/hdf5_util.h"
 #include "core/status_macros.h"
 
 namespace orpose {
@@ -50,88 +51,22 @@ constexpr hsize_t kRowsPerChunk = 256;
 constexpr unsigned kDeflateLevel = 4;
 
 // ---------------------------------------------------------------------------------------
-// HDF5 plumbing.
+// HDF5 plumbing (the shared helpers are in core/hdf5_util.h).
 
-// Owns an HDF5 identifier and closes it with its close function.
-class Handle {
- public:
-  using Closer = herr_t (*)(hid_t);
-  Handle() = default;
-  Handle(hid_t id, Closer closer) : id_(id), closer_(closer) {}
-  Handle(Handle&& other) noexcept : id_(other.id_), closer_(other.closer_) { other.id_ = -1; }
-  Handle& operator=(Handle&& other) noexcept {
-    if (this != &other) {
-      Reset();
-      id_ = other.id_;
-      closer_ = other.closer_;
-      other.id_ = -1;
-    }
-    return *this;
-  }
-  Handle(const Handle&) = delete;
-  Handle& operator=(const Handle&) = delete;
-  ~Handle() { Reset(); }
-
-  hid_t get() const { return id_; }
-  bool valid() const { return id_ >= 0; }
-  // Closes the identifier; returns HDF5's result (negative on failure).
-  herr_t Reset() {
-    herr_t result = 0;
-    if (id_ >= 0 && closer_ != nullptr) result = closer_(id_);
-    id_ = -1;
-    return result;
-  }
-
- private:
-  hid_t id_ = -1;
-  Closer closer_ = nullptr;
-};
-
-// Turns HDF5's automatic error printing off for the current thread (the error stack is per
-// thread) while in scope; errors become Status values instead.
-class ScopedHdf5Silence {
- public:
-  ScopedHdf5Silence() {
-    H5Eget_auto2(H5E_DEFAULT, &function_, &data_);
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  }
-  ~ScopedHdf5Silence() { H5Eset_auto2(H5E_DEFAULT, function_, data_); }
-  ScopedHdf5Silence(const ScopedHdf5Silence&) = delete;
-  ScopedHdf5Silence& operator=(const ScopedHdf5Silence&) = delete;
-
- private:
-  H5E_auto2_t function_ = nullptr;
-  void* data_ = nullptr;
-};
-
-herr_t CollectInnermostError(unsigned, const H5E_error2_t* error, void* data) {
-  auto* message = static_cast<std::string*>(data);
-  if (message->empty() && error->desc != nullptr) *message = error->desc;
-  return 0;
-}
-
-// The innermost message of the thread's HDF5 error stack (the most specific), then clears it.
-std::string TakeHdf5Error() {
-  std::string message;
-  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, CollectInnermostError, &message);
-  H5Eclear2(H5E_DEFAULT);
-  return message.empty() ? std::string("HDF5 error") : message;
-}
-
-absl::Status FieldError(absl::StatusCode code, const std::string& file, absl::string_view field,
-                        absl::string_view message) {
-  return absl::Status(code, absl::StrCat(file, ": ", field, ": ", message));
-}
-
-absl::Status Invalid(const std::string& file, absl::string_view field, absl::string_view message) {
-  return FieldError(absl::StatusCode::kInvalidArgument, file, field, message);
-}
-
-// An HDF5 call failed while reading or writing `field`.
-absl::Status Hdf5Failure(const std::string& file, absl::string_view field, absl::string_view what) {
-  return FieldError(absl::StatusCode::kDataLoss, file, field,
-                    absl::StrCat(what, " failed (", TakeHdf5Error(), ")"));
-}
+using hdf5::ClassName;
+using hdf5::CreateGroup;
+using hdf5::Handle;
+using hdf5::Hdf5Failure;
+using hdf5::Invalid;
+using hdf5::LabelTable;
+using hdf5::LinkExists;
+using hdf5::Product;
+using hdf5::ReadStringsWith;
+using hdf5::ScopedHdf5Silence;
+using hdf5::SpaceDims;
+using hdf5::TakeHdf5Error;
+using hdf5::WriteArray;
+using hdf5::WriteStringDataset;
 
 std::string ShapeString(const std::vector<hsize_t>& dims) {
   return absl::StrCat("[", absl::StrJoin(dims, ","), "]");
@@ -150,54 +85,6 @@ std::string ExpectedShapeString(const std::vector<Dim>& dims) {
     parts.push_back(dim.size == Dim::kAny ? std::string(dim.symbol) : absl::StrCat(dim.size));
   }
   return absl::StrCat("[", absl::StrJoin(parts, ","), "]");
-}
-
-std::string ClassName(H5T_class_t type_class) {
-  switch (type_class) {
-    case H5T_INTEGER:
-      return "integer";
-    case H5T_FLOAT:
-      return "floating-point";
-    case H5T_STRING:
-      return "string";
-    case H5T_COMPOUND:
-      return "compound";
-    case H5T_ENUM:
-      return "enum";
-    case H5T_ARRAY:
-      return "array";
-    case H5T_VLEN:
-      return "variable-length sequence";
-    default:
-      return "other";
-  }
-}
-
-// True when every prefix of the absolute `path` ("/a/b/c") exists as a link.
-bool LinkExists(hid_t file, const std::string& path) {
-  size_t slash = 0;
-  while (true) {
-    slash = path.find('/', slash + 1);
-    const std::string prefix = path.substr(0, slash);
-    if (H5Lexists(file, prefix.c_str(), H5P_DEFAULT) <= 0) {
-      H5Eclear2(H5E_DEFAULT);
-      return false;
-    }
-    if (slash == std::string::npos) return true;
-  }
-}
-
-std::vector<hsize_t> SpaceDims(hid_t space) {
-  const int rank = H5Sget_simple_extent_ndims(space);
-  std::vector<hsize_t> dims(rank > 0 ? rank : 0);
-  if (rank > 0) H5Sget_simple_extent_dims(space, dims.data(), nullptr);
-  return dims;
-}
-
-hsize_t Product(const std::vector<hsize_t>& dims, size_t first = 0) {
-  hsize_t product = 1;
-  for (size_t i = first; i < dims.size(); ++i) product *= dims[i];
-  return product;
 }
 
 // An opened dataset with its shape.
@@ -262,48 +149,6 @@ absl::Status ReadRows(const OpenedDataset& dataset, hsize_t row, hsize_t count, 
     return Hdf5Failure(path, field, absl::StrCat("reading rows ", row, "..", row + count - 1));
   }
   return absl::OkStatus();
-}
-
-// Reads all strings of a string dataset or attribute (variable-length or fixed-length).
-// `read` performs the H5Dread/H5Aread of the whole object into a buffer of `mem_type`.
-template <typename ReadFn>
-absl::StatusOr<std::vector<std::string>> ReadStringsWith(hid_t file_type, hid_t space,
-                                                         const ReadFn& read,
-                                                         const std::string& path,
-                                                         const std::string& field) {
-  if (H5Tget_class(file_type) != H5T_STRING) {
-    return Invalid(path, field,
-                   absl::StrCat("expected strings, found ", ClassName(H5Tget_class(file_type))));
-  }
-  const hssize_t count = H5Sget_simple_extent_npoints(space);
-  if (count < 0) return Hdf5Failure(path, field, "reading the dataspace");
-  std::vector<std::string> strings;
-  if (count == 0) return strings;
-  Handle mem_type(H5Tcopy(H5T_C_S1), H5Tclose);
-  if (H5Tis_variable_str(file_type) > 0) {
-    if (H5Tset_size(mem_type.get(), H5T_VARIABLE) < 0 ||
-        H5Tset_cset(mem_type.get(), H5Tget_cset(file_type)) < 0) {
-      return Hdf5Failure(path, field, "making the string type");
-    }
-    std::vector<char*> buffer(count, nullptr);
-    if (read(mem_type.get(), buffer.data()) < 0) return Hdf5Failure(path, field, "reading");
-    for (const char* s : buffer) strings.emplace_back(s == nullptr ? "" : s);
-    H5Dvlen_reclaim(mem_type.get(), space, H5P_DEFAULT, buffer.data());
-  } else {
-    const size_t size = H5Tget_size(file_type);
-    if (H5Tset_size(mem_type.get(), size + 1) < 0 ||
-        H5Tset_strpad(mem_type.get(), H5T_STR_NULLTERM) < 0 ||
-        H5Tset_cset(mem_type.get(), H5Tget_cset(file_type)) < 0) {
-      return Hdf5Failure(path, field, "making the string type");
-    }
-    std::vector<char> buffer(count * (size + 1), '\0');
-    if (read(mem_type.get(), buffer.data()) < 0) return Hdf5Failure(path, field, "reading");
-    for (hssize_t i = 0; i < count; ++i) {
-      const char* s = buffer.data() + i * (size + 1);
-      strings.emplace_back(s, strnlen(s, size));
-    }
-  }
-  return strings;
 }
 
 // A 1-D string dataset of length `expected_count` (Dim::kAny for any).
@@ -376,72 +221,6 @@ absl::StatusOr<int64_t> ReadIntAttribute(hid_t object, const std::string& path,
 
 // ----- Writing.
 
-absl::StatusOr<Handle> VariableStringType() {
-  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
-  if (!type.valid() || H5Tset_size(type.get(), H5T_VARIABLE) < 0 ||
-      H5Tset_cset(type.get(), H5T_CSET_UTF8) < 0) {
-    return absl::InternalError(absl::StrCat("HDF5 string type: ", TakeHdf5Error()));
-  }
-  return type;
-}
-
-absl::Status WriteStringAttribute(hid_t object, const char* name, const std::string& value,
-                                  const std::string& path) {
-  ORPOSE_ASSIGN_OR_RETURN(Handle type, VariableStringType());
-  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
-  Handle attribute(H5Acreate2(object, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
-                   H5Aclose);
-  const char* data = value.c_str();
-  if (!attribute.valid() || H5Awrite(attribute.get(), type.get(), &data) < 0) {
-    return Hdf5Failure(path, absl::StrCat("attribute ", name), "writing");
-  }
-  return absl::OkStatus();
-}
-
-absl::Status WriteIntAttribute(hid_t object, const char* name, int value, const std::string& path) {
-  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
-  Handle attribute(H5Acreate2(object, name, H5T_STD_I32LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
-                   H5Aclose);
-  if (!attribute.valid() || H5Awrite(attribute.get(), H5T_NATIVE_INT, &value) < 0) {
-    return Hdf5Failure(path, absl::StrCat("attribute ", name), "writing");
-  }
-  return absl::OkStatus();
-}
-
-absl::Status WriteStringDataset(hid_t file, const std::string& field,
-                                const std::vector<std::string>& values, const std::string& path) {
-  ORPOSE_ASSIGN_OR_RETURN(Handle type, VariableStringType());
-  const hsize_t count = values.size();
-  Handle space(H5Screate_simple(1, &count, nullptr), H5Sclose);
-  Handle dataset(H5Dcreate2(file, field.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT,
-                            H5P_DEFAULT),
-                 H5Dclose);
-  if (!dataset.valid()) return Hdf5Failure(path, field, "creating");
-  if (count == 0) return absl::OkStatus();
-  std::vector<const char*> pointers;
-  for (const std::string& value : values) pointers.push_back(value.c_str());
-  if (H5Dwrite(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, pointers.data()) < 0) {
-    return Hdf5Failure(path, field, "writing");
-  }
-  return absl::OkStatus();
-}
-
-// A fixed-size dataset written at once from `data` (row-major).
-absl::Status WriteArray(hid_t file, const std::string& field, hid_t file_type, hid_t mem_type,
-                        const std::vector<hsize_t>& dims, const void* data,
-                        const std::string& path) {
-  Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
-  Handle dataset(H5Dcreate2(file, field.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT,
-                            H5P_DEFAULT),
-                 H5Dclose);
-  if (!dataset.valid()) return Hdf5Failure(path, field, "creating");
-  if (Product(dims) > 0 &&
-      H5Dwrite(dataset.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) {
-    return Hdf5Failure(path, field, "writing");
-  }
-  return absl::OkStatus();
-}
-
 // A dataset of shape [0, row_dims...] growing along its first axis, chunked by
 // `rows_per_chunk` rows; `compress` adds the shuffle and deflate filters.
 absl::StatusOr<Handle> CreateGrowing(hid_t file, const std::string& field, hid_t file_type,
@@ -493,12 +272,6 @@ absl::Status AppendRow(hid_t dataset, hsize_t row, const std::vector<hsize_t>& r
       H5Dwrite(dataset, mem_type, mem_space.get(), file_space.get(), H5P_DEFAULT, data) < 0) {
     return Hdf5Failure(path, field, absl::StrCat("writing row ", row));
   }
-  return absl::OkStatus();
-}
-
-absl::Status CreateGroup(hid_t file, const char* name, const std::string& path) {
-  Handle group(H5Gcreate2(file, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
-  if (!group.valid()) return Hdf5Failure(path, name, "creating the group");
   return absl::OkStatus();
 }
 
@@ -922,18 +695,6 @@ absl::StatusOr<Frame> Hdf5DatasetReader::Read(int64_t index, bool with_heatmaps)
 // ---------------------------------------------------------------------------------------
 // Writer.
 
-// Strings of one label kind, numbered in order of first appearance.
-struct LabelTable {
-  std::map<std::string, int32_t> ids;
-  std::vector<std::string> names;
-
-  int32_t Id(const std::string& name) {
-    const auto [it, inserted] = ids.emplace(name, static_cast<int32_t>(names.size()));
-    if (inserted) names.push_back(name);
-    return it->second;
-  }
-};
-
 class Hdf5DatasetWriter : public DatasetWriter {
  public:
   static absl::StatusOr<std::unique_ptr<DatasetWriter>> Create(const std::string& path,
@@ -996,17 +757,21 @@ absl::StatusOr<std::unique_ptr<DatasetWriter>> Hdf5DatasetWriter::Create(
 
 absl::Status Hdf5DatasetWriter::WriteHeader() {
   const hid_t file = file_.get();
-  ORPOSE_RETURN_IF_ERROR(WriteStringAttribute(file, "format", kFormatName, path_));
-  ORPOSE_RETURN_IF_ERROR(WriteIntAttribute(file, "format_version", kDatasetFormatVersion, path_));
   ORPOSE_RETURN_IF_ERROR(
-      WriteStringAttribute(file, "generator_config", header_.generator_config, path_));
+      hdf5::WriteStringAttribute(file, "format", kFormatName, path_, "attribute format"));
+  ORPOSE_RETURN_IF_ERROR(hdf5::WriteIntAttribute(file, "format_version", kDatasetFormatVersion,
+                                                 path_, "attribute format_version"));
+  ORPOSE_RETURN_IF_ERROR(hdf5::WriteStringAttribute(file, "generator_config",
+                                                    header_.generator_config, path_,
+                                                    "attribute generator_config"));
   for (const char* group : {"/skeleton", "/cameras", "/frames", "/labels"}) {
     ORPOSE_RETURN_IF_ERROR(CreateGroup(file, group, path_));
   }
   {
     Handle skeleton(H5Gopen2(file, "/skeleton", H5P_DEFAULT), H5Gclose);
     ORPOSE_RETURN_IF_ERROR(
-        WriteStringAttribute(skeleton.get(), "name", header_.skeleton_name, path_));
+        hdf5::WriteStringAttribute(skeleton.get(), "name", header_.skeleton_name, path_,
+                                   "attribute name"));
   }
   ORPOSE_RETURN_IF_ERROR(WriteStringDataset(file, kJointNames, header_.joint_names, path_));
   ORPOSE_RETURN_IF_ERROR(WriteStringDataset(file, kImuLimbNames, header_.imu_limb_names, path_));

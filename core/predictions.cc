@@ -9,12 +9,12 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
-#include <map>
 #include <set>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/string_view.h"
+#include "core/hdf5_util.h"
 #include "core/status_macros.h"
 
 namespace orpose {
@@ -38,162 +38,30 @@ constexpr char kActions[] = "/labels/actions";
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// Owns an HDF5 identifier (the same small RAII as core/dataset.cc).
-class Handle {
- public:
-  using Closer = herr_t (*)(hid_t);
-  Handle() = default;
-  Handle(hid_t id, Closer closer) : id_(id), closer_(closer) {}
-  Handle(Handle&& other) noexcept : id_(other.id_), closer_(other.closer_) { other.id_ = -1; }
-  Handle& operator=(Handle&& other) noexcept {
-    if (this != &other) {
-      Reset();
-      id_ = other.id_;
-      closer_ = other.closer_;
-      other.id_ = -1;
-    }
-    return *this;
-  }
-  Handle(const Handle&) = delete;
-  Handle& operator=(const Handle&) = delete;
-  ~Handle() { Reset(); }
-  hid_t get() const { return id_; }
-  bool valid() const { return id_ >= 0; }
-  herr_t Reset() {
-    herr_t result = 0;
-    if (id_ >= 0 && closer_ != nullptr) result = closer_(id_);
-    id_ = -1;
-    return result;
-  }
-
- private:
-  hid_t id_ = -1;
-  Closer closer_ = nullptr;
-};
-
-// HDF5's automatic error printing off for this thread while in scope.
-class ScopedHdf5Silence {
- public:
-  ScopedHdf5Silence() {
-    H5Eget_auto2(H5E_DEFAULT, &function_, &data_);
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  }
-  ~ScopedHdf5Silence() { H5Eset_auto2(H5E_DEFAULT, function_, data_); }
-  ScopedHdf5Silence(const ScopedHdf5Silence&) = delete;
-  ScopedHdf5Silence& operator=(const ScopedHdf5Silence&) = delete;
-
- private:
-  H5E_auto2_t function_ = nullptr;
-  void* data_ = nullptr;
-};
-
-herr_t CollectInnermostError(unsigned, const H5E_error2_t* error, void* data) {
-  auto* message = static_cast<std::string*>(data);
-  if (message->empty() && error->desc != nullptr) *message = error->desc;
-  return 0;
-}
-
-std::string TakeHdf5Error() {
-  std::string message;
-  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, CollectInnermostError, &message);
-  H5Eclear2(H5E_DEFAULT);
-  return message.empty() ? std::string("HDF5 error") : message;
-}
-
-absl::Status Invalid(const std::string& file, absl::string_view field, absl::string_view message) {
-  return absl::InvalidArgumentError(absl::StrCat(file, ": ", field, ": ", message));
-}
-
-absl::Status Hdf5Failure(const std::string& file, absl::string_view field, absl::string_view what) {
-  return absl::DataLossError(
-      absl::StrCat(file, ": ", field, ": ", what, " failed (", TakeHdf5Error(), ")"));
-}
+using hdf5::CreateGroup;
+using hdf5::Handle;
+using hdf5::Hdf5Failure;
+using hdf5::Invalid;
+using hdf5::LabelTable;
+using hdf5::ScopedHdf5Silence;
+using hdf5::TakeHdf5Error;
+using hdf5::WriteArray;
+using hdf5::WriteStringDataset;
 
 // ----- Writing.
 
-absl::Status WriteStrings(hid_t file, const char* field, const std::vector<std::string>& values,
-                          const std::string& path) {
-  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_size(type.get(), H5T_VARIABLE);
-  H5Tset_cset(type.get(), H5T_CSET_UTF8);
-  const hsize_t count = values.size();
-  Handle space(H5Screate_simple(1, &count, nullptr), H5Sclose);
-  Handle dataset(
-      H5Dcreate2(file, field, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-      H5Dclose);
-  if (!dataset.valid()) return Hdf5Failure(path, field, "creating");
-  std::vector<const char*> pointers;
-  for (const std::string& value : values) pointers.push_back(value.c_str());
-  if (count > 0 &&
-      H5Dwrite(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, pointers.data()) < 0) {
-    return Hdf5Failure(path, field, "writing");
-  }
-  return absl::OkStatus();
-}
-
-absl::Status WriteArray(hid_t file, const char* field, hid_t file_type, hid_t mem_type,
-                        const std::vector<hsize_t>& dims, const void* data,
-                        const std::string& path) {
-  Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
-  Handle dataset(
-      H5Dcreate2(file, field, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-      H5Dclose);
-  if (!dataset.valid()) return Hdf5Failure(path, field, "creating");
-  hsize_t elements = 1;
-  for (hsize_t d : dims) elements *= d;
-  if (elements > 0 && H5Dwrite(dataset.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) {
-    return Hdf5Failure(path, field, "writing");
-  }
-  return absl::OkStatus();
-}
-
-absl::Status WriteStringAttribute(hid_t object, const char* name, const std::string& value,
-                                  const std::string& path) {
-  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_size(type.get(), H5T_VARIABLE);
-  H5Tset_cset(type.get(), H5T_CSET_UTF8);
-  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
-  Handle attribute(H5Acreate2(object, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
-                   H5Aclose);
-  const char* data = value.c_str();
-  if (!attribute.valid() || H5Awrite(attribute.get(), type.get(), &data) < 0) {
-    return Hdf5Failure(path, absl::StrCat("/ (attribute ", name, ")"), "writing");
-  }
-  return absl::OkStatus();
-}
-
-absl::Status WriteIntAttribute(hid_t object, const char* name, int value, const std::string& path) {
-  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
-  Handle attribute(H5Acreate2(object, name, H5T_STD_I32LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
-                   H5Aclose);
-  if (!attribute.valid() || H5Awrite(attribute.get(), H5T_NATIVE_INT, &value) < 0) {
-    return Hdf5Failure(path, absl::StrCat("/ (attribute ", name, ")"), "writing");
-  }
-  return absl::OkStatus();
-}
-
-// Strings numbered in order of first appearance.
-struct LabelTable {
-  std::map<std::string, int32_t> ids;
-  std::vector<std::string> names;
-  int32_t Id(const std::string& name) {
-    const auto [it, inserted] = ids.emplace(name, static_cast<int32_t>(names.size()));
-    if (inserted) names.push_back(name);
-    return it->second;
-  }
-};
-
 absl::Status WriteFile(const Predictions& p, hid_t file, const std::string& path) {
-  ORPOSE_RETURN_IF_ERROR(WriteStringAttribute(file, "format", kFormatName, path));
   ORPOSE_RETURN_IF_ERROR(
-      WriteIntAttribute(file, "format_version", kPredictionsFormatVersion, path));
-  ORPOSE_RETURN_IF_ERROR(WriteStringAttribute(file, "dataset", p.dataset_path, path));
+      hdf5::WriteStringAttribute(file, "format", kFormatName, path, "/ (attribute format)"));
+  ORPOSE_RETURN_IF_ERROR(hdf5::WriteIntAttribute(file, "format_version", kPredictionsFormatVersion,
+                                                 path, "/ (attribute format_version)"));
+  ORPOSE_RETURN_IF_ERROR(
+      hdf5::WriteStringAttribute(file, "dataset", p.dataset_path, path, "/ (attribute dataset)"));
   for (const char* group : {"/frames", "/labels"}) {
-    Handle handle(H5Gcreate2(file, group, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
-    if (!handle.valid()) return Hdf5Failure(path, group, "creating the group");
+    ORPOSE_RETURN_IF_ERROR(CreateGroup(file, group, path));
   }
-  ORPOSE_RETURN_IF_ERROR(WriteStrings(file, kJointNames, p.joint_names, path));
-  ORPOSE_RETURN_IF_ERROR(WriteStrings(file, kStageNames, p.stage_names, path));
+  ORPOSE_RETURN_IF_ERROR(WriteStringDataset(file, kJointNames, p.joint_names, path));
+  ORPOSE_RETURN_IF_ERROR(WriteStringDataset(file, kStageNames, p.stage_names, path));
   const hsize_t stages = p.stage_names.size(), frames = p.num_frames(),
                 joints = p.joint_names.size();
   // 3 × J column-major storage is row-major [J][3].
@@ -239,9 +107,9 @@ absl::Status WriteFile(const Predictions& p, hid_t file, const std::string& path
                                     action_ids.data(), path));
   ORPOSE_RETURN_IF_ERROR(WriteArray(file, kFrameInSequence, H5T_STD_I64LE, H5T_NATIVE_INT64,
                                     {frames}, frame_in_sequence.data(), path));
-  ORPOSE_RETURN_IF_ERROR(WriteStrings(file, kSequences, sequences.names, path));
-  ORPOSE_RETURN_IF_ERROR(WriteStrings(file, kSubjects, subjects.names, path));
-  ORPOSE_RETURN_IF_ERROR(WriteStrings(file, kActions, actions.names, path));
+  ORPOSE_RETURN_IF_ERROR(WriteStringDataset(file, kSequences, sequences.names, path));
+  ORPOSE_RETURN_IF_ERROR(WriteStringDataset(file, kSubjects, subjects.names, path));
+  ORPOSE_RETURN_IF_ERROR(WriteStringDataset(file, kActions, actions.names, path));
   return absl::OkStatus();
 }
 
@@ -267,9 +135,7 @@ class FileReader {
                                                  : "expected a string dataset");
     }
     Handle space(H5Dget_space(dataset->get()), H5Sclose);
-    const int rank = H5Sget_simple_extent_ndims(space.get());
-    std::vector<hsize_t> dims(rank > 0 ? rank : 0);
-    if (rank > 0) H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+    const std::vector<hsize_t> dims = hdf5::SpaceDims(space.get());
     bool matches = dims.size() == expected.size();
     for (size_t i = 0; matches && i < dims.size(); ++i) {
       matches = expected[i] < 0 || dims[i] == static_cast<hsize_t>(expected[i]);
@@ -290,8 +156,7 @@ class FileReader {
     Handle dataset;
     ORPOSE_ASSIGN_OR_RETURN(const std::vector<hsize_t> dims,
                             Shape(field, type_class, expected, &dataset));
-    size_t elements = 1;
-    for (hsize_t d : dims) elements *= d;
+    const size_t elements = hdf5::Product(dims);
     std::vector<T> values(elements);
     if (elements > 0 &&
         H5Dread(dataset.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0) {
@@ -302,25 +167,19 @@ class FileReader {
 
   absl::StatusOr<std::vector<std::string>> Strings(const char* field, int64_t expected) {
     Handle dataset;
-    ORPOSE_ASSIGN_OR_RETURN(const std::vector<hsize_t> dims,
-                            Shape(field, H5T_STRING, {expected}, &dataset));
+    ORPOSE_RETURN_IF_ERROR(Shape(field, H5T_STRING, {expected}, &dataset).status());
     Handle file_type(H5Dget_type(dataset.get()), H5Tclose);
     if (H5Tis_variable_str(file_type.get()) <= 0) {
       return Invalid(path_, field, "expected variable-length strings");
     }
-    Handle mem_type(H5Tcopy(H5T_C_S1), H5Tclose);
-    H5Tset_size(mem_type.get(), H5T_VARIABLE);
-    H5Tset_cset(mem_type.get(), H5Tget_cset(file_type.get()));
-    std::vector<char*> buffer(dims[0], nullptr);
-    std::vector<std::string> strings;
-    if (dims[0] == 0) return strings;
-    if (H5Dread(dataset.get(), mem_type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()) < 0) {
-      return Hdf5Failure(path_, field, "reading");
-    }
-    for (const char* s : buffer) strings.emplace_back(s == nullptr ? "" : s);
     Handle space(H5Dget_space(dataset.get()), H5Sclose);
-    H5Dvlen_reclaim(mem_type.get(), space.get(), H5P_DEFAULT, buffer.data());
-    return strings;
+    const hid_t id = dataset.get();
+    return hdf5::ReadStringsWith(
+        file_type.get(), space.get(),
+        [id](hid_t mem_type, void* buffer) {
+          return H5Dread(id, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer);
+        },
+        path_, field);
   }
 
   absl::StatusOr<std::string> StringAttribute(const char* name) {
@@ -331,16 +190,15 @@ class FileReader {
     if (H5Tget_class(file_type.get()) != H5T_STRING || H5Tis_variable_str(file_type.get()) <= 0) {
       return Invalid(path_, field, "expected a variable-length string");
     }
-    Handle mem_type(H5Tcopy(H5T_C_S1), H5Tclose);
-    H5Tset_size(mem_type.get(), H5T_VARIABLE);
-    H5Tset_cset(mem_type.get(), H5Tget_cset(file_type.get()));
-    char* value = nullptr;
-    if (H5Aread(attribute.get(), mem_type.get(), &value) < 0) {
-      return Hdf5Failure(path_, field, "reading");
-    }
-    std::string result = value == nullptr ? "" : value;
-    H5free_memory(value);
-    return result;
+    Handle space(H5Aget_space(attribute.get()), H5Sclose);
+    const hid_t id = attribute.get();
+    ORPOSE_ASSIGN_OR_RETURN(
+        const std::vector<std::string> strings,
+        hdf5::ReadStringsWith(
+            file_type.get(), space.get(),
+            [id](hid_t mem_type, void* buffer) { return H5Aread(id, mem_type, buffer); }, path_,
+            field));
+    return strings.empty() ? std::string() : strings[0];
   }
 
   absl::StatusOr<int64_t> IntAttribute(const char* name) {
@@ -358,17 +216,7 @@ class FileReader {
     return value;
   }
 
-  bool Exists(const std::string& field) const {
-    size_t slash = 0;
-    while (true) {
-      slash = field.find('/', slash + 1);
-      if (H5Lexists(file_, field.substr(0, slash).c_str(), H5P_DEFAULT) <= 0) {
-        H5Eclear2(H5E_DEFAULT);
-        return false;
-      }
-      if (slash == std::string::npos) return true;
-    }
-  }
+  bool Exists(const std::string& field) const { return hdf5::LinkExists(file_, field); }
 
  private:
   hid_t file_;

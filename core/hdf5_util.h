@@ -1,0 +1,168 @@
+// HDF5 helpers shared by core/dataset.cc and core/predictions.cc (internal; not a public API).
+// Errors read "<file>: <field>: <message>".
+#ifndef ORPOSE_CORE_HDF5_UTIL_H_
+#define ORPOSE_CORE_HDF5_UTIL_H_
+
+#include <hdf5.h>
+
+#include <cstdint>
+#include <cstring>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/string_view.h"
+
+namespace orpose {
+namespace hdf5 {
+
+// Owns an HDF5 identifier and closes it with its close function.
+class Handle {
+ public:
+  using Closer = herr_t (*)(hid_t);
+  Handle() = default;
+  Handle(hid_t id, Closer closer) : id_(id), closer_(closer) {}
+  Handle(Handle&& other) noexcept : id_(other.id_), closer_(other.closer_) { other.id_ = -1; }
+  Handle& operator=(Handle&& other) noexcept {
+    if (this != &other) {
+      Reset();
+      id_ = other.id_;
+      closer_ = other.closer_;
+      other.id_ = -1;
+    }
+    return *this;
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  ~Handle() { Reset(); }
+
+  hid_t get() const { return id_; }
+  bool valid() const { return id_ >= 0; }
+  // Closes the identifier; returns HDF5's result (negative on failure).
+  herr_t Reset() {
+    herr_t result = 0;
+    if (id_ >= 0 && closer_ != nullptr) result = closer_(id_);
+    id_ = -1;
+    return result;
+  }
+
+ private:
+  hid_t id_ = -1;
+  Closer closer_ = nullptr;
+};
+
+// Turns HDF5's automatic error printing off for the current thread (the error stack is per
+// thread) while in scope; errors become Status values instead.
+class ScopedHdf5Silence {
+ public:
+  ScopedHdf5Silence() {
+    H5Eget_auto2(H5E_DEFAULT, &function_, &data_);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
+  ~ScopedHdf5Silence() { H5Eset_auto2(H5E_DEFAULT, function_, data_); }
+  ScopedHdf5Silence(const ScopedHdf5Silence&) = delete;
+  ScopedHdf5Silence& operator=(const ScopedHdf5Silence&) = delete;
+
+ private:
+  H5E_auto2_t function_ = nullptr;
+  void* data_ = nullptr;
+};
+
+// The innermost message of the thread's HDF5 error stack (the most specific), then clears it.
+std::string TakeHdf5Error();
+
+absl::Status FieldError(absl::StatusCode code, const std::string& file, absl::string_view field,
+                        absl::string_view message);
+// InvalidArgument "<file>: <field>: <message>".
+absl::Status Invalid(const std::string& file, absl::string_view field, absl::string_view message);
+// An HDF5 call failed while reading or writing `field`: DataLoss "... <what> failed (<hdf5>)".
+absl::Status Hdf5Failure(const std::string& file, absl::string_view field, absl::string_view what);
+
+// "integer", "floating-point", "string", ... for messages.
+std::string ClassName(H5T_class_t type_class);
+
+// True when every prefix of the absolute `path` ("/a/b/c") exists as a link.
+bool LinkExists(hid_t file, const std::string& path);
+// The dimensions of a simple dataspace.
+std::vector<hsize_t> SpaceDims(hid_t space);
+// dims[first] × dims[first + 1] × ...
+hsize_t Product(const std::vector<hsize_t>& dims, size_t first = 0);
+
+// Reads all strings of a string dataset or attribute (variable-length or fixed-length).
+// `read(mem_type, buffer)` performs the H5Dread/H5Aread of the whole object.
+template <typename ReadFn>
+absl::StatusOr<std::vector<std::string>> ReadStringsWith(hid_t file_type, hid_t space,
+                                                         const ReadFn& read,
+                                                         const std::string& path,
+                                                         const std::string& field) {
+  if (H5Tget_class(file_type) != H5T_STRING) {
+    return Invalid(path, field,
+                   absl::StrCat("expected strings, found ", ClassName(H5Tget_class(file_type))));
+  }
+  const hssize_t count = H5Sget_simple_extent_npoints(space);
+  if (count < 0) return Hdf5Failure(path, field, "reading the dataspace");
+  std::vector<std::string> strings;
+  if (count == 0) return strings;
+  Handle mem_type(H5Tcopy(H5T_C_S1), H5Tclose);
+  if (H5Tis_variable_str(file_type) > 0) {
+    if (H5Tset_size(mem_type.get(), H5T_VARIABLE) < 0 ||
+        H5Tset_cset(mem_type.get(), H5Tget_cset(file_type)) < 0) {
+      return Hdf5Failure(path, field, "making the string type");
+    }
+    std::vector<char*> buffer(count, nullptr);
+    if (read(mem_type.get(), buffer.data()) < 0) return Hdf5Failure(path, field, "reading");
+    for (const char* s : buffer) strings.emplace_back(s == nullptr ? "" : s);
+    H5Dvlen_reclaim(mem_type.get(), space, H5P_DEFAULT, buffer.data());
+  } else {
+    const size_t size = H5Tget_size(file_type);
+    if (H5Tset_size(mem_type.get(), size + 1) < 0 ||
+        H5Tset_strpad(mem_type.get(), H5T_STR_NULLTERM) < 0 ||
+        H5Tset_cset(mem_type.get(), H5Tget_cset(file_type)) < 0) {
+      return Hdf5Failure(path, field, "making the string type");
+    }
+    std::vector<char> buffer(count * (size + 1), '\0');
+    if (read(mem_type.get(), buffer.data()) < 0) return Hdf5Failure(path, field, "reading");
+    for (hssize_t i = 0; i < count; ++i) {
+      const char* s = buffer.data() + i * (size + 1);
+      strings.emplace_back(s, strnlen(s, size));
+    }
+  }
+  return strings;
+}
+
+// Strings of one label kind, numbered in order of first appearance.
+struct LabelTable {
+  std::map<std::string, int32_t> ids;
+  std::vector<std::string> names;
+
+  int32_t Id(const std::string& name) {
+    const auto [it, inserted] = ids.emplace(name, static_cast<int32_t>(names.size()));
+    if (inserted) names.push_back(name);
+    return it->second;
+  }
+};
+
+// ----- Writing. `path` is the file named in messages; `where` names an attribute in them.
+
+// A scalar variable-length UTF-8 string attribute `name` of `object`.
+absl::Status WriteStringAttribute(hid_t object, const char* name, const std::string& value,
+                                  const std::string& path, absl::string_view where);
+// A scalar 32-bit integer attribute `name` of `object`.
+absl::Status WriteIntAttribute(hid_t object, const char* name, int value, const std::string& path,
+                               absl::string_view where);
+// A 1-D dataset of variable-length UTF-8 strings.
+absl::Status WriteStringDataset(hid_t file, const std::string& field,
+                                const std::vector<std::string>& values, const std::string& path);
+// A fixed-size dataset written at once from `data` (row-major).
+absl::Status WriteArray(hid_t file, const std::string& field, hid_t file_type, hid_t mem_type,
+                        const std::vector<hsize_t>& dims, const void* data,
+                        const std::string& path);
+absl::Status CreateGroup(hid_t file, const char* name, const std::string& path);
+
+}  // namespace hdf5
+}  // namespace orpose
+
+#endif  // ORPOSE_CORE_HDF5_UTIL_H_
