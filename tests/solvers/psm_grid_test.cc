@@ -286,3 +286,69 @@ TEST(PsmGridTest, MalformedTreeIsRejected) {
 
 }  // namespace
 }  // namespace orpose::psm
+
+namespace orpose::psm {
+namespace {
+
+// The uniform-stencil fast path (a limb whose pairwise values are all equal: a running max
+// over x-runs) against the generic kernel, at orpsm's sizes: 16³ bins of 133 mm, ε = 150 mm,
+// a totalcapture16-like tree, broad multi-modal unaries with zero (−∞) regions. A value of
+// −1e-30 in a copy of each stencil (absorbed in float sums) forces the generic kernel.
+TEST(PsmGridTest, UniformStencilFastPathEqualsTheGenericKernel) {
+  const int n = 16;
+  const std::vector<int> parents = {-1, 0, 1, 2, 0, 4, 5, 0, 7, 8, 8, 10, 11, 8, 13, 14};
+  const std::vector<double> lengths = {0,   100, 420, 400, 100, 420, 400, 250,
+                                       250, 200, 150, 280, 250, 150, 280, 250};
+  const int num_joints = static_cast<int>(parents.size());
+  const double spacing = 2000.0 / (n - 1);
+  auto fast_workspace = NewGridWorkspace();
+  auto generic_workspace = NewGridWorkspace();
+  int solved = 0;
+  for (int trial = 0; trial < 8; ++trial) {
+    std::mt19937_64 rng(1000 + trial);
+    std::uniform_real_distribution<double> uniform(0.0, 1.0);
+    std::vector<std::vector<float>> unary(num_joints, std::vector<float>(n * n * n));
+    for (int joint = 0; joint < num_joints; ++joint) {
+      Eigen::Vector3d centre[3];
+      double width[3], amplitude[3];
+      for (int m = 0; m < 3; ++m) {
+        centre[m] = Eigen::Vector3d(uniform(rng), uniform(rng), uniform(rng)) * (n - 1);
+        width[m] = n * (0.05 + 0.3 * uniform(rng));
+        amplitude[m] = 0.1 + uniform(rng);
+      }
+      const double floor = uniform(rng) < 0.5 ? 0.0 : 1e-3;
+      for (int s = 0; s < n * n * n; ++s) {
+        const Eigen::Vector3d p = Bin(s, n).cast<double>();
+        double value = 0.0;
+        for (int m = 0; m < 3; ++m) {
+          value += amplitude[m] * std::exp(-(p - centre[m]).squaredNorm() /
+                                           (2.0 * width[m] * width[m]));
+        }
+        unary[joint][s] = value > floor ? std::log(static_cast<float>(value))
+                                        : -std::numeric_limits<float>::infinity();
+      }
+    }
+    std::vector<Stencil> fast(num_joints), generic(num_joints);
+    for (int joint = 1; joint < num_joints; ++joint) {
+      fast[joint] = MakeLimbStencil(spacing, lengths[joint] * (0.8 + 0.4 * uniform(rng)), 150.0,
+                                    Domain::kLog, nullptr, nullptr);
+      generic[joint] = fast[joint];
+      if (!generic[joint].values.empty()) generic[joint].values.back() = -1e-30f;
+    }
+    auto a = SolveGridTree(n, parents, unary, fast, Domain::kLog, true, fast_workspace.get());
+    auto b = SolveGridTree(n, parents, unary, generic, Domain::kLog, true,
+                           generic_workspace.get());
+    ASSERT_EQ(a.ok(), b.ok()) << "trial " << trial;
+    if (!a.ok()) continue;
+    ++solved;
+    EXPECT_EQ(a->score, b->score) << "trial " << trial;
+    EXPECT_EQ(a->states, b->states) << "trial " << trial;
+    for (int joint = 0; joint < num_joints; ++joint) {
+      EXPECT_NEAR(a->confidence[joint], b->confidence[joint], 1e-6) << "trial " << trial;
+    }
+  }
+  EXPECT_GT(solved, 4);
+}
+
+}  // namespace
+}  // namespace orpose::psm
