@@ -67,6 +67,26 @@ absl::StatusOr<std::string> ScalarToString(const YAML::Node& node) {
   return node.Scalar();
 }
 
+// A deep copy of `node` made programmatically: it carries no source position.
+YAML::Node WithoutMarks(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Scalar:
+      return YAML::Node(node.Scalar());
+    case YAML::NodeType::Sequence: {
+      YAML::Node copy(YAML::NodeType::Sequence);
+      for (const YAML::Node& element : node) copy.push_back(WithoutMarks(element));
+      return copy;
+    }
+    case YAML::NodeType::Map: {
+      YAML::Node copy(YAML::NodeType::Map);
+      for (const auto& entry : node) copy[WithoutMarks(entry.first)] = WithoutMarks(entry.second);
+      return copy;
+    }
+    default:
+      return YAML::Node(YAML::NodeType::Null);
+  }
+}
+
 }  // namespace
 
 std::string ConfigDir() {
@@ -126,16 +146,20 @@ std::string ConfigNode::KeyPath(absl::string_view key) const {
   return absl::StrCat(path_, ".", key);
 }
 
+std::string ConfigNode::Where(const YAML::Mark& mark) const {
+  if (mark.line >= 0) return absl::StrCat(*file_, ":", mark.line + 1);
+  return absl::StrCat(*file_, " (--set)");  // a node made by a command-line override
+}
+
 absl::Status ConfigNode::Error(absl::string_view key, absl::string_view message) const {
-  int line_number = line();
+  YAML::Mark mark = node_.Mark();
   if (!key.empty()) {
     const YAML::Node child = node_[std::string(key)];
-    if (child.IsDefined() && child.Mark().line >= 0) line_number = child.Mark().line + 1;
+    if (child.IsDefined()) mark = child.Mark();
   }
   const std::string where = KeyPath(key);
-  return absl::InvalidArgumentError(absl::StrCat(*file_, ":", line_number, ": ",
-                                                 where.empty() ? "(document)" : where, ": ",
-                                                 message));
+  return absl::InvalidArgumentError(absl::StrCat(
+      Where(mark), ": ", where.empty() ? "(document)" : where, ": ", message));
 }
 
 absl::Status ConfigNode::MissingKey(absl::string_view key) const {
@@ -275,9 +299,8 @@ absl::StatusOr<std::vector<ConfigNode>> ConfigNode::ChildList(absl::string_view 
     const YAML::Node element = (*node)[i];
     const std::string element_path = absl::StrCat(KeyPath(key), "[", i, "]");
     if (!element.IsMap()) {
-      const int line_number = element.Mark().line >= 0 ? element.Mark().line + 1 : line();
-      return absl::InvalidArgumentError(absl::StrCat(*file_, ":", line_number, ": ",
-                                                     element_path, ": expected a mapping, found ",
+      return absl::InvalidArgumentError(absl::StrCat(Where(element.Mark()), ": ", element_path,
+                                                     ": expected a mapping, found ",
                                                      Describe(element)));
     }
     children.push_back(ConfigNode(element, file_, element_path));
@@ -289,9 +312,8 @@ absl::Status ConfigNode::CheckNoUnknownKeys() const {
   for (const auto& entry : node_) {
     const std::string key = entry.first.as<std::string>("");
     if (keys_read_->count(key) == 0) {
-      const int line_number = entry.first.Mark().line >= 0 ? entry.first.Mark().line + 1 : line();
       return absl::InvalidArgumentError(
-          absl::StrCat(*file_, ":", line_number, ": ", KeyPath(key), ": unknown key '", key,
+          absl::StrCat(Where(entry.first.Mark()), ": ", KeyPath(key), ": unknown key '", key,
                        "'", keys_read_->empty()
                                 ? std::string()
                                 : absl::StrCat("; known: ", absl::StrJoin(*keys_read_, ", "))));
@@ -315,7 +337,7 @@ absl::Status ApplyOverride(absl::string_view assignment, YAML::Node* root) {
     return absl::InvalidArgumentError(absl::StrCat("--set ", path, ": invalid value '", text,
                                                    "': ", e.msg));
   }
-  if (!value.IsDefined() || value.IsNull()) value = YAML::Node(text);
+  value = (!value.IsDefined() || value.IsNull()) ? YAML::Node(text) : WithoutMarks(value);
 
   // Split "a.b[2].c" into steps: a mapping key or a sequence index.
   struct Step {

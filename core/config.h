@@ -72,6 +72,8 @@ class ConfigNode {
  private:
   ConfigNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path);
   absl::StatusOr<YAML::Node> Lookup(absl::string_view key) const;  // marks the key read
+  // "<file>:<line>" of a position, or "<file> (--set)" for a node a command-line override made.
+  std::string Where(const YAML::Mark& mark) const;
 
   YAML::Node node_;
   std::shared_ptr<const std::string> file_;

@@ -136,3 +136,32 @@ TEST(WriteTextFileAtomicallyTest, WritesAndLeavesNoTemporary) {
 
 }  // namespace
 }  // namespace orpose
+
+namespace orpose {
+namespace {
+
+TEST(ApplyOverrideTest, ErrorsInOverriddenValuesSayTheyCameFromTheCommandLine) {
+  YAML::Node root = YAML::Load(kText);
+  ASSERT_TRUE(ApplyOverride("pipeline[1]={type: orpsm, binz: 3}", &root).ok());
+  ASSERT_TRUE(ApplyOverride("fusion.lambda=high", &root).ok());
+  absl::StatusOr<ConfigNode> config = ConfigNode::FromYaml(root, "x.yaml", "");
+  ASSERT_TRUE(config.ok());
+  absl::StatusOr<std::vector<ConfigNode>> stages = config->ChildList("pipeline");
+  ASSERT_TRUE(stages.ok());
+  std::string type;
+  ASSERT_TRUE((*stages)[1].Get("type", &type).ok());
+  EXPECT_THAT(std::string((*stages)[1].CheckNoUnknownKeys().message()),
+              HasSubstr("x.yaml (--set): pipeline[1].binz: unknown key"));
+  absl::StatusOr<ConfigNode> fusion = config->Child("fusion");
+  ASSERT_TRUE(fusion.ok());
+  double lambda = 0.0;
+  EXPECT_THAT(std::string(fusion->Get("lambda", &lambda).message()),
+              HasSubstr("x.yaml (--set): fusion.lambda: expected a finite number"));
+  // Keys the override did not touch keep their lines.
+  std::string fusion_type;
+  EXPECT_TRUE(fusion->Get("type", &fusion_type).ok());
+  EXPECT_THAT(std::string(fusion->Error("type", "bad").message()), HasSubstr("x.yaml:3: fusion.type"));
+}
+
+}  // namespace
+}  // namespace orpose
