@@ -953,6 +953,97 @@ RayKernel SelectKernel(Distortion distortion, FusionOptions::Simd simd) {
   return &SampleRay<Distortion::kNone>;
 }
 
+// The inputs of RaySpans for one ray: per (term, box) entry, as structure of
+// arrays, a_z − 1 mm, c_i and β_i = c_i a_z − n_i·a_xy; per ray n_i·b_xy and b_z.
+struct SpanInputs {
+  const float* az1;
+  std::array<const float*, 4> c, beta;
+  std::array<float, 4> normal_dot_b;
+  float bz, depth_min, depth_max, log2_depth_min, index_per_log2, index_error;
+  float last_index;  // K − 1
+};
+
+// The sample span [k0, k1] of every entry of one ray (k0 > k1: no sample can
+// be non-zero). Each constraint d·α ≤ β (α = n·b_xy − c b_z) lowers hi
+// (α > 0) or raises lo (α < 0); α = 0 with β < 0 admits no depth. [lo, hi]
+// becomes sample indices through the approximate log, widened by its error
+// bound and rounded outwards. Branch-free so that it vectorises; the callers
+// below compile it for targets without FMA, so every variant performs the
+// same IEEE float operations and gives the same spans.
+__attribute__((always_inline)) inline void RaySpansBody(
+    const SpanInputs& in, int num_entries, int* __restrict k0,
+    int* __restrict k1) {
+  const float bz = in.bz;
+  const float* __restrict az1 = in.az1;
+  const float* __restrict c0 = in.c[0];
+  const float* __restrict c1 = in.c[1];
+  const float* __restrict c2 = in.c[2];
+  const float* __restrict c3 = in.c[3];
+  const float* __restrict beta0 = in.beta[0];
+  const float* __restrict beta1 = in.beta[1];
+  const float* __restrict beta2 = in.beta[2];
+  const float* __restrict beta3 = in.beta[3];
+  const float nb0 = in.normal_dot_b[0], nb1 = in.normal_dot_b[1],
+              nb2 = in.normal_dot_b[2], nb3 = in.normal_dot_b[3];
+  for (int n = 0; n < num_entries; ++n) {
+    float l = in.depth_min, h = in.depth_max;
+    bool none = false;
+    const auto apply = [&](float alpha, float beta) {
+      const float ratio = beta / alpha;
+      h = alpha > 0.0f ? (ratio < h ? ratio : h) : h;
+      l = alpha < 0.0f ? (l < ratio ? ratio : l) : l;
+      none = none | (alpha == 0.0f && beta < 0.0f);
+    };
+    apply(-bz, az1[n]);
+    apply(nb0 - c0[n] * bz, beta0[n]);
+    apply(nb1 - c1[n] * bz, beta1[n]);
+    apply(nb2 - c2[n] * bz, beta2[n]);
+    apply(nb3 - c3[n] * bz, beta3[n]);
+    const float first = std::floor(
+        (ApproxLog2(l) - in.log2_depth_min) * in.index_per_log2 -
+        in.index_error);
+    const float last = std::ceil(
+        (ApproxLog2(h) - in.log2_depth_min) * in.index_per_log2 +
+        in.index_error);
+    // Clamped in float: exact, the bounds are integers below 2^24.
+    const float first_clamped = first > 0.0f ? first : 0.0f;
+    const float last_clamped = last < in.last_index ? last : in.last_index;
+    const bool empty = none || !(l <= h);
+    k0[n] = empty ? 1 : static_cast<int>(first_clamped);
+    k1[n] = empty ? 0 : static_cast<int>(last_clamped);
+  }
+}
+
+void RaySpans(const SpanInputs& in, int num_entries, int* k0, int* k1) {
+  RaySpansBody(in, num_entries, k0, k1);
+}
+#ifdef ORPOSE_FUSION_HAVE_AVX2
+__attribute__((target("avx2"))) void RaySpansAvx2(const SpanInputs& in,
+                                                  int num_entries, int* k0,
+                                                  int* k1) {
+  RaySpansBody(in, num_entries, k0, k1);
+}
+__attribute__((target("avx512f"))) void RaySpansAvx512(const SpanInputs& in,
+                                                      int num_entries, int* k0,
+                                                      int* k1) {
+  RaySpansBody(in, num_entries, k0, k1);
+}
+#endif
+
+using SpanFunction = void (*)(const SpanInputs&, int, int*, int*);
+
+SpanFunction SelectSpanFunction(FusionOptions::Simd simd) {
+#ifdef ORPOSE_FUSION_HAVE_AVX2
+  using Simd = FusionOptions::Simd;
+  static const bool has_avx512 = __builtin_cpu_supports("avx512f");
+  if (has_avx512 && (simd == Simd::kAuto || simd == Simd::kAvx512))
+    return &RaySpansAvx512;
+  static const bool has_avx2 = __builtin_cpu_supports("avx2");
+  if (has_avx2 && simd != Simd::kScalar) return &RaySpansAvx2;
+#endif
+  return &RaySpans;
+}
+
 // The rectangles (x0, x1) × (y0, y1), open, outside which the bilinear samples
 // of a map are exactly 0: the bounding boxes of its 8-connected groups of
 // non-zero pixels widened by one pixel, overlapping ones merged, at most
@@ -1196,8 +1287,8 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
   // half-plane c_i and β_i = c_i a_z − n_i·a_xy. A term's entries are
   // consecutive: [entry_begin[t], entry_begin[t+1]).
   const int max_entries = num_terms * kMaxBoxes;
-  std::vector<float> soa_az1(max_entries), ray_lo(max_entries),
-      ray_hi(max_entries);
+  std::vector<float> soa_az1(max_entries);
+  std::vector<int> span_k0(max_entries), span_k1(max_entries);
   std::array<std::vector<float>, 4> soa_c, soa_beta;
   for (int i = 0; i < 4; ++i) {
     soa_c[i].resize(max_entries);
@@ -1206,7 +1297,6 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
   std::vector<int> entry_begin(num_terms + 1);
   const float depth_min = static_cast<float>(options_.depth_min_mm);
   const float depth_max = static_cast<float>(options_.depth_max_mm);
-  constexpr float kNoDepth = std::numeric_limits<float>::infinity();
   std::vector<float*> term_out(num_terms);
   for (int u = 0; u < num_views; ++u) {
     const Camera& source = cameras[u];
@@ -1223,6 +1313,7 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
       const Camera& target = cameras[v];
       const TargetView& view = s.views[v].target;
       const RayKernel kernel = SelectKernel(view.distortion, options_.simd);
+      const SpanFunction span_function = SelectSpanFunction(options_.simd);
       const Eigen::Matrix3f target_from_source =
           (target.cam_from_world * source.cam_from_world.transpose())
               .cast<float>();
@@ -1251,6 +1342,18 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
       entry_begin[num_terms] = num_entries;
       if (num_entries == 0)
         continue;  // every source map all zero: every term gains 0
+      SpanInputs span_inputs;
+      span_inputs.az1 = soa_az1.data();
+      for (int i = 0; i < 4; ++i) {
+        span_inputs.c[i] = soa_c[i].data();
+        span_inputs.beta[i] = soa_beta[i].data();
+      }
+      span_inputs.depth_min = depth_min;
+      span_inputs.depth_max = depth_max;
+      span_inputs.log2_depth_min = log2_depth_min;
+      span_inputs.index_per_log2 = index_per_log2;
+      span_inputs.index_error = index_error;
+      span_inputs.last_index = static_cast<float>(K - 1);
       for (size_t e = 0; e < eval_pixels; ++e) {
         if (!source_view.has_ray[e])
           continue;  // every sample 0: the sum gains 0
@@ -1263,30 +1366,10 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
           normal_dot_b[i] =
               view.normals_f[i][0] * b.x() + view.normals_f[i][1] * b.y();
         }
-        // The depth interval of every entry at once (structure of arrays,
-        // vectorisable): each constraint d·α ≤ β lowers hi (α > 0) or raises lo
-        // (α < 0); α = 0 with β < 0 admits no depth.
-        const float bz = b.z();
-        for (int n = 0; n < num_entries; ++n) {
-          float l = depth_min, h = depth_max;
-          {
-            const float alpha = -bz, beta = soa_az1[n];
-            const float ratio = beta / alpha;
-            h = alpha > 0.0f ? std::min(h, ratio) : h;
-            l = alpha < 0.0f ? std::max(l, ratio) : l;
-            l = (alpha == 0.0f && beta < 0.0f) ? kNoDepth : l;
-          }
-          for (int i = 0; i < 4; ++i) {
-            const float alpha = normal_dot_b[i] - soa_c[i][n] * bz,
-                        beta = soa_beta[i][n];
-            const float ratio = beta / alpha;
-            h = alpha > 0.0f ? std::min(h, ratio) : h;
-            l = alpha < 0.0f ? std::max(l, ratio) : l;
-            l = (alpha == 0.0f && beta < 0.0f) ? kNoDepth : l;
-          }
-          ray_lo[n] = l;
-          ray_hi[n] = h;
-        }
+        span_inputs.normal_dot_b = normal_dot_b;
+        span_inputs.bz = b.z();
+        span_function(span_inputs, num_entries, span_k0.data(),
+                      span_k1.data());
         for (int t = 0; t < num_terms; ++t) {
           const std::array<float, 3>& a = term_a[t];
           // The samples of every box's interval; the others are exactly 0, and
@@ -1295,16 +1378,7 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
           std::array<std::pair<int, int>, kMaxBoxes> spans;
           int num_spans = 0;
           for (int n = entry_begin[t]; n < entry_begin[t + 1]; ++n) {
-            const float lo = ray_lo[n], hi = ray_hi[n];
-            if (!(lo <= hi)) continue;
-            const int k0 = std::max(
-                0, static_cast<int>(std::floor(
-                       (ApproxLog2(lo) - log2_depth_min) * index_per_log2 -
-                       index_error)));
-            const int k1 = std::min(
-                K - 1, static_cast<int>(std::ceil(
-                           (ApproxLog2(hi) - log2_depth_min) * index_per_log2 +
-                           index_error)));
+            const int k0 = span_k0[n], k1 = span_k1[n];
             if (k0 > k1) continue;
             const float* padded =
                 s.padded.data() +
