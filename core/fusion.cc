@@ -953,8 +953,14 @@ RayKernel SelectKernel(Distortion distortion, FusionOptions::Simd simd) {
   return &SampleRay<Distortion::kNone>;
 }
 
+// Without contraction into fused multiply-adds (which AVX-512 has), so that
+// every variant of RaySpans rounds as the scalar one does.
+#pragma GCC push_options
+#pragma GCC optimize("fp-contract=off")
+
 // The inputs of RaySpans for one ray: per (term, box) entry, as structure of
-// arrays, a_z − 1 mm, c_i and β_i = c_i a_z − n_i·a_xy; per ray n_i·b_xy and b_z.
+// arrays, a_z − 1 mm, c_i and β_i = c_i a_z − n_i·a_xy; per ray n_i·b_xy and
+// b_z.
 struct SpanInputs {
   const float* az1;
   std::array<const float*, 4> c, beta;
@@ -967,12 +973,11 @@ struct SpanInputs {
 // be non-zero). Each constraint d·α ≤ β (α = n·b_xy − c b_z) lowers hi
 // (α > 0) or raises lo (α < 0); α = 0 with β < 0 admits no depth. [lo, hi]
 // becomes sample indices through the approximate log, widened by its error
-// bound and rounded outwards. Branch-free so that it vectorises; the callers
-// below compile it for targets without FMA, so every variant performs the
-// same IEEE float operations and gives the same spans.
-__attribute__((always_inline)) inline void RaySpansBody(
-    const SpanInputs& in, int num_entries, int* __restrict k0,
-    int* __restrict k1) {
+// bound and rounded outwards. Branch-free so that it vectorises.
+__attribute__((always_inline)) inline void RaySpansBody(const SpanInputs& in,
+                                                        int num_entries,
+                                                        int* __restrict k0,
+                                                        int* __restrict k1) {
   const float bz = in.bz;
   const float* __restrict az1 = in.az1;
   const float* __restrict c0 = in.c[0];
@@ -992,23 +997,23 @@ __attribute__((always_inline)) inline void RaySpansBody(
       const float ratio = beta / alpha;
       h = alpha > 0.0f ? (ratio < h ? ratio : h) : h;
       l = alpha < 0.0f ? (l < ratio ? ratio : l) : l;
-      none = none | (alpha == 0.0f && beta < 0.0f);
+      none = none | ((alpha == 0.0f) & (beta < 0.0f));
     };
     apply(-bz, az1[n]);
     apply(nb0 - c0[n] * bz, beta0[n]);
     apply(nb1 - c1[n] * bz, beta1[n]);
     apply(nb2 - c2[n] * bz, beta2[n]);
     apply(nb3 - c3[n] * bz, beta3[n]);
-    const float first = std::floor(
-        (ApproxLog2(l) - in.log2_depth_min) * in.index_per_log2 -
-        in.index_error);
-    const float last = std::ceil(
-        (ApproxLog2(h) - in.log2_depth_min) * in.index_per_log2 +
-        in.index_error);
+    const float first =
+        std::floor((ApproxLog2(l) - in.log2_depth_min) * in.index_per_log2 -
+                   in.index_error);
+    const float last =
+        std::ceil((ApproxLog2(h) - in.log2_depth_min) * in.index_per_log2 +
+                  in.index_error);
     // Clamped in float: exact, the bounds are integers below 2^24.
     const float first_clamped = first > 0.0f ? first : 0.0f;
     const float last_clamped = last < in.last_index ? last : in.last_index;
-    const bool empty = none || !(l <= h);
+    const bool empty = none | !(l <= h);
     k0[n] = empty ? 1 : static_cast<int>(first_clamped);
     k1[n] = empty ? 0 : static_cast<int>(last_clamped);
   }
@@ -1023,12 +1028,95 @@ __attribute__((target("avx2"))) void RaySpansAvx2(const SpanInputs& in,
                                                   int* k1) {
   RaySpansBody(in, num_entries, k0, k1);
 }
-__attribute__((target("avx512f"))) void RaySpansAvx512(const SpanInputs& in,
-                                                      int num_entries, int* k0,
-                                                      int* k1) {
-  RaySpansBody(in, num_entries, k0, k1);
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// ApproxLog2, lane by lane.
+__attribute__((target("avx512f"), always_inline)) inline __m512
+ApproxLog2Avx512(__m512 x) {
+  const __m512i bits = _mm512_castps_si512(x);
+  const __m512i exponent = _mm512_sub_epi32(
+      _mm512_and_si512(_mm512_srli_epi32(bits, 23), _mm512_set1_epi32(0xff)),
+      _mm512_set1_epi32(127));
+  const __m512 mantissa = _mm512_castsi512_ps(
+      _mm512_or_si512(_mm512_and_si512(bits, _mm512_set1_epi32(0x007fffff)),
+                      _mm512_set1_epi32(0x3f800000)));
+  const __m512 quadratic = _mm512_sub_ps(
+      _mm512_mul_ps(
+          _mm512_add_ps(_mm512_mul_ps(_mm512_set1_ps(-0.34484843f), mantissa),
+                        _mm512_set1_ps(2.02466578f)),
+          mantissa),
+      _mm512_set1_ps(1.67487759f));
+  return _mm512_add_ps(_mm512_cvtepi32_ps(exponent), quadratic);
 }
+
+// The same, sixteen entries at a time with AVX-512F intrinsics, operation for
+// operation.
+__attribute__((target("avx512f"))) void RaySpansAvx512(const SpanInputs& in,
+                                                       int num_entries, int* k0,
+                                                       int* k1) {
+  const __m512 zero = _mm512_setzero_ps();
+  const __m512 bz = _mm512_set1_ps(in.bz), minus_bz = _mm512_set1_ps(-in.bz);
+  const __m512 normal_dot_b[4] = {
+      _mm512_set1_ps(in.normal_dot_b[0]), _mm512_set1_ps(in.normal_dot_b[1]),
+      _mm512_set1_ps(in.normal_dot_b[2]), _mm512_set1_ps(in.normal_dot_b[3])};
+  const __m512 log2_depth_min = _mm512_set1_ps(in.log2_depth_min);
+  const __m512 index_per_log2 = _mm512_set1_ps(in.index_per_log2);
+  const __m512 index_error = _mm512_set1_ps(in.index_error);
+  const __m512 last_index = _mm512_set1_ps(in.last_index);
+  for (int n = 0; n < num_entries; n += 16) {
+    const int count = std::min(16, num_entries - n);
+    const __mmask16 lanes = static_cast<__mmask16>((1u << count) - 1u);
+    __m512 l = _mm512_set1_ps(in.depth_min), h = _mm512_set1_ps(in.depth_max);
+    __mmask16 none = 0;
+    const auto apply = [&](__m512 alpha, __m512 beta) {
+      const __m512 ratio = _mm512_div_ps(beta, alpha);
+      h = _mm512_mask_blend_ps(_mm512_cmp_ps_mask(alpha, zero, _CMP_GT_OQ) &
+                                   _mm512_cmp_ps_mask(ratio, h, _CMP_LT_OQ),
+                               h, ratio);
+      l = _mm512_mask_blend_ps(_mm512_cmp_ps_mask(alpha, zero, _CMP_LT_OQ) &
+                                   _mm512_cmp_ps_mask(l, ratio, _CMP_LT_OQ),
+                               l, ratio);
+      none |= _mm512_cmp_ps_mask(alpha, zero, _CMP_EQ_OQ) &
+              _mm512_cmp_ps_mask(beta, zero, _CMP_LT_OQ);
+    };
+    apply(minus_bz, _mm512_maskz_loadu_ps(lanes, in.az1 + n));
+    for (int i = 0; i < 4; ++i) {
+      apply(_mm512_sub_ps(
+                normal_dot_b[i],
+                _mm512_mul_ps(_mm512_maskz_loadu_ps(lanes, in.c[i] + n), bz)),
+            _mm512_maskz_loadu_ps(lanes, in.beta[i] + n));
+    }
+    const __m512 first = _mm512_roundscale_ps(
+        _mm512_sub_ps(
+            _mm512_mul_ps(_mm512_sub_ps(ApproxLog2Avx512(l), log2_depth_min),
+                          index_per_log2),
+            index_error),
+        _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+    const __m512 last = _mm512_roundscale_ps(
+        _mm512_add_ps(
+            _mm512_mul_ps(_mm512_sub_ps(ApproxLog2Avx512(h), log2_depth_min),
+                          index_per_log2),
+            index_error),
+        _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC);
+    const __m512 first_clamped = _mm512_mask_blend_ps(
+        _mm512_cmp_ps_mask(first, zero, _CMP_GT_OQ), zero, first);
+    const __m512 last_clamped = _mm512_mask_blend_ps(
+        _mm512_cmp_ps_mask(last, last_index, _CMP_LT_OQ), last_index, last);
+    const __mmask16 empty =
+        none | static_cast<__mmask16>(~_mm512_cmp_ps_mask(l, h, _CMP_LE_OQ));
+    const __m512i i0 = _mm512_mask_blend_epi32(
+        empty, _mm512_cvttps_epi32(first_clamped), _mm512_set1_epi32(1));
+    const __m512i i1 = _mm512_mask_blend_epi32(
+        empty, _mm512_cvttps_epi32(last_clamped), _mm512_setzero_si512());
+    _mm512_mask_storeu_epi32(k0 + n, lanes, i0);
+    _mm512_mask_storeu_epi32(k1 + n, lanes, i1);
+  }
+}
+#pragma GCC diagnostic pop
 #endif
+
+#pragma GCC pop_options
 
 using SpanFunction = void (*)(const SpanInputs&, int, int*, int*);
 
@@ -1368,8 +1456,7 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
         }
         span_inputs.normal_dot_b = normal_dot_b;
         span_inputs.bz = b.z();
-        span_function(span_inputs, num_entries, span_k0.data(),
-                      span_k1.data());
+        span_function(span_inputs, num_entries, span_k0.data(), span_k1.data());
         for (int t = 0; t < num_terms; ++t) {
           const std::array<float, 3>& a = term_a[t];
           // The samples of every box's interval; the others are exactly 0, and
