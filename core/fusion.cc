@@ -954,7 +954,8 @@ RayKernel SelectKernel(Distortion distortion, FusionOptions::Simd simd) {
 }
 
 // Without contraction into fused multiply-adds (which AVX-512 has), so that
-// every variant of RaySpans rounds as the scalar one does.
+// every variant of RaySpans performs the same IEEE float operations as the
+// scalar one and gives the same spans (as the scalar code before them did).
 #pragma GCC push_options
 #pragma GCC optimize("fp-contract=off")
 
@@ -973,11 +974,9 @@ struct SpanInputs {
 // be non-zero). Each constraint d·α ≤ β (α = n·b_xy − c b_z) lowers hi
 // (α > 0) or raises lo (α < 0); α = 0 with β < 0 admits no depth. [lo, hi]
 // becomes sample indices through the approximate log, widened by its error
-// bound and rounded outwards. Branch-free so that it vectorises.
-__attribute__((always_inline)) inline void RaySpansBody(const SpanInputs& in,
-                                                        int num_entries,
-                                                        int* __restrict k0,
-                                                        int* __restrict k1) {
+// bound and rounded outwards.
+void RaySpans(const SpanInputs& in, int num_entries, int* __restrict k0,
+              int* __restrict k1) {
   const float bz = in.bz;
   const float* __restrict az1 = in.az1;
   const float* __restrict c0 = in.c[0];
@@ -1019,15 +1018,94 @@ __attribute__((always_inline)) inline void RaySpansBody(const SpanInputs& in,
   }
 }
 
-void RaySpans(const SpanInputs& in, int num_entries, int* k0, int* k1) {
-  RaySpansBody(in, num_entries, k0, k1);
-}
 #ifdef ORPOSE_FUSION_HAVE_AVX2
+// ApproxLog2, lane by lane.
+__attribute__((target("avx2"), always_inline)) inline __m256 ApproxLog2Avx2(
+    __m256 x) {
+  const __m256i bits = _mm256_castps_si256(x);
+  const __m256i exponent = _mm256_sub_epi32(
+      _mm256_and_si256(_mm256_srli_epi32(bits, 23), _mm256_set1_epi32(0xff)),
+      _mm256_set1_epi32(127));
+  const __m256 mantissa = _mm256_castsi256_ps(
+      _mm256_or_si256(_mm256_and_si256(bits, _mm256_set1_epi32(0x007fffff)),
+                      _mm256_set1_epi32(0x3f800000)));
+  const __m256 quadratic = _mm256_sub_ps(
+      _mm256_mul_ps(
+          _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(-0.34484843f), mantissa),
+                        _mm256_set1_ps(2.02466578f)),
+          mantissa),
+      _mm256_set1_ps(1.67487759f));
+  return _mm256_add_ps(_mm256_cvtepi32_ps(exponent), quadratic);
+}
+
+// The same, eight entries at a time with AVX2 intrinsics, operation for
+// operation.
 __attribute__((target("avx2"))) void RaySpansAvx2(const SpanInputs& in,
                                                   int num_entries, int* k0,
                                                   int* k1) {
-  RaySpansBody(in, num_entries, k0, k1);
+  const __m256 zero = _mm256_setzero_ps();
+  const __m256 bz = _mm256_set1_ps(in.bz), minus_bz = _mm256_set1_ps(-in.bz);
+  const __m256 normal_dot_b[4] = {
+      _mm256_set1_ps(in.normal_dot_b[0]), _mm256_set1_ps(in.normal_dot_b[1]),
+      _mm256_set1_ps(in.normal_dot_b[2]), _mm256_set1_ps(in.normal_dot_b[3])};
+  const __m256 log2_depth_min = _mm256_set1_ps(in.log2_depth_min);
+  const __m256 index_per_log2 = _mm256_set1_ps(in.index_per_log2);
+  const __m256 index_error = _mm256_set1_ps(in.index_error);
+  const __m256 last_index = _mm256_set1_ps(in.last_index);
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  for (int n = 0; n < num_entries; n += 8) {
+    const __m256i lanes =
+        _mm256_cmpgt_epi32(_mm256_set1_epi32(num_entries - n), lane);
+    __m256 l = _mm256_set1_ps(in.depth_min), h = _mm256_set1_ps(in.depth_max);
+    __m256 none = zero;
+    const auto apply = [&](__m256 alpha, __m256 beta)
+        __attribute__((target("avx2"))) {
+      const __m256 ratio = _mm256_div_ps(beta, alpha);
+      h = _mm256_blendv_ps(h, ratio,
+                           _mm256_and_ps(_mm256_cmp_ps(alpha, zero, _CMP_GT_OQ),
+                                         _mm256_cmp_ps(ratio, h, _CMP_LT_OQ)));
+      l = _mm256_blendv_ps(l, ratio,
+                           _mm256_and_ps(_mm256_cmp_ps(alpha, zero, _CMP_LT_OQ),
+                                         _mm256_cmp_ps(l, ratio, _CMP_LT_OQ)));
+      none = _mm256_or_ps(none,
+                          _mm256_and_ps(_mm256_cmp_ps(alpha, zero, _CMP_EQ_OQ),
+                                        _mm256_cmp_ps(beta, zero, _CMP_LT_OQ)));
+    };
+    apply(minus_bz, _mm256_maskload_ps(in.az1 + n, lanes));
+    for (int i = 0; i < 4; ++i) {
+      apply(_mm256_sub_ps(
+                normal_dot_b[i],
+                _mm256_mul_ps(_mm256_maskload_ps(in.c[i] + n, lanes), bz)),
+            _mm256_maskload_ps(in.beta[i] + n, lanes));
+    }
+    const __m256 first = _mm256_round_ps(
+        _mm256_sub_ps(
+            _mm256_mul_ps(_mm256_sub_ps(ApproxLog2Avx2(l), log2_depth_min),
+                          index_per_log2),
+            index_error),
+        _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+    const __m256 last = _mm256_round_ps(
+        _mm256_add_ps(
+            _mm256_mul_ps(_mm256_sub_ps(ApproxLog2Avx2(h), log2_depth_min),
+                          index_per_log2),
+            index_error),
+        _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC);
+    const __m256 first_clamped =
+        _mm256_blendv_ps(zero, first, _mm256_cmp_ps(first, zero, _CMP_GT_OQ));
+    const __m256 last_clamped = _mm256_blendv_ps(
+        last_index, last, _mm256_cmp_ps(last, last_index, _CMP_LT_OQ));
+    const __m256i empty = _mm256_castps_si256(
+        _mm256_or_ps(none, _mm256_cmp_ps(l, h, _CMP_NLE_UQ)));
+    const __m256i i0 = _mm256_blendv_epi8(_mm256_cvttps_epi32(first_clamped),
+                                          _mm256_set1_epi32(1), empty);
+    const __m256i i1 = _mm256_blendv_epi8(_mm256_cvttps_epi32(last_clamped),
+                                          _mm256_setzero_si256(), empty);
+    _mm256_maskstore_epi32(k0 + n, lanes, i0);
+    _mm256_maskstore_epi32(k1 + n, lanes, i1);
+  }
 }
+
+// GCC 12's AVX-512 intrinsics trip these (see SampleRayAvx512).
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
