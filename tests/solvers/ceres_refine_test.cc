@@ -16,10 +16,6 @@ namespace {
 
 using ::testing::HasSubstr;
 
-double Mpjpe(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b) {
-  return (a - b).colwise().norm().mean();
-}
-
 absl::StatusOr<std::unique_ptr<PoseSolver>> FromYaml(const std::string& yaml) {
   absl::StatusOr<ConfigNode> node = ConfigNode::FromString(yaml, "stage.yaml");
   if (!node.ok()) return node.status();
@@ -64,12 +60,12 @@ class CeresRefineDataTermTest : public CeresRefineTest,
 TEST_P(CeresRefineDataTermTest, LowersTheErrorOfAPerturbedSeed) {
   auto solver = FromYaml("data_term: " + GetParam());
   ASSERT_TRUE(solver.ok()) << solver.status();
-  const double seed_error = Mpjpe(seed_.joints, truth_);
+  const double seed_error = testing::MeanJointError(seed_.joints, truth_);
   ASSERT_GT(seed_error, 30.0);
   const PoseProblem problem = Problem(&seed_);
   absl::StatusOr<SolveResult> result = (*solver)->Solve(problem);
   ASSERT_TRUE(result.ok()) << result.status();
-  const double refined_error = Mpjpe(result->pose.joints, truth_);
+  const double refined_error = testing::MeanJointError(result->pose.joints, truth_);
   EXPECT_LT(refined_error, 10.0) << "seed MPJPE " << seed_error;
   // Confidence: the mean heatmap value at the refined projections, close to the peak 1.
   ASSERT_EQ(result->pose.confidence.size(), truth_.cols());
@@ -95,7 +91,7 @@ TEST_P(CeresRefineLossTest, EveryRobustLossRefines) {
   ASSERT_TRUE(solver.ok()) << solver.status();
   absl::StatusOr<SolveResult> result = (*solver)->Solve(Problem(&seed_));
   ASSERT_TRUE(result.ok()) << result.status();
-  EXPECT_LT(Mpjpe(result->pose.joints, truth_), 10.0);
+  EXPECT_LT(testing::MeanJointError(result->pose.joints, truth_), 10.0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Losses, CeresRefineLossTest,
@@ -109,7 +105,7 @@ TEST_P(CeresRefineSolverOptionsTest, EveryLinearSolverAndStrategyRefines) {
   ASSERT_TRUE(solver.ok()) << solver.status();
   absl::StatusOr<SolveResult> result = (*solver)->Solve(Problem(&seed_));
   ASSERT_TRUE(result.ok()) << GetParam() << ": " << result.status();
-  EXPECT_LT(Mpjpe(result->pose.joints, truth_), 10.0) << GetParam();
+  EXPECT_LT(testing::MeanJointError(result->pose.joints, truth_), 10.0) << GetParam();
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -127,7 +123,7 @@ TEST_F(CeresRefineTest, ExtrapolatedOutsideRefinesToo) {
   ASSERT_TRUE(solver.ok()) << solver.status();
   absl::StatusOr<SolveResult> result = (*solver)->Solve(Problem(&seed_));
   ASSERT_TRUE(result.ok()) << result.status();
-  EXPECT_LT(Mpjpe(result->pose.joints, truth_), 10.0);
+  EXPECT_LT(testing::MeanJointError(result->pose.joints, truth_), 10.0);
 }
 
 TEST_F(CeresRefineTest, ImuTermFixesAWristWhoseHeatmapsPointElsewhere) {
@@ -166,7 +162,7 @@ TEST_F(CeresRefineTest, MissingImuReadingsDropTheirTerms) {
   absl::StatusOr<SolveResult> result = (*solver)->Solve(Problem(&seed_));
   ASSERT_TRUE(result.ok()) << result.status();
   EXPECT_TRUE(result->pose.joints.allFinite());
-  EXPECT_LT(Mpjpe(result->pose.joints, truth_), 10.0);
+  EXPECT_LT(testing::MeanJointError(result->pose.joints, truth_), 10.0);
 }
 
 TEST_F(CeresRefineTest, WithoutASeedTheErrorSaysWhatIsMissing) {

@@ -31,10 +31,6 @@ std::unique_ptr<PoseSolver> MakeSolver(const std::string& type, const std::strin
   return solver.ok() ? std::move(*solver) : nullptr;
 }
 
-double Mpjpe(const Eigen::Matrix3Xd& predicted, const Eigen::Matrix3Xd& truth) {
-  return (predicted - truth).colwise().norm().mean();
-}
-
 class PsmSceneTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -70,7 +66,7 @@ TEST_P(PsmAccuracyTest, NoiseFreeHeatmapsGiveMpjpeBelow10mm) {
     const PoseProblem problem{skeleton_, cameras_, frame, lengths, nullptr};
     absl::StatusOr<SolveResult> result = solver->Solve(problem);
     ASSERT_TRUE(result.ok()) << result.status();
-    EXPECT_LT(Mpjpe(result->pose.joints, truth), 10.0) << "frame " << f;
+    EXPECT_LT(testing::MeanJointError(result->pose.joints, truth), 10.0) << "frame " << f;
     ASSERT_EQ(result->pose.confidence.size(), skeleton_.num_joints());
     for (int j = 0; j < skeleton_.num_joints(); ++j) {
       EXPECT_GT(result->pose.confidence[j], 0.0);
@@ -136,7 +132,7 @@ TEST_F(PsmSceneTest, SolverReachesTheUnaryOptimumAt64x64) {
       }
       optimum_error += (best_point - truth.col(j)).norm() / skeleton_.num_joints();
     }
-    const double error = Mpjpe(result->pose.joints, truth);
+    const double error = testing::MeanJointError(result->pose.joints, truth);
     EXPECT_LT(error, optimum_error + 2.0) << "frame " << f;
     EXPECT_LT(error, 15.0) << "frame " << f;
   }

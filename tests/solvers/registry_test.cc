@@ -20,10 +20,6 @@ ConfigNode StageConfig(const std::string& text) {
   return *node;
 }
 
-double MeanJointError(const Eigen::Matrix3Xd& predicted, const Eigen::Matrix3Xd& truth) {
-  return (predicted - truth).colwise().norm().mean();
-}
-
 class RegistrySolverTest : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(RegistrySolverTest, RecoversTheSceneFromNoiseFreeHeatmaps) {
@@ -79,7 +75,7 @@ TEST_P(RegistrySolverTest, RecoversTheSceneFromNoiseFreeHeatmaps) {
     // Noise-free data: 10 mm, or 15 mm for `psm`, whose hard limb-length potential alone
     // cannot undo the quarter-pixel quantisation of every peak.
     const double bound = GetParam() == "psm" ? 15.0 : 10.0;
-    EXPECT_LT(MeanJointError(answers[f].joints, truths[f]), bound) << GetParam() << " frame " << f;
+    EXPECT_LT(testing::MeanJointError(answers[f].joints, truths[f]), bound) << GetParam() << " frame " << f;
   }
 }
 
@@ -128,7 +124,7 @@ TEST(TriangulateSolverTest, GaussianPeakRefinementIsExactOnNoiseFreeBlobs) {
     const PoseProblem problem{*skeleton, cameras, frame, lengths, nullptr};
     absl::StatusOr<SolveResult> result = stage->frame_solver->Solve(problem);
     ASSERT_TRUE(result.ok()) << result.status();
-    errors[i++] = MeanJointError(result->pose.joints, truth);
+    errors[i++] = testing::MeanJointError(result->pose.joints, truth);
   }
   EXPECT_LT(errors[1], 0.5);        // the log-parabola vertex of a Gaussian is its centre
   EXPECT_GT(errors[0], errors[1]);  // the quarter-pixel shift quantises

@@ -29,6 +29,11 @@ Affine2d CropAffine(const Camera& camera, const Eigen::Vector3d& root_in_world, 
 Frame RenderFrame(const Skeleton& skeleton, const std::vector<Camera>& cameras,
                   const Eigen::Matrix3Xd& joints, int heatmap_size = 64, double sigma = 2.0);
 
+// The mean over joints of the distance between two 3 × J poses (one frame's MPJPE, mm).
+inline double MeanJointError(const Eigen::Matrix3Xd& predicted, const Eigen::Matrix3Xd& truth) {
+  return (predicted - truth).colwise().norm().mean();
+}
+
 // Adds a Gaussian blob (σ = `sigma` heatmap px, peak `amplitude`) at `pixel_in_image` to one
 // map (max with the existing values).
 void AddBlob(const Eigen::Vector2d& pixel_in_image, double sigma, double amplitude, int view,
