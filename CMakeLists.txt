@@ -27,13 +27,17 @@ find_package(absl REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
 # Includes are rooted at the project root: #include "core/camera.h".
 set(ORPOSE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_subdirectory(core)
+add_subdirectory(io)
+add_subdirectory(fusion)
 add_subdirectory(factors)
 add_subdirectory(solvers)
+add_subdirectory(experiments)
 add_subdirectory(sim)
 add_subdirectory(examples)
 enable_testing()

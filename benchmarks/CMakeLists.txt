@@ -2,6 +2,6 @@ file(GLOB ORPOSE_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ben
 foreach(bench_source ${ORPOSE_BENCH_SOURCES})
   get_filename_component(bench_name ${bench_source} NAME_WE)
   add_executable(${bench_name} ${bench_source})
-  target_link_libraries(${bench_name} PRIVATE orpose_testing orpose::solvers orpose::sim benchmark::benchmark)
+  target_link_libraries(${bench_name} PRIVATE orpose_testing orpose::experiments orpose::sim benchmark::benchmark)
   set_target_properties(${bench_name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 endforeach()

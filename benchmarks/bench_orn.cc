@@ -1,4 +1,4 @@
-// ORN heatmap fusion (core/fusion.h), one frame, single thread: 4 views (ring
+// ORN heatmap fusion (fusion/fusion.h), one frame, single thread: 4 views (ring
 // rig, 1920×1080), the totalcapture16 skeleton with its 8 IMU limbs (16 terms),
 // 64×64 heatmaps, K = 200 depths over [100, 10000] mm. The heatmaps are
 // Gaussian blobs at the projected joints (σ = 2 px, cut at 5σ) on a uniform
@@ -16,7 +16,8 @@
 #include <random>
 
 #include "benchmark/benchmark.h"
-#include "core/fusion.h"
+#include "fusion/fusion.h"
+#include "io/skeleton_io.h"
 #include "tests/testing/scene.h"
 
 namespace orpose {

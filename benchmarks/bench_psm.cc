@@ -17,8 +17,9 @@
 #include <vector>
 
 #include "benchmark/benchmark.h"
-#include "core/config.h"
 #include "core/skeleton.h"
+#include "io/config.h"
+#include "io/skeleton_io.h"
 #include "solvers/psm_solver.h"
 #include "tests/testing/scene.h"
 

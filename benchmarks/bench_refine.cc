@@ -21,6 +21,7 @@
 
 #include "benchmark/benchmark.h"
 #include "core/imu.h"
+#include "io/skeleton_io.h"
 #include "solvers/ceres_refine_solver.h"
 #include "solvers/sequence_refine_solver.h"
 #include "tests/testing/scene.h"

@@ -2,6 +2,7 @@
 #define ORPOSE_CORE_SKELETON_H_
 
 #include <array>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -41,22 +42,9 @@ struct Skeleton {
   std::vector<std::vector<int>> Children() const;
 };
 
-// Reads a skeleton file (configs/skeletons/<name>.yaml), strictly; errors name the file, key
-// and line:
-//   name: totalcapture16
-//   joints:                              # in joint order; the first is the root (no parent)
-//     - {name: root, group: other}
-//     - {name: rhip, parent: root, group: hip}  # group: hip|knee|ankle|shoulder|elbow|wrist|other
-//   imu_limbs:                           # optional; each must be a bone of the tree
-//     - {parent: rhip, child: rkne}
-// Parents may be listed after their children; the tree must be connected and acyclic.
-absl::StatusOr<Skeleton> LoadSkeletonFile(const std::string& path);
-// Loads configs/skeletons/<name>.yaml from the configuration directory (see ConfigDir());
-// NotFound listing the known presets when there is no such file; the file's `name` must
-// equal `name`.
-absl::StatusOr<Skeleton> LoadSkeletonPreset(std::string_view name);
-
 std::string_view JointGroupName(JointGroup group);  // "hip", ..., "other"
+std::vector<std::string> JointGroupNames();              // every group's name, in enum order
+std::optional<JointGroup> ParseJointGroup(std::string_view name);  // nullopt for an unknown name
 
 // Length of every bone of `joints` (3 × J, mm), in bone order.
 std::vector<double> BoneLengths(const Skeleton& skeleton, const Eigen::Matrix3Xd& joints);
@@ -64,13 +52,6 @@ std::vector<double> BoneLengths(const Skeleton& skeleton, const Eigen::Matrix3Xd
 // pose has the wrong number of joints.
 absl::StatusOr<std::vector<double>> MeanBoneLengths(const Skeleton& skeleton,
                                                     const std::vector<Eigen::Matrix3Xd>& poses);
-// Bone-length file: YAML `{skeleton: <name>, bone_lengths_mm: {<child joint>: <mm>, ...}}`,
-// one entry per bone keyed by its child joint's name.
-absl::StatusOr<std::vector<double>> LoadBoneLengthsFile(const Skeleton& skeleton,
-                                                        const std::string& path);
-absl::Status WriteBoneLengthsFile(const Skeleton& skeleton, const std::vector<double>& lengths,
-                                  const std::string& path);
-
 }  // namespace orpose
 
 #endif  // ORPOSE_CORE_SKELETON_H_

@@ -8,9 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "core/config.h"
-#include "core/dataset.h"
 #include "core/skeleton.h"
+#include "io/config.h"
+#include "io/dataset.h"
+#include "io/skeleton_io.h"
 #include "solvers/registry.h"
 
 namespace {

@@ -13,9 +13,10 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
-#include "core/dataset.h"
 #include "core/skeleton.h"
 #include "examples/commands.h"
+#include "io/dataset.h"
+#include "io/skeleton_io.h"
 
 namespace orpose {
 namespace {

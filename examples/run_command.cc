@@ -3,7 +3,7 @@
 #include <iostream>
 
 #include "examples/commands.h"
-#include "solvers/experiment.h"
+#include "experiments/experiment.h"
 
 namespace orpose {
 

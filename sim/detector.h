@@ -9,9 +9,9 @@
 #include "Eigen/Core"
 #include "absl/status/statusor.h"
 #include "core/camera.h"
-#include "core/config.h"
 #include "core/heatmap.h"
 #include "core/skeleton.h"
+#include "io/config.h"
 #include "yaml-cpp/yaml.h"
 
 namespace orpose::sim {

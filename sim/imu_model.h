@@ -6,9 +6,9 @@
 
 #include "Eigen/Core"
 #include "absl/status/status.h"
-#include "core/config.h"
 #include "core/imu.h"
 #include "core/skeleton.h"
+#include "io/config.h"
 #include "yaml-cpp/yaml.h"
 
 namespace orpose::sim {

@@ -7,7 +7,7 @@
 #include "Eigen/Core"
 #include "absl/status/statusor.h"
 #include "core/camera.h"
-#include "core/config.h"
+#include "io/config.h"
 
 namespace orpose::sim {
 

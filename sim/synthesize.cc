@@ -1,3 +1,4 @@
+#include "io/skeleton_io.h"
 #include "sim/synthesize.h"
 
 #include <algorithm>
@@ -15,13 +16,13 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
-#include "core/config.h"
-#include "core/dataset.h"
 #include "core/frame.h"
 #include "core/imu.h"
 #include "core/metrics.h"
 #include "core/skeleton.h"
 #include "core/status_macros.h"
+#include "io/config.h"
+#include "io/dataset.h"
 #include "sim/detector.h"
 #include "sim/imu_model.h"
 #include "sim/motion.h"

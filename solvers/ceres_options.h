@@ -10,7 +10,7 @@
 #include "absl/status/status.h"
 #include "ceres/loss_function.h"
 #include "ceres/solver.h"
-#include "core/config.h"
+#include "io/config.h"
 #include "solvers/pose_solver.h"
 
 // Option reading shared by the Ceres solvers (ceres_refine, sequence_refine).

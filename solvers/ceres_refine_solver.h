@@ -6,8 +6,8 @@
 
 #include "absl/status/statusor.h"
 #include "ceres/solver.h"
-#include "core/config.h"
 #include "factors/heatmap_factor.h"
+#include "io/config.h"
 #include "solvers/ceres_options.h"
 #include "solvers/pose_solver.h"
 

@@ -12,7 +12,7 @@
 #include "absl/strings/str_cat.h"
 #include "core/imu.h"
 #include "core/status_macros.h"
-#include "core/triangulation.h"
+#include "solvers/triangulation.h"
 
 namespace orpose {
 namespace {

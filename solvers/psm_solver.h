@@ -33,7 +33,7 @@
 
 #include "Eigen/Core"
 #include "absl/status/statusor.h"
-#include "core/config.h"
+#include "io/config.h"
 #include "solvers/pose_solver.h"
 #include "solvers/psm_grid.h"
 

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "core/config.h"
+#include "io/config.h"
 #include "solvers/pose_solver.h"
 
 namespace orpose {

@@ -7,7 +7,7 @@
 #include "Eigen/Geometry"
 #include "absl/status/statusor.h"
 #include "ceres/solver.h"
-#include "core/config.h"
+#include "io/config.h"
 #include "solvers/ceres_options.h"
 #include "solvers/pose_solver.h"
 

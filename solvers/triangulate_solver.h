@@ -4,14 +4,14 @@
 #include <memory>
 
 #include "absl/status/statusor.h"
-#include "core/config.h"
+#include "io/config.h"
 #include "solvers/pose_solver.h"
 
 namespace orpose {
 
 // `triangulate`: per joint, the heatmap maximum of every view (weighted by its value) is
 // undistorted and triangulated by weighted DLT inside a view-pair consensus
-// (core/triangulation.h), so one wrong view is voted out. Confidence = the mean peak value of
+// (solvers/triangulation.h), so one wrong view is voted out. Confidence = the mean peak value of
 // the inlier views. Options:
 //   inlier_threshold_px: 25   # reprojection error for a view to join the consensus, image px
 //   min_peak_value: 0.0       # views whose peak is at most this are left out

@@ -15,7 +15,7 @@ foreach(test_source ${ORPOSE_TEST_SOURCES})
   get_filename_component(test_folder ${test_dir} NAME)
   set(target ${test_folder}_${test_name})
   add_executable(${target} ${test_source})
-  target_link_libraries(${target} PRIVATE orpose_testing orpose::solvers orpose::sim
+  target_link_libraries(${target} PRIVATE orpose_testing orpose::experiments orpose::sim
     GTest::gtest GTest::gtest_main GTest::gmock)
   target_compile_definitions(${target} PRIVATE
     ORPOSE_SHARED_DATA_DIR="${ORPOSE_ROOT}/../shared/data"

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "gtest/gtest.h"
+#include "io/skeleton_io.h"
 #include "tests/testing/scene.h"
 
 namespace orpose {

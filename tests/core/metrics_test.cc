@@ -4,6 +4,7 @@
 
 #include "Eigen/Geometry"
 #include "gtest/gtest.h"
+#include "io/skeleton_io.h"
 #include "tests/testing/scene.h"
 
 namespace orpose {

@@ -9,10 +9,11 @@
 #include <sstream>
 #include <string>
 
-#include "core/dataset.h"
 #include "core/skeleton.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "io/dataset.h"
+#include "io/skeleton_io.h"
 #include "tests/testing/scene.h"
 
 namespace orpose {

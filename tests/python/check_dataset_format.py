@@ -7,7 +7,7 @@ the files as a researcher would.
   check_dataset_format.py --dataset D.h5 [--predictions P.h5] [--pattern]
       [--projection V,F,J,U,Vpx ...]
 
---pattern additionally checks the values written by tests/core/dataset_python_test.cc
+--pattern additionally checks the values written by tests/io/dataset_python_test.cc
 (formulas repeated below). --projection checks that the documented camera model maps the
 ground truth joint J of frame F into camera V at pixel (U, Vpx), as orpose's Camera does.
 Exit status 0 when every check passes; otherwise the failed checks are printed.
@@ -116,7 +116,7 @@ def project(R, T, fx, fy, cx, cy, model, k, X):
     return np.array([fx * xd + cx, fy * yd + cy])
 
 
-# ----- The values tests/core/dataset_python_test.cc writes (keep both in step).
+# ----- The values tests/io/dataset_python_test.cc writes (keep both in step).
 
 def pattern_heatmap(f, v, j, y, x):
     return np.float32(((f * 7 + v * 5 + j * 3 + y * 2 + x) % 97) / 97.0)

@@ -1,3 +1,4 @@
+#include "io/skeleton_io.h"
 #include "sim/detector.h"
 
 #include <random>

@@ -1,3 +1,4 @@
+#include "io/skeleton_io.h"
 #include "sim/imu_model.h"
 
 #include <cmath>

@@ -7,10 +7,10 @@
 #include <string>
 #include <unistd.h>
 
-#include "core/config.h"
-#include "core/dataset.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "io/config.h"
+#include "io/dataset.h"
 #include "yaml-cpp/yaml.h"
 
 namespace orpose::sim {

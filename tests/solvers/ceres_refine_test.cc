@@ -1,3 +1,4 @@
+#include "io/skeleton_io.h"
 #include "solvers/ceres_refine_solver.h"
 
 #include <memory>

@@ -1,3 +1,4 @@
+#include "io/skeleton_io.h"
 #include "solvers/psm_solver.h"
 
 #include <cmath>
@@ -7,11 +8,11 @@
 #include <vector>
 
 #include "Eigen/Geometry"
-#include "core/config.h"
 #include "core/imu.h"
 #include "core/skeleton.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "io/config.h"
 #include "tests/testing/scene.h"
 
 namespace orpose {

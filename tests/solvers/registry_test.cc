@@ -1,6 +1,7 @@
 // Every solver of the registry, by name, on the same synthetic scene: noise-free Gaussian
 // heatmaps of a known pose seen by four cameras, with exact IMU directions.
 
+#include "io/skeleton_io.h"
 #include "solvers/registry.h"
 
 #include "core/metrics.h"

@@ -1,4 +1,4 @@
-#include "core/hdf5_util.h"
+#include "io/hdf5_util.h"
 
 #include "core/status_macros.h"
 

@@ -1,4 +1,4 @@
-#include "core/triangulation.h"
+#include "solvers/triangulation.h"
 
 #include <cmath>
 #include <limits>

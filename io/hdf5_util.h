@@ -1,7 +1,7 @@
-// HDF5 helpers shared by core/dataset.cc and core/predictions.cc (internal; not a public API).
+// HDF5 helpers shared by io/dataset.cc and io/predictions.cc (internal; not a public API).
 // Errors read "<file>: <field>: <message>".
-#ifndef ORPOSE_CORE_HDF5_UTIL_H_
-#define ORPOSE_CORE_HDF5_UTIL_H_
+#ifndef ORPOSE_IO_HDF5_UTIL_H_
+#define ORPOSE_IO_HDF5_UTIL_H_
 
 #include <hdf5.h>
 
@@ -165,4 +165,4 @@ absl::Status CreateGroup(hid_t file, const char* name, const std::string& path);
 }  // namespace hdf5
 }  // namespace orpose
 
-#endif  // ORPOSE_CORE_HDF5_UTIL_H_
+#endif  // ORPOSE_IO_HDF5_UTIL_H_

@@ -6,6 +6,7 @@
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "io/skeleton_io.h"
 #include "tests/testing/scene.h"
 
 namespace orpose {

@@ -1,4 +1,4 @@
-#include "core/dataset.h"
+#include "io/dataset.h"
 
 #include <hdf5.h>
 #include <unistd.h>
@@ -16,6 +16,7 @@
 #include "core/skeleton.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "io/skeleton_io.h"
 
 namespace orpose {
 namespace {

@@ -1,4 +1,4 @@
-#include "solvers/experiment.h"
+#include "experiments/experiment.h"
 
 #include <sys/stat.h>
 
@@ -12,12 +12,13 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
-#include "core/config.h"
-#include "core/dataset.h"
-#include "core/fusion.h"
-#include "core/predictions.h"
 #include "core/skeleton.h"
 #include "core/status_macros.h"
+#include "fusion/fusion.h"
+#include "io/config.h"
+#include "io/dataset.h"
+#include "io/predictions.h"
+#include "io/skeleton_io.h"
 #include "solvers/registry.h"
 
 namespace orpose {

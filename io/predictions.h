@@ -1,5 +1,5 @@
-#ifndef ORPOSE_CORE_PREDICTIONS_H_
-#define ORPOSE_CORE_PREDICTIONS_H_
+#ifndef ORPOSE_IO_PREDICTIONS_H_
+#define ORPOSE_IO_PREDICTIONS_H_
 
 #include <cstdint>
 #include <memory>
@@ -79,4 +79,4 @@ inline constexpr int kPredictionsFormatVersion = 1;
 
 }  // namespace orpose
 
-#endif  // ORPOSE_CORE_PREDICTIONS_H_
+#endif  // ORPOSE_IO_PREDICTIONS_H_

@@ -1,4 +1,4 @@
-#include "core/predictions.h"
+#include "io/predictions.h"
 
 #include <unistd.h>
 

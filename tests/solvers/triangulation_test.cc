@@ -1,4 +1,5 @@
-#include "core/triangulation.h"
+#include "io/skeleton_io.h"
+#include "solvers/triangulation.h"
 
 #include <cmath>
 #include <vector>

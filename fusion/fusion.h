@@ -1,5 +1,5 @@
-#ifndef ORPOSE_CORE_FUSION_H_
-#define ORPOSE_CORE_FUSION_H_
+#ifndef ORPOSE_FUSION_FUSION_H_
+#define ORPOSE_FUSION_FUSION_H_
 
 #include <string>
 #include <vector>
@@ -8,10 +8,10 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "core/camera.h"
-#include "core/config.h"
 #include "core/heatmap.h"
 #include "core/imu.h"
 #include "core/skeleton.h"
+#include "io/config.h"
 
 namespace orpose {
 
@@ -127,4 +127,4 @@ double LensValidRadius(const Camera& camera);
 
 }  // namespace orpose
 
-#endif  // ORPOSE_CORE_FUSION_H_
+#endif  // ORPOSE_FUSION_FUSION_H_

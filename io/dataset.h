@@ -1,5 +1,5 @@
-#ifndef ORPOSE_CORE_DATASET_H_
-#define ORPOSE_CORE_DATASET_H_
+#ifndef ORPOSE_IO_DATASET_H_
+#define ORPOSE_IO_DATASET_H_
 
 #include <cstdint>
 #include <memory>
@@ -69,4 +69,4 @@ class DatasetWriter {
 
 }  // namespace orpose
 
-#endif  // ORPOSE_CORE_DATASET_H_
+#endif  // ORPOSE_IO_DATASET_H_

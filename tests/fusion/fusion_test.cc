@@ -1,10 +1,11 @@
-#include "core/fusion.h"
+#include "fusion/fusion.h"
 
 #include <cmath>
 #include <random>
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "io/skeleton_io.h"
 #include "tests/testing/scene.h"
 
 namespace orpose {

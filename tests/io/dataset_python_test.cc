@@ -13,9 +13,9 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "core/dataset.h"
-#include "core/predictions.h"
 #include "gtest/gtest.h"
+#include "io/dataset.h"
+#include "io/predictions.h"
 
 namespace orpose {
 namespace {

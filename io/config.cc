@@ -1,4 +1,4 @@
-#include "core/config.h"
+#include "io/config.h"
 
 #include <unistd.h>
 

@@ -1,4 +1,4 @@
-#include "core/fusion.h"
+#include "fusion/fusion.h"
 
 #include <algorithm>
 #include <array>

@@ -1,5 +1,5 @@
-#ifndef ORPOSE_SOLVERS_EXPERIMENT_H_
-#define ORPOSE_SOLVERS_EXPERIMENT_H_
+#ifndef ORPOSE_EXPERIMENTS_EXPERIMENT_H_
+#define ORPOSE_EXPERIMENTS_EXPERIMENT_H_
 
 #include <ostream>
 #include <string>
@@ -46,4 +46,4 @@ absl::StatusOr<ExperimentResult> RunExperiment(const ExperimentRequest& request,
 
 }  // namespace orpose
 
-#endif  // ORPOSE_SOLVERS_EXPERIMENT_H_
+#endif  // ORPOSE_EXPERIMENTS_EXPERIMENT_H_

@@ -1,5 +1,5 @@
-#ifndef ORPOSE_CORE_CONFIG_H_
-#define ORPOSE_CORE_CONFIG_H_
+#ifndef ORPOSE_IO_CONFIG_H_
+#define ORPOSE_IO_CONFIG_H_
 
 #include <memory>
 #include <set>
@@ -91,4 +91,4 @@ absl::Status WriteTextFileAtomically(const std::string& path, const std::string&
 
 }  // namespace orpose
 
-#endif  // ORPOSE_CORE_CONFIG_H_
+#endif  // ORPOSE_IO_CONFIG_H_

@@ -1,4 +1,4 @@
-#include "core/predictions.h"
+#include "io/predictions.h"
 
 #include <hdf5.h>
 #include <sys/stat.h>
@@ -14,8 +14,8 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/string_view.h"
-#include "core/hdf5_util.h"
 #include "core/status_macros.h"
+#include "io/hdf5_util.h"
 
 namespace orpose {
 namespace {

@@ -1,5 +1,5 @@
-#ifndef ORPOSE_CORE_TRIANGULATION_H_
-#define ORPOSE_CORE_TRIANGULATION_H_
+#ifndef ORPOSE_SOLVERS_TRIANGULATION_H_
+#define ORPOSE_SOLVERS_TRIANGULATION_H_
 
 #include <vector>
 
@@ -49,4 +49,4 @@ std::vector<Observation2D> PeakObservations(
 
 }  // namespace orpose
 
-#endif  // ORPOSE_CORE_TRIANGULATION_H_
+#endif  // ORPOSE_SOLVERS_TRIANGULATION_H_

@@ -1,4 +1,4 @@
-#include "core/dataset.h"
+#include "io/dataset.h"
 
 #include <hdf5.h>
 #include <sys/stat.h>
@@ -14,8 +14,8 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/string_view.h"
-#include "core/hdf5_util.h"
 #include "core/status_macros.h"
+#include "io/hdf5_util.h"
 
 namespace orpose {
 namespace {
@@ -51,7 +51,7 @@ constexpr hsize_t kRowsPerChunk = 256;
 constexpr unsigned kDeflateLevel = 4;
 
 // ---------------------------------------------------------------------------------------
-// HDF5 plumbing (the shared helpers are in core/hdf5_util.h).
+// HDF5 plumbing (the shared helpers are in io/hdf5_util.h).
 
 using hdf5::ClassName;
 using hdf5::CreateGroup;
