@@ -1,25 +1,18 @@
 #ifndef ORPOSE_EXPERIMENTS_EXPERIMENT_H_
 #define ORPOSE_EXPERIMENTS_EXPERIMENT_H_
 
+#include <array>
 #include <ostream>
 #include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
 #include "core/metrics.h"
+#include "experiments/experiment_config.h"
 
 namespace orpose {
 
-// One `orpose run`: the config file, its command-line overrides, and the flags that replace
-// the config's dataset and output directory when not empty.
-struct ExperimentRequest {
-  std::string config_path;
-  std::vector<std::string> overrides;  // "a.b[1].c=value", applied in order
-  std::string dataset_path;            // replaces `dataset:` when set
-  std::string output_dir;              // replaces `outputs.dir` when set
-};
-
-// The figures of one run (also written to metrics.json).
+// The figures of one stage of a run (also written to metrics.json).
 struct StageFigures {
   std::string name;       // the stage's type, e.g. "orpsm"
   GroupTable mpjpe_mm{};  // NaN when the dataset has no ground truth

@@ -14,6 +14,7 @@
 #include "gtest/gtest.h"
 #include "io/dataset.h"
 #include "io/skeleton_io.h"
+#include "nlohmann/json.hpp"
 #include "tests/testing/scene.h"
 
 namespace orpose {
@@ -116,19 +117,29 @@ TEST_F(CliTest, RunWritesEveryOutputWithTheDocumentedKeys) {
                            "config.resolved.yaml", "solver_summary.json"}) {
     EXPECT_TRUE(fs::exists(out / name)) << name;
   }
-  const std::string json = ReadFile(out / "metrics.json");
-  for (const char* key : {"\"frames\": 6", "\"pipeline\": [\"triangulate\"]", "\"mpjpe_mm\"",
-                          "\"pa_mpjpe_mm\"", "\"pckh\"", "\"1/2\"", "\"1/6\"", "\"1/12\"",
-                          "\"time_ms_per_frame\"", "\"fusion\"", "\"total\"", "\"Mean (Six)\""}) {
-    EXPECT_THAT(json, HasSubstr(key));
+  const nlohmann::ordered_json json = nlohmann::ordered_json::parse(ReadFile(out / "metrics.json"));
+  EXPECT_EQ(json["frames"], 6);
+  EXPECT_EQ(json["pipeline"], nlohmann::ordered_json::array({"triangulate"}));
+  for (const char* key : {"frames", "pipeline", "mpjpe_mm", "pa_mpjpe_mm", "pckh",
+                          "time_ms_per_frame"}) {
+    EXPECT_TRUE(json.contains(key)) << key;
   }
+  EXPECT_EQ(json.size(), 6u);
+  for (const char* threshold : {"1/2", "1/6", "1/12"}) {
+    EXPECT_TRUE(json["pckh"].contains(threshold)) << threshold;
+    EXPECT_TRUE(json["pckh"][threshold].contains("Mean (Six)")) << threshold;
+  }
+  for (const char* key : {"fusion", "triangulate", "total"}) {
+    EXPECT_TRUE(json["time_ms_per_frame"][key].is_number()) << key;
+  }
+  // The nine groups in the paper's order.
+  std::vector<std::string> groups;
+  for (const auto& [group, value] : json["mpjpe_mm"].items()) groups.push_back(group);
+  EXPECT_THAT(groups, ::testing::ElementsAre("Hip", "Knee", "Ankle", "Shoulder", "Elbow",
+                                             "Wrist", "Mean (Six)", "Others", "Mean (All)"));
   // Noise-free heatmaps: the joints are within the quarter-pixel quantisation of the peaks
   // (a heatmap pixel is about 30 mm here), well under a centimetre.
-  const std::size_t at = json.find("\"mpjpe_mm\": {\"Hip\": ");
-  ASSERT_NE(at, std::string::npos);
-  const std::size_t mean_all = json.find("\"Mean (All)\": ", at);
-  const double mpjpe = std::stod(json.substr(mean_all + 14));
-  EXPECT_LT(mpjpe, 8.0);
+  EXPECT_LT(json["mpjpe_mm"]["Mean (All)"].get<double>(), 8.0);
   // No temporary file is left beside the outputs.
   for (const auto& entry : fs::directory_iterator(out)) {
     EXPECT_THAT(entry.path().filename().string(), ::testing::Not(HasSubstr(".tmp")));
@@ -142,7 +153,7 @@ TEST_F(CliTest, OverridesAreAppliedAndRecordedInTheResolvedConfig) {
                                       " --set pipeline[0].inlier_threshold_px=40" +
                                       " --set 'frames={start: 2, count: 3}'");
   ASSERT_EQ(result.exit_code, 0) << result.output;
-  EXPECT_THAT(ReadFile(out / "metrics.json"), HasSubstr("\"frames\": 3"));
+  EXPECT_EQ(nlohmann::json::parse(ReadFile(out / "metrics.json"))["frames"], 3);
   const std::string resolved = ReadFile(out / "config.resolved.yaml");
   EXPECT_THAT(resolved, HasSubstr("inlier_threshold_px: 40"));
 }

@@ -1,0 +1,103 @@
+#include "experiments/experiment_config.h"
+
+#include <filesystem>
+
+#include "absl/strings/str_cat.h"
+#include "core/status_macros.h"
+#include "io/config.h"
+
+namespace orpose {
+namespace {
+
+absl::Status ReadFrames(const ConfigNode& root, ExperimentConfig* config) {
+  if (!root.Has("frames")) return absl::OkStatus();
+  ORPOSE_ASSIGN_OR_RETURN(const ConfigNode frames, root.Child("frames"));
+  int start = 0, count = -1, step = 1;
+  ORPOSE_RETURN_IF_ERROR(frames.GetInRange("start", 0, 1 << 30, &start));
+  ORPOSE_RETURN_IF_ERROR(frames.GetInRange("count", -1, 1 << 30, &count));
+  ORPOSE_RETURN_IF_ERROR(frames.GetInRange("step", 1, 1 << 30, &step));
+  ORPOSE_RETURN_IF_ERROR(frames.CheckNoUnknownKeys());
+  config->frame_start = start;
+  config->frame_count = count;
+  config->frame_step = step;
+  return absl::OkStatus();
+}
+
+// The stages in order; a frame stage may not follow a sequence stage, and a sequence stage
+// needs a frame stage before it to seed it.
+absl::Status ReadPipeline(const ConfigNode& root, ExperimentConfig* config) {
+  ORPOSE_ASSIGN_OR_RETURN(const std::vector<ConfigNode> pipeline, root.ChildList("pipeline"));
+  if (pipeline.empty()) return root.Error("pipeline", "expected at least one solver stage");
+  bool seen_sequence_stage = false;
+  for (const ConfigNode& stage_config : pipeline) {
+    ORPOSE_ASSIGN_OR_RETURN(SolverStage stage, CreateSolverStage(stage_config));
+    if (stage.frame_solver != nullptr && seen_sequence_stage) {
+      return stage_config.Error(
+          "type", absl::StrCat("the frame solver '", stage.type,
+                               "' follows a sequence solver; sequence stages must come last"));
+    }
+    if (stage.sequence_solver != nullptr && config->stages.empty()) {
+      return root.Error("pipeline", absl::StrCat("the sequence solver '", stage.type,
+                                                 "' needs a frame stage before it to seed it"));
+    }
+    seen_sequence_stage = seen_sequence_stage || stage.sequence_solver != nullptr;
+    config->stages.push_back(std::move(stage));
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<ExperimentConfig> ReadExperimentConfig(const ConfigNode& root,
+                                                      const ExperimentRequest& request) {
+  ExperimentConfig config;
+  if (request.dataset_path.empty()) {
+    ORPOSE_RETURN_IF_ERROR(root.GetRequired("dataset", &config.dataset_path));
+  } else {
+    ORPOSE_RETURN_IF_ERROR(root.Get("dataset", &config.dataset_path));
+    config.dataset_path = request.dataset_path;
+  }
+  ORPOSE_RETURN_IF_ERROR(ReadFrames(root, &config));
+  ORPOSE_RETURN_IF_ERROR(root.Get("bone_lengths", &config.bone_lengths));
+  if (root.Has("fusion")) {
+    ORPOSE_ASSIGN_OR_RETURN(const ConfigNode fusion, root.Child("fusion"));
+    ORPOSE_ASSIGN_OR_RETURN(config.fusion, FusionOptions::FromConfig(fusion));
+  }
+  ORPOSE_RETURN_IF_ERROR(ReadPipeline(root, &config));
+  config.output_dir =
+      !request.output_dir.empty()
+          ? request.output_dir
+          : absl::StrCat("results/", std::filesystem::path(request.config_path).stem().string());
+  if (root.Has("outputs")) {
+    ORPOSE_ASSIGN_OR_RETURN(const ConfigNode outputs, root.Child("outputs"));
+    std::string dir;
+    ORPOSE_RETURN_IF_ERROR(outputs.Get("dir", &dir));
+    if (!dir.empty() && request.output_dir.empty()) config.output_dir = dir;
+    ORPOSE_RETURN_IF_ERROR(outputs.CheckNoUnknownKeys());
+  }
+  ORPOSE_RETURN_IF_ERROR(root.CheckNoUnknownKeys());
+  return config;
+}
+
+}  // namespace
+
+absl::StatusOr<ExperimentConfig> LoadExperimentConfig(const ExperimentRequest& request) {
+  if (!std::filesystem::exists(request.config_path)) {
+    return absl::NotFoundError(absl::StrCat(request.config_path, ": no such config file"));
+  }
+  YAML::Node document;
+  try {
+    document = YAML::LoadFile(request.config_path);
+  } catch (const YAML::Exception& e) {
+    return absl::InvalidArgumentError(absl::StrCat(request.config_path, ":", e.mark.line + 1,
+                                                   ": invalid YAML: ", e.msg));
+  }
+  for (const std::string& assignment : request.overrides) {
+    ORPOSE_RETURN_IF_ERROR(ApplyOverride(assignment, &document));
+  }
+  ORPOSE_ASSIGN_OR_RETURN(const ConfigNode root,
+                          ConfigNode::FromYaml(document, request.config_path, ""));
+  ORPOSE_ASSIGN_OR_RETURN(ExperimentConfig config, ReadExperimentConfig(root, request));
+  config.document = document;
+  return config;
+}
+
+}  // namespace orpose

@@ -1,0 +1,253 @@
+#include "experiments/run_outputs.h"
+
+#include <sys/stat.h>
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "core/status_macros.h"
+#include "io/config.h"
+#include "io/predictions.h"
+#include "nlohmann/json.hpp"
+
+namespace orpose {
+namespace {
+
+using Json = nlohmann::ordered_json;  // keys in the order written
+
+// A figure with 6 significant digits; null when it has no value (NaN, no samples).
+Json Number(double value) {
+  if (!std::isfinite(value)) return nullptr;
+  return std::stod(absl::StrFormat("%.6g", value));
+}
+
+// Keyed by the nine groups of the paper's tables.
+Json GroupTableJson(const GroupTable& table) {
+  Json json = Json::object();
+  for (std::size_t i = 0; i < kGroupColumns.size(); ++i) {
+    json[std::string(kGroupColumns[i])] = Number(table[i]);
+  }
+  return json;
+}
+
+std::string MetricsJson(const ExperimentResult& result) {
+  const StageFigures& last = result.stages.back();
+  Json pipeline = Json::array();
+  for (const StageFigures& stage : result.stages) pipeline.push_back(stage.name);
+  Json pckh = Json::object();
+  for (std::size_t t = 0; t < kPckhThresholdNames.size(); ++t) {
+    pckh[std::string(kPckhThresholdNames[t])] = GroupTableJson(result.pckh[t]);
+  }
+  Json times = Json::object();
+  times["fusion"] = Number(result.fusion_time_ms_per_frame);
+  // A stage type may appear twice in a pipeline; its time key then gets "#2", "#3", ...
+  std::map<std::string, int> seen;
+  for (const StageFigures& stage : result.stages) {
+    const int n = ++seen[stage.name];
+    times[n == 1 ? stage.name : absl::StrCat(stage.name, "#", n)] =
+        Number(stage.time_ms_per_frame);
+  }
+  times["total"] = Number(result.total_time_ms_per_frame);
+  Json json = Json::object();
+  json["frames"] = result.frames;
+  json["pipeline"] = pipeline;
+  json["mpjpe_mm"] = GroupTableJson(last.mpjpe_mm);
+  json["pa_mpjpe_mm"] = GroupTableJson(last.pa_mpjpe_mm);
+  json["pckh"] = pckh;
+  json["time_ms_per_frame"] = times;
+  return json.dump(2) + "\n";
+}
+
+// The file the run read (path, size, modification time), so that runs on different versions
+// of a regenerated dataset can be told apart.
+Json DatasetIdentity(const std::string& path, int64_t frames_in_file) {
+  struct stat info {};
+  const bool found = ::stat(path.c_str(), &info) == 0;
+  Json json = Json::object();
+  json["path"] = path;
+  json["bytes"] = found ? static_cast<int64_t>(info.st_size) : 0;
+  json["modified_unix_s"] = found ? static_cast<int64_t>(info.st_mtime) : 0;
+  json["frames_in_file"] = frames_in_file;
+  return json;
+}
+
+std::string SolverSummaryJson(const ExperimentResult& result, const std::vector<StageLog>& logs,
+                              Json dataset_identity) {
+  Json stages = Json::array();
+  for (std::size_t s = 0; s < result.stages.size(); ++s) {
+    const StageFigures& figures = result.stages[s];
+    const StageLog& log = logs[s];
+    const double solves = std::max<double>(1.0, log.solves);
+    Json terminations = Json::object();
+    for (const auto& [name, count] : log.terminations) terminations[name] = count;
+    Json stage = Json::object();
+    stage["stage"] = figures.name;
+    stage["time_ms_per_frame"] = Number(figures.time_ms_per_frame);
+    stage["failed_frames"] = figures.failed_frames;
+    stage["solves"] = log.solves;
+    stage["mean_iterations_per_solve"] = Number(log.iterations / solves);
+    stage["mean_initial_cost"] = Number(log.costed > 0 ? log.initial_cost / log.costed : NAN);
+    stage["mean_final_cost"] = Number(log.costed > 0 ? log.final_cost / log.costed : NAN);
+    stage["terminations"] = terminations;
+    stage["mpjpe_mm"] = GroupTableJson(figures.mpjpe_mm);
+    stage["pa_mpjpe_mm"] = GroupTableJson(figures.pa_mpjpe_mm);
+    stage["first_failures"] = log.first_failures;
+    stages.push_back(stage);
+  }
+  Json json = Json::object();
+  json["dataset"] = std::move(dataset_identity);
+  json["stages"] = stages;
+  return json.dump(2) + "\n";
+}
+
+std::string MarkdownRow(const std::string& label, const GroupTable& table) {
+  std::string row = absl::StrCat("| ", label, " |");
+  for (double value : table) {
+    absl::StrAppend(&row, " ", std::isfinite(value) ? absl::StrFormat("%.1f", value) : "–", " |");
+  }
+  return row + "\n";
+}
+
+std::string MarkdownHeader(const std::string& first_column) {
+  std::string header = absl::StrCat("| ", first_column, " |");
+  std::string rule = "|---|";
+  for (std::string_view column : kGroupColumns) {
+    absl::StrAppend(&header, " ", std::string(column), " |");
+    rule += "---|";
+  }
+  return absl::StrCat(header, "\n", rule, "\n");
+}
+
+std::string MetricsMarkdown(const ExperimentResult& result, const std::string& config_path,
+                            const std::string& dataset_path, const std::string& fusion_name) {
+  std::string md = absl::StrCat("# ", config_path, "\n\nDataset `", dataset_path, "`, ",
+                                result.frames, " frames, fusion `", fusion_name,
+                                "`, pipeline `");
+  std::vector<std::string> names;
+  for (const StageFigures& stage : result.stages) names.push_back(stage.name);
+  absl::StrAppend(&md, absl::StrJoin(names, " → "), "`.\n\n## MPJPE (mm)\n\n",
+                  MarkdownHeader("stage"));
+  for (const StageFigures& stage : result.stages) md += MarkdownRow(stage.name, stage.mpjpe_mm);
+  absl::StrAppend(&md, "\n## PA-MPJPE (mm)\n\n", MarkdownHeader("stage"));
+  for (const StageFigures& stage : result.stages) {
+    md += MarkdownRow(stage.name, stage.pa_mpjpe_mm);
+  }
+  absl::StrAppend(&md, "\n## PCKh (%) of the heatmaps entering the solvers\n\n",
+                  MarkdownHeader("threshold"));
+  for (std::size_t t = 0; t < kPckhThresholdNames.size(); ++t) {
+    md += MarkdownRow(absl::StrCat("@", std::string(kPckhThresholdNames[t])), result.pckh[t]);
+  }
+  absl::StrAppend(&md, "\n## Time (ms per frame)\n\n| stage | ms | failed frames |\n|---|---|---|\n",
+                  absl::StrFormat("| fusion (%s) | %.2f | 0 |\n", fusion_name,
+                                  result.fusion_time_ms_per_frame));
+  for (const StageFigures& stage : result.stages) {
+    absl::StrAppend(&md, absl::StrFormat("| %s | %.2f | %d |\n", stage.name,
+                                         stage.time_ms_per_frame, stage.failed_frames));
+  }
+  absl::StrAppend(&md, absl::StrFormat("| total | %.2f | |\n", result.total_time_ms_per_frame));
+  return md;
+}
+
+absl::Status WritePredictions(const std::string& path, const ExperimentConfig& config,
+                              const Skeleton& skeleton, const StageOutputs& outputs) {
+  std::vector<std::string> stage_names;
+  for (const SolverStage& stage : config.stages) stage_names.push_back(stage.type);
+  const std::size_t num_frames = outputs.rows.size();
+  ORPOSE_ASSIGN_OR_RETURN(std::unique_ptr<PredictionsWriter> predictions,
+                          PredictionsWriter::Create(path, skeleton.joint_names, stage_names,
+                                                    static_cast<int64_t>(num_frames)));
+  predictions->set_dataset_path(config.dataset_path);
+  for (std::size_t f = 0; f < num_frames; ++f) {
+    const int64_t row = static_cast<int64_t>(f);
+    ORPOSE_RETURN_IF_ERROR(predictions->SetFrame(row, outputs.rows[f], outputs.infos[f]));
+    if (outputs.truths[f].has_value()) {
+      ORPOSE_RETURN_IF_ERROR(predictions->SetGroundTruth(row, *outputs.truths[f]));
+    }
+    for (std::size_t s = 0; s < stage_names.size(); ++s) {
+      if (outputs.has_pose[s][f]) {  // else: left NaN, a frame the stage could not answer
+        const PoseEstimate& pose = outputs.poses[s][f];
+        ORPOSE_RETURN_IF_ERROR(
+            predictions->Set(row, static_cast<int>(s), pose.joints, pose.confidence));
+      }
+    }
+  }
+  return predictions->Close();
+}
+
+std::string ResolvedConfigYaml(const ExperimentRequest& request, const ExperimentConfig& config) {
+  YAML::Node resolved = YAML::Clone(config.document);
+  resolved["dataset"] = config.dataset_path;
+  YAML::Emitter emitter;
+  emitter << resolved;
+  const std::string overrides =
+      request.overrides.empty()
+          ? std::string()
+          : absl::StrCat(" with --set ", absl::StrJoin(request.overrides, " --set "));
+  return absl::StrCat("# ", request.config_path, overrides, "\n", emitter.c_str(), "\n");
+}
+
+}  // namespace
+
+ExperimentResult SummarizeRun(const ExperimentRequest& request, const ExperimentConfig& config,
+                              const Skeleton& skeleton, const StageOutputs& outputs) {
+  const std::size_t num_stages = config.stages.size();
+  const std::size_t num_frames = outputs.rows.size();
+  const double frames = std::max<double>(1.0, num_frames);
+  ExperimentResult result;
+  result.output_dir = config.output_dir;
+  result.frames = static_cast<long>(num_frames);
+  result.fusion_time_ms_per_frame = outputs.fusion_ms / frames;
+  result.total_time_ms_per_frame = result.fusion_time_ms_per_frame;
+  for (std::size_t s = 0; s < num_stages; ++s) {
+    PoseErrorAccumulator errors(skeleton);
+    for (std::size_t f = 0; f < num_frames; ++f) {
+      if (outputs.has_pose[num_stages - 1][f] && outputs.has_pose[s][f] &&
+          outputs.truths[f].has_value()) {
+        errors.Add(outputs.poses[s][f].joints, *outputs.truths[f]);
+      }
+    }
+    StageFigures figures;
+    figures.name = config.stages[s].type;
+    figures.mpjpe_mm = errors.Mpjpe();
+    figures.pa_mpjpe_mm = errors.PaMpjpe();
+    figures.time_ms_per_frame = outputs.logs[s].time_ms / frames;
+    figures.failed_frames = outputs.logs[s].failed_frames;
+    result.total_time_ms_per_frame += figures.time_ms_per_frame;
+    result.stages.push_back(figures);
+  }
+  result.pckh = outputs.pckh;
+  result.metrics_markdown = MetricsMarkdown(result, request.config_path, config.dataset_path,
+                                            config.fusion.TypeName());
+  return result;
+}
+
+absl::Status WriteRunOutputs(const ExperimentRequest& request, const ExperimentConfig& config,
+                             const Skeleton& skeleton, const StageOutputs& outputs,
+                             const ExperimentResult& result, int64_t frames_in_file) {
+  std::error_code error;
+  std::filesystem::create_directories(config.output_dir, error);
+  if (error) {
+    return absl::PermissionDeniedError(
+        absl::StrCat(config.output_dir, ": cannot create the output directory: ", error.message()));
+  }
+  const std::filesystem::path dir(config.output_dir);
+  ORPOSE_RETURN_IF_ERROR(
+      WritePredictions((dir / "predictions.h5").string(), config, skeleton, outputs));
+  ORPOSE_RETURN_IF_ERROR(
+      WriteTextFileAtomically((dir / "metrics.json").string(), MetricsJson(result)));
+  ORPOSE_RETURN_IF_ERROR(
+      WriteTextFileAtomically((dir / "metrics.md").string(), result.metrics_markdown));
+  ORPOSE_RETURN_IF_ERROR(WriteTextFileAtomically(
+      (dir / "solver_summary.json").string(),
+      SolverSummaryJson(result, outputs.logs, DatasetIdentity(config.dataset_path, frames_in_file))));
+  return WriteTextFileAtomically((dir / "config.resolved.yaml").string(),
+                                 ResolvedConfigYaml(request, config));
+}
+
+}  // namespace orpose
