@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "Eigen/Dense"
+#include "Eigen/Geometry"
 
 namespace orpose {
 namespace {
@@ -53,23 +54,14 @@ GroupTable GroupMean::Table() const {
 Eigen::Matrix3Xd ProcrustesAlign(const Eigen::Matrix3Xd& predicted, const Eigen::Matrix3Xd& truth) {
   CheckShape(predicted.cols() == truth.cols() && predicted.cols() > 0,
              "ProcrustesAlign needs two 3 x J matrices of the same J > 0");
-  const double n = static_cast<double>(predicted.cols());
   const Eigen::Vector3d mean_predicted = predicted.rowwise().mean();
-  const Eigen::Vector3d mean_truth = truth.rowwise().mean();
-  const Eigen::Matrix3Xd p = predicted.colwise() - mean_predicted;
-  const Eigen::Matrix3Xd t = truth.colwise() - mean_truth;
-  const double variance_predicted = p.squaredNorm() / n;
-  if (!(variance_predicted > 0.0)) {
-    return mean_truth.replicate(1, predicted.cols());
+  if (!((predicted.colwise() - mean_predicted).squaredNorm() > 0.0)) {
+    return truth.rowwise().mean().replicate(1, predicted.cols());  // no shape to align
   }
-  // Umeyama: Σ = t pᵀ / n = U D Vᵀ, R = U S Vᵀ, s = tr(D S) / σ²_p, aligned = s R p + μ_t.
-  const Eigen::Matrix3d covariance = t * p.transpose() / n;
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(covariance, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Vector3d s = Eigen::Vector3d::Ones();
-  if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0.0) s(2) = -1.0;
-  const Eigen::Matrix3d rotation = svd.matrixU() * s.asDiagonal() * svd.matrixV().transpose();
-  const double scale = svd.singularValues().dot(s) / variance_predicted;
-  return ((scale * rotation) * p).colwise() + mean_truth;
+  // Umeyama's similarity s R p + t minimising Σ |s R p_j + t − q_j|², without reflection.
+  const Eigen::Matrix4d truth_from_predicted = Eigen::umeyama(predicted, truth, true);
+  return (truth_from_predicted.topLeftCorner<3, 3>() * predicted).colwise() +
+         truth_from_predicted.topRightCorner<3, 1>();
 }
 
 PoseErrorAccumulator::PoseErrorAccumulator(const Skeleton& skeleton)
