@@ -1,13 +1,13 @@
 #include "sim/motion.h"
 
-#include <cerrno>
 #include <cmath>
-#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "Eigen/Geometry"
 #include "absl/status/status.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
@@ -27,24 +27,13 @@ absl::StatusOr<std::string> ReadWholeFile(const std::string& path) {
   return text.str();
 }
 
-std::string Stem(const std::string& path) {
-  const size_t slash = path.find_last_of('/');
-  std::string name = slash == std::string::npos ? path : path.substr(slash + 1);
-  const size_t dot = name.find_last_of('.');
-  if (dot != std::string::npos && dot > 0) name = name.substr(0, dot);
-  return name;
-}
-
 std::vector<absl::string_view> SplitWhitespace(absl::string_view line) {
   return absl::StrSplit(line, absl::ByAnyChar(" \t\r"), absl::SkipEmpty());
 }
 
+// A finite number and nothing else.
 bool ParseDouble(absl::string_view token, double* value) {
-  const std::string copy(token);
-  char* end = nullptr;
-  errno = 0;
-  *value = std::strtod(copy.c_str(), &end);
-  return end != copy.c_str() && *end == '\0' && errno != ERANGE && std::isfinite(*value);
+  return absl::SimpleAtod(token, value) && std::isfinite(*value);
 }
 
 Eigen::Vector3d ToWorld(const Eigen::Vector3d& p, const SourceUnits& units) {
@@ -358,7 +347,7 @@ absl::StatusOr<MotionClip> ParseBvh(const std::string& text, const std::string& 
 absl::StatusOr<MotionClip> LoadBvhFile(const std::string& path, const SourceUnits& units) {
   ORPOSE_ASSIGN_OR_RETURN(const std::string text, ReadWholeFile(path));
   ORPOSE_ASSIGN_OR_RETURN(MotionClip clip, ParseBvh(text, path, units));
-  clip.name = Stem(path);
+  clip.name = std::filesystem::path(path).stem().string();
   return clip;
 }
 
@@ -427,7 +416,7 @@ absl::StatusOr<MotionClip> LoadPositionTableFile(const std::string& path,
                                                  const SourceUnits& units) {
   ORPOSE_ASSIGN_OR_RETURN(const std::string text, ReadWholeFile(path));
   ORPOSE_ASSIGN_OR_RETURN(MotionClip clip, ParsePositionTable(text, path, units));
-  clip.name = Stem(path);
+  clip.name = std::filesystem::path(path).stem().string();
   return clip;
 }
 

@@ -46,8 +46,6 @@ const auto* const kRemoveTempDir = ::testing::AddGlobalTestEnvironment(new Remov
 
 std::string TempPath(const std::string& name) { return (TempDir() / name).string(); }
 
-bool FileExists(const std::string& path) { return std::filesystem::exists(path); }
-
 // Three cameras: one per distortion model, each with its own pose and intrinsics.
 std::vector<Camera> TestCameras() {
   std::vector<Camera> cameras;
@@ -341,22 +339,22 @@ TEST(DatasetTest, TemporaryFileUntilClose) {
     auto writer = DatasetWriter::Create(path, TestHeader());
     ASSERT_TRUE(writer.ok()) << writer.status();
     ASSERT_TRUE((*writer)->Append(TestFrame(0)).ok());
-    EXPECT_TRUE(FileExists(temp));
-    EXPECT_FALSE(FileExists(path));
+    EXPECT_TRUE(std::filesystem::exists(temp));
+    EXPECT_FALSE(std::filesystem::exists(path));
   }
-  EXPECT_FALSE(FileExists(temp)) << "the writer destroyed without Close() left its temp file";
-  EXPECT_FALSE(FileExists(path));
+  EXPECT_FALSE(std::filesystem::exists(temp)) << "the writer destroyed without Close() left its temp file";
+  EXPECT_FALSE(std::filesystem::exists(path));
   {
     auto writer = DatasetWriter::Create(path, TestHeader());
     ASSERT_TRUE(writer.ok()) << writer.status();
     ASSERT_TRUE((*writer)->Append(TestFrame(0)).ok());
     ASSERT_TRUE((*writer)->Close().ok());
-    EXPECT_FALSE(FileExists(temp));
-    EXPECT_TRUE(FileExists(path));
+    EXPECT_FALSE(std::filesystem::exists(temp));
+    EXPECT_TRUE(std::filesystem::exists(path));
     EXPECT_EQ((*writer)->Close().code(), absl::StatusCode::kFailedPrecondition);
     EXPECT_EQ((*writer)->Append(TestFrame(1)).code(), absl::StatusCode::kFailedPrecondition);
   }
-  EXPECT_TRUE(FileExists(path));
+  EXPECT_TRUE(std::filesystem::exists(path));
 }
 
 TEST(DatasetTest, WriterRejectsBadFramesAndHeaders) {
