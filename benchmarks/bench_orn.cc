@@ -9,14 +9,16 @@
 // the crop is the same in every iteration, so the per-view geometry
 // (undistortion of the pixel rays) is cached: BM_OrnFusionNewCrop measures the
 // cost when every frame has a new crop, as in a real sequence. Without a suffix
-// the widest SIMD the CPU has is used (AVX-512, AVX2 or scalar); *Avx2 and
-// *Scalar force the narrower kernels.
+// the vector kernels run on the widest Highway target the CPU has (AVX3, i.e.
+// AVX-512, here); *Avx2 disables the AVX3 targets, so that Highway dispatches
+// to AVX2; *Scalar runs the scalar reference loops.
 //
 //   build/bin/bench_orn
 #include <random>
 
 #include "benchmark/benchmark.h"
 #include "fusion/fusion.h"
+#include "hwy/targets.h"
 #include "io/skeleton_io.h"
 #include "tests/testing/scene.h"
 
@@ -59,20 +61,25 @@ const BenchScene& Scene(bool distorted, bool sparse) {
   return *scene;
 }
 
+// Which kernels run: Highway's choice, Highway's choice without the AVX-512
+// targets, or the scalar reference.
+enum class Kernels { kBest, kAvx2, kScalar };
+
 FusionOptions Options(FusionOptions::Type type, int stride,
-                      FusionOptions::Simd simd = FusionOptions::Simd::kAuto) {
+                      Kernels kernels = Kernels::kBest) {
   FusionOptions options;
   options.type = type;
   options.stride = stride;
-  options.simd = simd;
+  options.scalar_reference = kernels == Kernels::kScalar;
   return options;
 }
 
 void RunFusion(benchmark::State& state, FusionOptions::Type type,
                bool distorted, int stride, bool new_crop, bool sparse = false,
-               FusionOptions::Simd simd = FusionOptions::Simd::kAuto) {
+               Kernels kernels = Kernels::kBest) {
   const BenchScene& scene = Scene(distorted, sparse);
-  HeatmapFuser fuser(Options(type, stride, simd));
+  HeatmapFuser fuser(Options(type, stride, kernels));
+  hwy::DisableTargets(kernels == Kernels::kAvx2 ? HWY_AVX3 | HWY_AVX3_DL : 0);
   HeatmapStack heatmaps = scene.frame.heatmaps;
   long frame = 0;
   for (auto _ : state) {
@@ -97,6 +104,7 @@ void RunFusion(benchmark::State& state, FusionOptions::Type type,
     }
     benchmark::DoNotOptimize(heatmaps.values().data());
   }
+  hwy::DisableTargets(0);
   state.counters["views"] = heatmaps.views();
   state.counters["terms"] = 2 * scene.skeleton.num_imu_limbs();
 }
@@ -127,11 +135,11 @@ void BM_OrnCrossViewDistortedNewCropSparse(benchmark::State& state) {
 }
 void BM_OrnCrossViewSparseAvx2(benchmark::State& state) {
   RunFusion(state, FusionOptions::Type::kOrnCrossView, false, 1, false, true,
-            FusionOptions::Simd::kAvx2);
+            Kernels::kAvx2);
 }
 void BM_OrnCrossViewSparseScalar(benchmark::State& state) {
   RunFusion(state, FusionOptions::Type::kOrnCrossView, false, 1, false, true,
-            FusionOptions::Simd::kScalar);
+            Kernels::kScalar);
 }
 void BM_OrnSameViewSparse(benchmark::State& state) {
   RunFusion(state, FusionOptions::Type::kOrnSameView, false, 1, false, true);

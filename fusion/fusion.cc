@@ -8,15 +8,11 @@
 #include <limits>
 #include <utility>
 
-#if defined(__x86_64__) || defined(__i386__)
-#include <immintrin.h>
-#define ORPOSE_FUSION_HAVE_AVX2 1
-#endif
-
 #include "Eigen/Geometry"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/status_macros.h"
+#include "fusion/fusion_kernels.h"
 
 namespace orpose {
 namespace {
@@ -158,18 +154,20 @@ void Blend(const FusionOptions& options,
   }
 }
 
-// log2 to within kApproxLog2Error (a quadratic in the mantissa, no division),
-// for a sample index that is then widened by a margin covering that error.
-constexpr float kApproxLog2Error = 0.005f;
+// log2 to within kApproxLog2Error: exponent + ((q0 m + q1) m − q2) for x =
+// 2^exponent · m, m in [1, 2) (no division).
 inline float ApproxLog2(float x) {
   uint32_t bits;
   std::memcpy(&bits, &x, sizeof(bits));
   const int exponent = static_cast<int>((bits >> 23) & 0xff) - 127;
-  bits = (bits & 0x007fffffu) | 0x3f800000u;  // mantissa in [1, 2)
+  bits = (bits & 0x007fffffu) | 0x3f800000u;
   float mantissa;
   std::memcpy(&mantissa, &bits, sizeof(mantissa));
-  return exponent + (-0.34484843f * mantissa + 2.02466578f) * mantissa -
-         1.67487759f;
+  return static_cast<float>(exponent) +
+         ((fusion_internal::kLog2Quadratic[0] * mantissa +
+           fusion_internal::kLog2Quadratic[1]) *
+              mantissa -
+          fusion_internal::kLog2Quadratic[2]);
 }
 
 // The evaluation grid of one axis: 0, s, 2s, ... and the last index; for every
@@ -416,16 +414,15 @@ absl::Status FuseHeatmapsDirect(const FusionOptions& options,
 
 namespace {
 
+using fusion_internal::kNumHalfPlanes;
+using fusion_internal::SpanInputs;
+
 // Projection of camera-frame points into one target heatmap, in float, and the
 // directions of the half-planes that bound a heatmap rectangle's region in
 // undistorted normalised coordinates.
 struct TargetView {
-  std::array<float, 6> heatmap_from_distorted;  // heatmap = G (x', y', 1)
-  Distortion distortion = Distortion::kNone;
-  float k1 = 0, k2 = 0, k3 = 0, p1 = 0, p2 = 0;
+  fusion_internal::KernelView kernel;
   double valid_radius = kInfinity;
-  float valid_radius2 = std::numeric_limits<float>::infinity();
-  int width = 0, height = 0;
   // distorted normalised = D (heatmap − g).
   Eigen::Matrix2d distorted_from_heatmap = Eigen::Matrix2d::Identity();
   Eigen::Vector2d heatmap_offset = Eigen::Vector2d::Zero();
@@ -484,16 +481,17 @@ TargetView MakeTargetView(const Camera& camera,
                           const Affine2d& heatmap_from_image, int width,
                           int height) {
   TargetView view;
-  view.width = width;
-  view.height = height;
-  view.distortion = camera.distortion;
-  view.k1 = static_cast<float>(camera.k1);
-  view.k2 = static_cast<float>(camera.k2);
-  view.k3 = static_cast<float>(camera.k3);
-  view.p1 = static_cast<float>(camera.p1);
-  view.p2 = static_cast<float>(camera.p2);
+  fusion_internal::KernelView& kernel = view.kernel;
+  kernel.width = width;
+  kernel.height = height;
+  kernel.distortion = camera.distortion;
+  kernel.k1 = static_cast<float>(camera.k1);
+  kernel.k2 = static_cast<float>(camera.k2);
+  kernel.k3 = static_cast<float>(camera.k3);
+  kernel.p1 = static_cast<float>(camera.p1);
+  kernel.p2 = static_cast<float>(camera.p2);
   view.valid_radius = LensValidRadius(camera);
-  view.valid_radius2 =
+  kernel.valid_radius2 =
       std::isfinite(view.valid_radius)
           ? static_cast<float>(view.valid_radius * view.valid_radius)
           : std::numeric_limits<float>::infinity();
@@ -504,7 +502,7 @@ TargetView MakeTargetView(const Camera& camera,
   g.col(0) = a.col(0) * camera.fx;
   g.col(1) = a.col(1) * camera.fy;
   g.col(2) = a * Eigen::Vector2d(camera.cx, camera.cy) + offset;
-  view.heatmap_from_distorted = {
+  kernel.heatmap_from_distorted = {
       static_cast<float>(g(0, 0)), static_cast<float>(g(0, 1)),
       static_cast<float>(g(0, 2)), static_cast<float>(g(1, 0)),
       static_cast<float>(g(1, 1)), static_cast<float>(g(1, 2))};
@@ -544,9 +542,10 @@ TargetView MakeTargetView(const Camera& camera,
 // boundary points per edge, plus a margin for the curvature between them; if
 // the boundary leaves the lens model's valid radius, the valid disk bounds the
 // region instead (every sample checks the radius).
-std::array<float, 4> RegionOffsets(const Camera& camera, const TargetView& view,
-                                   double x0, double y0, double x1, double y1,
-                                   int samples_per_edge) {
+using RegionOffsets = std::array<float, kNumHalfPlanes>;
+RegionOffsets BoxRegionOffsets(const Camera& camera, const TargetView& view,
+                               double x0, double y0, double x1, double y1,
+                               int samples_per_edge) {
   const std::array<Eigen::Vector2d, 4> corners = {
       view.distorted_from_heatmap *
           (Eigen::Vector2d(x0, y0) - view.heatmap_offset),
@@ -595,18 +594,19 @@ std::array<float, 4> RegionOffsets(const Camera& camera, const TargetView& view,
           static_cast<float>(offsets[2]), static_cast<float>(offsets[3])};
 }
 
-// Samples one ray's interval [k0, k1] and returns the maximum, including 0 when
-// any sample of the K is outside the map or does not project.
+// The scalar reference of the vector kernels (fusion_kernels.h): the maximum of
+// the samples k0..k1 of one ray (−inf when k0 > k1); a sample outside the map
+// or that does not project is 0.
 template <Distortion kDistortion>
-inline float SampleRay(const TargetView& view, const float* padded_map,
-                       const float* depths, int k0, int k1, bool some_outside,
-                       float ax, float ay, float az, float bx, float by,
+float SampleSpanScalar(const fusion_internal::KernelView& view,
+                       const float* padded_map, const float* depths, int k0,
+                       int k1, float ax, float ay, float az, float bx, float by,
                        float bz) {
   const std::array<float, 6>& g = view.heatmap_from_distorted;
   const float max_x = static_cast<float>(view.width),
               max_y = static_cast<float>(view.height);
   const int stride = view.width + 2;
-  float best = some_outside ? 0.0f : -std::numeric_limits<float>::infinity();
+  float best = -std::numeric_limits<float>::infinity();
   for (int k = k0; k <= k1; ++k) {
     const float d = depths[k];
     const float mz = az + d * bz;
@@ -657,557 +657,75 @@ inline float SampleRay(const TargetView& view, const float* padded_map,
   return best;
 }
 
-#ifdef ORPOSE_FUSION_HAVE_AVX2
-// The same as SampleRay, eight depths at a time (AVX2 gathers for the bilinear
-// corners). `depths` must be readable up to index k1 + 7.
-template <Distortion kDistortion>
-__attribute__((target("avx2"))) float SampleRayAvx2(
-    const TargetView& view, const float* padded_map, const float* depths,
-    int k0, int k1, bool some_outside, float ax, float ay, float az, float bx,
-    float by, float bz) {
-  const std::array<float, 6>& g = view.heatmap_from_distorted;
-  const int stride = view.width + 2;
-  const __m256 vax = _mm256_set1_ps(ax), vay = _mm256_set1_ps(ay),
-               vaz = _mm256_set1_ps(az);
-  const __m256 vbx = _mm256_set1_ps(bx), vby = _mm256_set1_ps(by),
-               vbz = _mm256_set1_ps(bz);
-  const __m256 min_depth =
-      _mm256_set1_ps(static_cast<float>(Camera::kMinDepthMm));
-  const __m256 one = _mm256_set1_ps(1.0f), minus_one = _mm256_set1_ps(-1.0f);
-  const __m256 max_x = _mm256_set1_ps(static_cast<float>(view.width));
-  const __m256 max_y = _mm256_set1_ps(static_cast<float>(view.height));
-  const __m256 g0 = _mm256_set1_ps(g[0]), g1 = _mm256_set1_ps(g[1]),
-               g2 = _mm256_set1_ps(g[2]);
-  const __m256 g3 = _mm256_set1_ps(g[3]), g4 = _mm256_set1_ps(g[4]),
-               g5 = _mm256_set1_ps(g[5]);
-  const __m256 minus_infinity =
-      _mm256_set1_ps(-std::numeric_limits<float>::infinity());
-  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  const __m256i vstride = _mm256_set1_epi32(stride);
-  __m256 best = minus_infinity;
-  for (int k = k0; k <= k1; k += 8) {
-    const __m256 in_range = _mm256_castsi256_ps(_mm256_cmpgt_epi32(
-        _mm256_set1_epi32(k1 - k + 1), lane));  // k + lane <= k1
-    const __m256 d = _mm256_loadu_ps(depths + k);
-    const __m256 mz = _mm256_add_ps(vaz, _mm256_mul_ps(d, vbz));
-    __m256 ok = _mm256_cmp_ps(mz, min_depth, _CMP_GE_OQ);
-    const __m256 inv_z = _mm256_div_ps(one, mz);
-    __m256 x = _mm256_mul_ps(_mm256_add_ps(vax, _mm256_mul_ps(d, vbx)), inv_z);
-    __m256 y = _mm256_mul_ps(_mm256_add_ps(vay, _mm256_mul_ps(d, vby)), inv_z);
-    if constexpr (kDistortion != Distortion::kNone) {
-      const __m256 r2 = _mm256_add_ps(_mm256_mul_ps(x, x), _mm256_mul_ps(y, y));
-      ok = _mm256_and_ps(
-          ok,
-          _mm256_cmp_ps(r2, _mm256_set1_ps(view.valid_radius2), _CMP_LE_OQ));
-      const __m256 radial = _mm256_add_ps(
-          one,
-          _mm256_mul_ps(
-              r2,
-              _mm256_add_ps(
-                  _mm256_set1_ps(view.k1),
-                  _mm256_mul_ps(
-                      r2, _mm256_add_ps(
-                              _mm256_set1_ps(view.k2),
-                              _mm256_mul_ps(r2, _mm256_set1_ps(view.k3)))))));
-      const __m256 p1 = _mm256_set1_ps(view.p1), p2 = _mm256_set1_ps(view.p2);
-      const __m256 two = _mm256_set1_ps(2.0f);
-      __m256 xd, yd;
-      if constexpr (kDistortion == Distortion::kOpenCv) {
-        const __m256 xy = _mm256_mul_ps(x, y);
-        xd = _mm256_add_ps(
-            _mm256_add_ps(_mm256_mul_ps(x, radial),
-                          _mm256_mul_ps(_mm256_mul_ps(two, p1), xy)),
-            _mm256_mul_ps(
-                p2,
-                _mm256_add_ps(r2, _mm256_mul_ps(two, _mm256_mul_ps(x, x)))));
-        yd = _mm256_add_ps(
-            _mm256_add_ps(
-                _mm256_mul_ps(y, radial),
-                _mm256_mul_ps(
-                    p1, _mm256_add_ps(
-                            r2, _mm256_mul_ps(two, _mm256_mul_ps(y, y))))),
-            _mm256_mul_ps(_mm256_mul_ps(two, p2), xy));
-      } else {
-        const __m256 tangential =
-            _mm256_add_ps(_mm256_mul_ps(p1, y), _mm256_mul_ps(p2, x));
-        const __m256 factor = _mm256_add_ps(radial, tangential);
-        xd = _mm256_add_ps(_mm256_mul_ps(x, factor), _mm256_mul_ps(p2, r2));
-        yd = _mm256_add_ps(_mm256_mul_ps(y, factor), _mm256_mul_ps(p1, r2));
-      }
-      x = xd;
-      y = yd;
-    }
-    const __m256 hx = _mm256_add_ps(
-        _mm256_add_ps(_mm256_mul_ps(g0, x), _mm256_mul_ps(g1, y)), g2);
-    const __m256 hy = _mm256_add_ps(
-        _mm256_add_ps(_mm256_mul_ps(g3, x), _mm256_mul_ps(g4, y)), g5);
-    ok = _mm256_and_ps(ok,
-                       _mm256_and_ps(_mm256_cmp_ps(hx, minus_one, _CMP_GT_OQ),
-                                     _mm256_cmp_ps(hx, max_x, _CMP_LT_OQ)));
-    ok = _mm256_and_ps(ok,
-                       _mm256_and_ps(_mm256_cmp_ps(hy, minus_one, _CMP_GT_OQ),
-                                     _mm256_cmp_ps(hy, max_y, _CMP_LT_OQ)));
-    // Padded coordinates (> 0 where ok, so truncation is floor); 0 elsewhere (a
-    // safe index).
-    const __m256 px = _mm256_and_ps(ok, _mm256_add_ps(hx, one));
-    const __m256 py = _mm256_and_ps(ok, _mm256_add_ps(hy, one));
-    const __m256i ix = _mm256_cvttps_epi32(px), iy = _mm256_cvttps_epi32(py);
-    const __m256 wx = _mm256_sub_ps(px, _mm256_cvtepi32_ps(ix));
-    const __m256 wy = _mm256_sub_ps(py, _mm256_cvtepi32_ps(iy));
-    const __m256i index = _mm256_add_epi32(_mm256_mullo_epi32(iy, vstride), ix);
-    const __m256 v00 = _mm256_i32gather_ps(padded_map, index, 4);
-    const __m256 v01 = _mm256_i32gather_ps(padded_map + 1, index, 4);
-    const __m256 v10 = _mm256_i32gather_ps(padded_map + stride, index, 4);
-    const __m256 v11 = _mm256_i32gather_ps(padded_map + stride + 1, index, 4);
-    const __m256 top =
-        _mm256_add_ps(v00, _mm256_mul_ps(wx, _mm256_sub_ps(v01, v00)));
-    const __m256 bottom =
-        _mm256_add_ps(v10, _mm256_mul_ps(wx, _mm256_sub_ps(v11, v10)));
-    __m256 value =
-        _mm256_add_ps(top, _mm256_mul_ps(wy, _mm256_sub_ps(bottom, top)));
-    value = _mm256_and_ps(ok, value);  // outside: 0
-    value =
-        _mm256_blendv_ps(minus_infinity, value, in_range);  // past k1: ignored
-    best = _mm256_max_ps(best, value);
-  }
-  __m128 half =
-      _mm_max_ps(_mm256_castps256_ps128(best), _mm256_extractf128_ps(best, 1));
-  half = _mm_max_ps(half, _mm_movehl_ps(half, half));
-  half = _mm_max_ss(half, _mm_shuffle_ps(half, half, 1));
-  const float result = _mm_cvtss_f32(half);
-  return some_outside ? std::max(result, 0.0f) : result;
-}
-
-// GCC 12's own AVX-512 intrinsics (_mm512_undefined_* inside the conversions)
-// trip these.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wuninitialized"
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-// The same, sixteen depths at a time (AVX-512F). `depths` must be readable up
-// to k1 + 15.
-template <Distortion kDistortion>
-__attribute__((target("avx512f"))) float SampleRayAvx512(
-    const TargetView& view, const float* padded_map, const float* depths,
-    int k0, int k1, bool some_outside, float ax, float ay, float az, float bx,
-    float by, float bz) {
-  const std::array<float, 6>& g = view.heatmap_from_distorted;
-  const int stride = view.width + 2;
-  const __m512 vax = _mm512_set1_ps(ax), vay = _mm512_set1_ps(ay),
-               vaz = _mm512_set1_ps(az);
-  const __m512 vbx = _mm512_set1_ps(bx), vby = _mm512_set1_ps(by),
-               vbz = _mm512_set1_ps(bz);
-  const __m512 min_depth =
-      _mm512_set1_ps(static_cast<float>(Camera::kMinDepthMm));
-  const __m512 one = _mm512_set1_ps(1.0f), minus_one = _mm512_set1_ps(-1.0f);
-  const __m512 max_x = _mm512_set1_ps(static_cast<float>(view.width));
-  const __m512 max_y = _mm512_set1_ps(static_cast<float>(view.height));
-  const __m512 g0 = _mm512_set1_ps(g[0]), g1 = _mm512_set1_ps(g[1]),
-               g2 = _mm512_set1_ps(g[2]);
-  const __m512 g3 = _mm512_set1_ps(g[3]), g4 = _mm512_set1_ps(g[4]),
-               g5 = _mm512_set1_ps(g[5]);
-  const __m512i vstride = _mm512_set1_epi32(stride);
-  const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20,
-                                         22, 24, 26, 28, 30);
-  const __m512i odd = _mm512_setr_epi32(1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21,
-                                        23, 25, 27, 29, 31);
-  __m512 best = _mm512_set1_ps(-std::numeric_limits<float>::infinity());
-  for (int k = k0; k <= k1; k += 16) {
-    const int count = std::min(16, k1 - k + 1);
-    const __mmask16 in_range = static_cast<__mmask16>((1u << count) - 1u);
-    const __m512 d = _mm512_loadu_ps(depths + k);
-    const __m512 mz = _mm512_add_ps(vaz, _mm512_mul_ps(d, vbz));
-    __mmask16 ok = _mm512_cmp_ps_mask(mz, min_depth, _CMP_GE_OQ);
-    const __m512 inv_z = _mm512_div_ps(one, mz);
-    __m512 x = _mm512_mul_ps(_mm512_add_ps(vax, _mm512_mul_ps(d, vbx)), inv_z);
-    __m512 y = _mm512_mul_ps(_mm512_add_ps(vay, _mm512_mul_ps(d, vby)), inv_z);
-    if constexpr (kDistortion != Distortion::kNone) {
-      const __m512 r2 = _mm512_add_ps(_mm512_mul_ps(x, x), _mm512_mul_ps(y, y));
-      ok &= _mm512_cmp_ps_mask(r2, _mm512_set1_ps(view.valid_radius2),
-                               _CMP_LE_OQ);
-      const __m512 radial = _mm512_add_ps(
-          one,
-          _mm512_mul_ps(
-              r2,
-              _mm512_add_ps(
-                  _mm512_set1_ps(view.k1),
-                  _mm512_mul_ps(
-                      r2, _mm512_add_ps(
-                              _mm512_set1_ps(view.k2),
-                              _mm512_mul_ps(r2, _mm512_set1_ps(view.k3)))))));
-      const __m512 p1 = _mm512_set1_ps(view.p1), p2 = _mm512_set1_ps(view.p2);
-      const __m512 two = _mm512_set1_ps(2.0f);
-      __m512 xd, yd;
-      if constexpr (kDistortion == Distortion::kOpenCv) {
-        const __m512 xy = _mm512_mul_ps(x, y);
-        xd = _mm512_add_ps(
-            _mm512_add_ps(_mm512_mul_ps(x, radial),
-                          _mm512_mul_ps(_mm512_mul_ps(two, p1), xy)),
-            _mm512_mul_ps(
-                p2,
-                _mm512_add_ps(r2, _mm512_mul_ps(two, _mm512_mul_ps(x, x)))));
-        yd = _mm512_add_ps(
-            _mm512_add_ps(
-                _mm512_mul_ps(y, radial),
-                _mm512_mul_ps(
-                    p1, _mm512_add_ps(
-                            r2, _mm512_mul_ps(two, _mm512_mul_ps(y, y))))),
-            _mm512_mul_ps(_mm512_mul_ps(two, p2), xy));
-      } else {
-        const __m512 tangential =
-            _mm512_add_ps(_mm512_mul_ps(p1, y), _mm512_mul_ps(p2, x));
-        const __m512 factor = _mm512_add_ps(radial, tangential);
-        xd = _mm512_add_ps(_mm512_mul_ps(x, factor), _mm512_mul_ps(p2, r2));
-        yd = _mm512_add_ps(_mm512_mul_ps(y, factor), _mm512_mul_ps(p1, r2));
-      }
-      x = xd;
-      y = yd;
-    }
-    const __m512 hx = _mm512_add_ps(
-        _mm512_add_ps(_mm512_mul_ps(g0, x), _mm512_mul_ps(g1, y)), g2);
-    const __m512 hy = _mm512_add_ps(
-        _mm512_add_ps(_mm512_mul_ps(g3, x), _mm512_mul_ps(g4, y)), g5);
-    ok &= _mm512_cmp_ps_mask(hx, minus_one, _CMP_GT_OQ) &
-          _mm512_cmp_ps_mask(hx, max_x, _CMP_LT_OQ) &
-          _mm512_cmp_ps_mask(hy, minus_one, _CMP_GT_OQ) &
-          _mm512_cmp_ps_mask(hy, max_y, _CMP_LT_OQ);
-    ok &= in_range;
-    const __m512 px = _mm512_maskz_add_ps(ok, hx, one);
-    const __m512 py = _mm512_maskz_add_ps(ok, hy, one);
-    const __m512i ix = _mm512_cvttps_epi32(px), iy = _mm512_cvttps_epi32(py);
-    const __m512 wx = _mm512_sub_ps(px, _mm512_cvtepi32_ps(ix));
-    const __m512 wy = _mm512_sub_ps(py, _mm512_cvtepi32_ps(iy));
-    const __m512i index = _mm512_add_epi32(_mm512_mullo_epi32(iy, vstride), ix);
-    // Each corner pair (left, right) is 8 contiguous bytes: gather it as one
-    // double, then split the pairs into left and right corners with two
-    // permutes.
-    const __m256i index_lo = _mm512_castsi512_si256(index);
-    const __m256i index_hi = _mm512_extracti64x4_epi64(index, 1);
-    const __mmask8 ok_lo = static_cast<__mmask8>(ok);
-    const __mmask8 ok_hi = static_cast<__mmask8>(ok >> 8);
-    const __m512d zero_pd = _mm512_setzero_pd();
-    const __m512 top_lo = _mm512_castpd_ps(
-        _mm512_mask_i32gather_pd(zero_pd, ok_lo, index_lo, padded_map, 4));
-    const __m512 top_hi = _mm512_castpd_ps(
-        _mm512_mask_i32gather_pd(zero_pd, ok_hi, index_hi, padded_map, 4));
-    const __m512 bottom_lo = _mm512_castpd_ps(_mm512_mask_i32gather_pd(
-        zero_pd, ok_lo, index_lo, padded_map + stride, 4));
-    const __m512 bottom_hi = _mm512_castpd_ps(_mm512_mask_i32gather_pd(
-        zero_pd, ok_hi, index_hi, padded_map + stride, 4));
-    const __m512 v00 = _mm512_permutex2var_ps(top_lo, even, top_hi);
-    const __m512 v01 = _mm512_permutex2var_ps(top_lo, odd, top_hi);
-    const __m512 v10 = _mm512_permutex2var_ps(bottom_lo, even, bottom_hi);
-    const __m512 v11 = _mm512_permutex2var_ps(bottom_lo, odd, bottom_hi);
-    const __m512 top =
-        _mm512_add_ps(v00, _mm512_mul_ps(wx, _mm512_sub_ps(v01, v00)));
-    const __m512 bottom =
-        _mm512_add_ps(v10, _mm512_mul_ps(wx, _mm512_sub_ps(v11, v10)));
-    const __m512 value = _mm512_maskz_add_ps(
-        ok, top, _mm512_mul_ps(wy, _mm512_sub_ps(bottom, top)));
-    // In range: the value (0 where not ok); past k1: ignored.
-    best = _mm512_mask_max_ps(best, in_range, best, value);
-  }
-  const float result = _mm512_reduce_max_ps(best);
-  return some_outside ? std::max(result, 0.0f) : result;
-}
-#pragma GCC diagnostic pop
-#endif
-
-using RayKernel = float (*)(const TargetView&, const float*, const float*, int,
-                            int, bool, float, float, float, float, float,
-                            float);
-
-RayKernel SelectKernel(Distortion distortion, FusionOptions::Simd simd) {
-#ifdef ORPOSE_FUSION_HAVE_AVX2
-  using Simd = FusionOptions::Simd;
-  static const bool has_avx512 = __builtin_cpu_supports("avx512f");
-  if (has_avx512 && (simd == Simd::kAuto || simd == Simd::kAvx512)) {
-    switch (distortion) {
-      case Distortion::kNone:
-        return &SampleRayAvx512<Distortion::kNone>;
-      case Distortion::kOpenCv:
-        return &SampleRayAvx512<Distortion::kOpenCv>;
-      case Distortion::kH36m:
-        return &SampleRayAvx512<Distortion::kH36m>;
-    }
-  }
-  static const bool has_avx2 = __builtin_cpu_supports("avx2");
-  if (has_avx2 && simd != Simd::kScalar) {
-    switch (distortion) {
-      case Distortion::kNone:
-        return &SampleRayAvx2<Distortion::kNone>;
-      case Distortion::kOpenCv:
-        return &SampleRayAvx2<Distortion::kOpenCv>;
-      case Distortion::kH36m:
-        return &SampleRayAvx2<Distortion::kH36m>;
-    }
-  }
-#endif
-  switch (distortion) {
-    case Distortion::kNone:
-      return &SampleRay<Distortion::kNone>;
-    case Distortion::kOpenCv:
-      return &SampleRay<Distortion::kOpenCv>;
-    case Distortion::kH36m:
-      return &SampleRay<Distortion::kH36m>;
-  }
-  return &SampleRay<Distortion::kNone>;
-}
-
-// Without contraction into fused multiply-adds (which AVX-512 has), so that
-// every variant of RaySpans performs the same IEEE float operations as the
-// scalar one and gives the same spans (as the scalar code before them did).
-#pragma GCC push_options
-#pragma GCC optimize("fp-contract=off")
-
-// The inputs of RaySpans for one ray: per (term, box) entry, as structure of
-// arrays, a_z − 1 mm, c_i and β_i = c_i a_z − n_i·a_xy; per ray n_i·b_xy and
-// b_z.
-struct SpanInputs {
-  const float* az1;
-  std::array<const float*, 4> c, beta;
-  std::array<float, 4> normal_dot_b;
-  float bz, depth_min, depth_max, log2_depth_min, index_per_log2, index_error;
-  float last_index;  // K − 1
-};
-
-// The sample span [k0, k1] of every entry of one ray (k0 > k1: no sample can
-// be non-zero). Each constraint d·α ≤ β (α = n·b_xy − c b_z) lowers hi
-// (α > 0) or raises lo (α < 0); α = 0 with β < 0 admits no depth. [lo, hi]
-// becomes sample indices through the approximate log, widened by its error
-// bound and rounded outwards.
-void RaySpans(const SpanInputs& in, int num_entries, int* __restrict k0,
-              int* __restrict k1) {
-  const float bz = in.bz;
-  const float* __restrict az1 = in.az1;
-  const float* __restrict c0 = in.c[0];
-  const float* __restrict c1 = in.c[1];
-  const float* __restrict c2 = in.c[2];
-  const float* __restrict c3 = in.c[3];
-  const float* __restrict beta0 = in.beta[0];
-  const float* __restrict beta1 = in.beta[1];
-  const float* __restrict beta2 = in.beta[2];
-  const float* __restrict beta3 = in.beta[3];
-  const float nb0 = in.normal_dot_b[0], nb1 = in.normal_dot_b[1],
-              nb2 = in.normal_dot_b[2], nb3 = in.normal_dot_b[3];
+// The scalar reference of fusion_internal::RaySpans: the sample span [k0, k1]
+// of every entry of one ray (k0 > k1: no sample can be non-zero). Each
+// constraint d·α ≤ β (α = n·b_xy − c b_z) lowers h (α > 0) or raises l
+// (α < 0); α = 0 with β < 0 admits no depth. The samples whose index is in
+// [index(l) − e, index(h) + e], e the error bound of the approximate log, are
+// the span.
+void RaySpansScalar(const SpanInputs& in, int num_entries, int* k0, int* k1) {
   for (int n = 0; n < num_entries; ++n) {
     float l = in.depth_min, h = in.depth_max;
     bool none = false;
     const auto apply = [&](float alpha, float beta) {
       const float ratio = beta / alpha;
-      h = alpha > 0.0f ? (ratio < h ? ratio : h) : h;
-      l = alpha < 0.0f ? (l < ratio ? ratio : l) : l;
-      none = none | ((alpha == 0.0f) & (beta < 0.0f));
+      h = alpha > 0.0f && ratio < h ? ratio : h;
+      l = alpha < 0.0f && l < ratio ? ratio : l;
+      none = none || (alpha == 0.0f && beta < 0.0f);
     };
-    apply(-bz, az1[n]);
-    apply(nb0 - c0[n] * bz, beta0[n]);
-    apply(nb1 - c1[n] * bz, beta1[n]);
-    apply(nb2 - c2[n] * bz, beta2[n]);
-    apply(nb3 - c3[n] * bz, beta3[n]);
+    apply(-in.bz, in.az1[n]);
+    for (int i = 0; i < kNumHalfPlanes; ++i)
+      apply(in.normal_dot_b[i] - in.c[i][n] * in.bz, in.beta[i][n]);
     const float first =
-        std::floor((ApproxLog2(l) - in.log2_depth_min) * in.index_per_log2 -
-                   in.index_error);
-    const float last =
-        std::ceil((ApproxLog2(h) - in.log2_depth_min) * in.index_per_log2 +
+        std::ceil((ApproxLog2(l) - in.log2_depth_min) * in.index_per_log2 -
                   in.index_error);
+    const float last =
+        std::floor((ApproxLog2(h) - in.log2_depth_min) * in.index_per_log2 +
+                   in.index_error);
     // Clamped in float: exact, the bounds are integers below 2^24.
     const float first_clamped = first > 0.0f ? first : 0.0f;
     const float last_clamped = last < in.last_index ? last : in.last_index;
-    const bool empty = none | !(l <= h);
+    const bool empty = none || !(l <= h);
     k0[n] = empty ? 1 : static_cast<int>(first_clamped);
     k1[n] = empty ? 0 : static_cast<int>(last_clamped);
   }
 }
 
-#ifdef ORPOSE_FUSION_HAVE_AVX2
-// ApproxLog2, lane by lane.
-__attribute__((target("avx2"), always_inline)) inline __m256 ApproxLog2Avx2(
-    __m256 x) {
-  const __m256i bits = _mm256_castps_si256(x);
-  const __m256i exponent = _mm256_sub_epi32(
-      _mm256_and_si256(_mm256_srli_epi32(bits, 23), _mm256_set1_epi32(0xff)),
-      _mm256_set1_epi32(127));
-  const __m256 mantissa = _mm256_castsi256_ps(
-      _mm256_or_si256(_mm256_and_si256(bits, _mm256_set1_epi32(0x007fffff)),
-                      _mm256_set1_epi32(0x3f800000)));
-  const __m256 quadratic = _mm256_sub_ps(
-      _mm256_mul_ps(
-          _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(-0.34484843f), mantissa),
-                        _mm256_set1_ps(2.02466578f)),
-          mantissa),
-      _mm256_set1_ps(1.67487759f));
-  return _mm256_add_ps(_mm256_cvtepi32_ps(exponent), quadratic);
-}
-
-// The same, eight entries at a time with AVX2 intrinsics, operation for
-// operation.
-__attribute__((target("avx2"))) void RaySpansAvx2(const SpanInputs& in,
-                                                  int num_entries, int* k0,
-                                                  int* k1) {
-  const __m256 zero = _mm256_setzero_ps();
-  const __m256 bz = _mm256_set1_ps(in.bz), minus_bz = _mm256_set1_ps(-in.bz);
-  const __m256 normal_dot_b[4] = {
-      _mm256_set1_ps(in.normal_dot_b[0]), _mm256_set1_ps(in.normal_dot_b[1]),
-      _mm256_set1_ps(in.normal_dot_b[2]), _mm256_set1_ps(in.normal_dot_b[3])};
-  const __m256 log2_depth_min = _mm256_set1_ps(in.log2_depth_min);
-  const __m256 index_per_log2 = _mm256_set1_ps(in.index_per_log2);
-  const __m256 index_error = _mm256_set1_ps(in.index_error);
-  const __m256 last_index = _mm256_set1_ps(in.last_index);
-  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  for (int n = 0; n < num_entries; n += 8) {
-    const __m256i lanes =
-        _mm256_cmpgt_epi32(_mm256_set1_epi32(num_entries - n), lane);
-    __m256 l = _mm256_set1_ps(in.depth_min), h = _mm256_set1_ps(in.depth_max);
-    __m256 none = zero;
-    const auto apply = [&](__m256 alpha, __m256 beta)
-        __attribute__((target("avx2"))) {
-      const __m256 ratio = _mm256_div_ps(beta, alpha);
-      h = _mm256_blendv_ps(h, ratio,
-                           _mm256_and_ps(_mm256_cmp_ps(alpha, zero, _CMP_GT_OQ),
-                                         _mm256_cmp_ps(ratio, h, _CMP_LT_OQ)));
-      l = _mm256_blendv_ps(l, ratio,
-                           _mm256_and_ps(_mm256_cmp_ps(alpha, zero, _CMP_LT_OQ),
-                                         _mm256_cmp_ps(l, ratio, _CMP_LT_OQ)));
-      none = _mm256_or_ps(none,
-                          _mm256_and_ps(_mm256_cmp_ps(alpha, zero, _CMP_EQ_OQ),
-                                        _mm256_cmp_ps(beta, zero, _CMP_LT_OQ)));
-    };
-    apply(minus_bz, _mm256_maskload_ps(in.az1 + n, lanes));
-    for (int i = 0; i < 4; ++i) {
-      apply(_mm256_sub_ps(
-                normal_dot_b[i],
-                _mm256_mul_ps(_mm256_maskload_ps(in.c[i] + n, lanes), bz)),
-            _mm256_maskload_ps(in.beta[i] + n, lanes));
+// The scalar reference of fusion_internal::SampleRay: per term, the maximum of
+// its entries' spans.
+template <Distortion kDistortion>
+void SampleRayScalarOf(const fusion_internal::KernelView& view,
+                       const float* maps, const float* depths,
+                       const fusion_internal::RayTerms& terms, const int* k0,
+                       const int* k1, float bx, float by, float bz,
+                       float* best) {
+  for (int t = 0; t < terms.num_terms; ++t) {
+    best[t] = -std::numeric_limits<float>::infinity();
+    for (int n = terms.entry_begin[t]; n < terms.entry_begin[t + 1]; ++n) {
+      if (k0[n] > k1[n]) continue;
+      best[t] = std::max(
+          best[t], SampleSpanScalar<kDistortion>(
+                       view, maps + terms.map_offset[t], depths, k0[n], k1[n],
+                       terms.ax[t], terms.ay[t], terms.az[t], bx, by, bz));
     }
-    const __m256 first = _mm256_round_ps(
-        _mm256_sub_ps(
-            _mm256_mul_ps(_mm256_sub_ps(ApproxLog2Avx2(l), log2_depth_min),
-                          index_per_log2),
-            index_error),
-        _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
-    const __m256 last = _mm256_round_ps(
-        _mm256_add_ps(
-            _mm256_mul_ps(_mm256_sub_ps(ApproxLog2Avx2(h), log2_depth_min),
-                          index_per_log2),
-            index_error),
-        _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC);
-    const __m256 first_clamped =
-        _mm256_blendv_ps(zero, first, _mm256_cmp_ps(first, zero, _CMP_GT_OQ));
-    const __m256 last_clamped = _mm256_blendv_ps(
-        last_index, last, _mm256_cmp_ps(last, last_index, _CMP_LT_OQ));
-    const __m256i empty = _mm256_castps_si256(
-        _mm256_or_ps(none, _mm256_cmp_ps(l, h, _CMP_NLE_UQ)));
-    const __m256i i0 = _mm256_blendv_epi8(_mm256_cvttps_epi32(first_clamped),
-                                          _mm256_set1_epi32(1), empty);
-    const __m256i i1 = _mm256_blendv_epi8(_mm256_cvttps_epi32(last_clamped),
-                                          _mm256_setzero_si256(), empty);
-    _mm256_maskstore_epi32(k0 + n, lanes, i0);
-    _mm256_maskstore_epi32(k1 + n, lanes, i1);
   }
 }
 
-// GCC 12's AVX-512 intrinsics trip these (see SampleRayAvx512).
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wuninitialized"
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-// ApproxLog2, lane by lane.
-__attribute__((target("avx512f"), always_inline)) inline __m512
-ApproxLog2Avx512(__m512 x) {
-  const __m512i bits = _mm512_castps_si512(x);
-  const __m512i exponent = _mm512_sub_epi32(
-      _mm512_and_si512(_mm512_srli_epi32(bits, 23), _mm512_set1_epi32(0xff)),
-      _mm512_set1_epi32(127));
-  const __m512 mantissa = _mm512_castsi512_ps(
-      _mm512_or_si512(_mm512_and_si512(bits, _mm512_set1_epi32(0x007fffff)),
-                      _mm512_set1_epi32(0x3f800000)));
-  const __m512 quadratic = _mm512_sub_ps(
-      _mm512_mul_ps(
-          _mm512_add_ps(_mm512_mul_ps(_mm512_set1_ps(-0.34484843f), mantissa),
-                        _mm512_set1_ps(2.02466578f)),
-          mantissa),
-      _mm512_set1_ps(1.67487759f));
-  return _mm512_add_ps(_mm512_cvtepi32_ps(exponent), quadratic);
-}
-
-// The same, sixteen entries at a time with AVX-512F intrinsics, operation for
-// operation.
-__attribute__((target("avx512f"))) void RaySpansAvx512(const SpanInputs& in,
-                                                       int num_entries, int* k0,
-                                                       int* k1) {
-  const __m512 zero = _mm512_setzero_ps();
-  const __m512 bz = _mm512_set1_ps(in.bz), minus_bz = _mm512_set1_ps(-in.bz);
-  const __m512 normal_dot_b[4] = {
-      _mm512_set1_ps(in.normal_dot_b[0]), _mm512_set1_ps(in.normal_dot_b[1]),
-      _mm512_set1_ps(in.normal_dot_b[2]), _mm512_set1_ps(in.normal_dot_b[3])};
-  const __m512 log2_depth_min = _mm512_set1_ps(in.log2_depth_min);
-  const __m512 index_per_log2 = _mm512_set1_ps(in.index_per_log2);
-  const __m512 index_error = _mm512_set1_ps(in.index_error);
-  const __m512 last_index = _mm512_set1_ps(in.last_index);
-  for (int n = 0; n < num_entries; n += 16) {
-    const int count = std::min(16, num_entries - n);
-    const __mmask16 lanes = static_cast<__mmask16>((1u << count) - 1u);
-    __m512 l = _mm512_set1_ps(in.depth_min), h = _mm512_set1_ps(in.depth_max);
-    __mmask16 none = 0;
-    const auto apply = [&](__m512 alpha, __m512 beta) {
-      const __m512 ratio = _mm512_div_ps(beta, alpha);
-      h = _mm512_mask_blend_ps(_mm512_cmp_ps_mask(alpha, zero, _CMP_GT_OQ) &
-                                   _mm512_cmp_ps_mask(ratio, h, _CMP_LT_OQ),
-                               h, ratio);
-      l = _mm512_mask_blend_ps(_mm512_cmp_ps_mask(alpha, zero, _CMP_LT_OQ) &
-                                   _mm512_cmp_ps_mask(l, ratio, _CMP_LT_OQ),
-                               l, ratio);
-      none |= _mm512_cmp_ps_mask(alpha, zero, _CMP_EQ_OQ) &
-              _mm512_cmp_ps_mask(beta, zero, _CMP_LT_OQ);
-    };
-    apply(minus_bz, _mm512_maskz_loadu_ps(lanes, in.az1 + n));
-    for (int i = 0; i < 4; ++i) {
-      apply(_mm512_sub_ps(
-                normal_dot_b[i],
-                _mm512_mul_ps(_mm512_maskz_loadu_ps(lanes, in.c[i] + n), bz)),
-            _mm512_maskz_loadu_ps(lanes, in.beta[i] + n));
-    }
-    const __m512 first = _mm512_roundscale_ps(
-        _mm512_sub_ps(
-            _mm512_mul_ps(_mm512_sub_ps(ApproxLog2Avx512(l), log2_depth_min),
-                          index_per_log2),
-            index_error),
-        _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
-    const __m512 last = _mm512_roundscale_ps(
-        _mm512_add_ps(
-            _mm512_mul_ps(_mm512_sub_ps(ApproxLog2Avx512(h), log2_depth_min),
-                          index_per_log2),
-            index_error),
-        _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC);
-    const __m512 first_clamped = _mm512_mask_blend_ps(
-        _mm512_cmp_ps_mask(first, zero, _CMP_GT_OQ), zero, first);
-    const __m512 last_clamped = _mm512_mask_blend_ps(
-        _mm512_cmp_ps_mask(last, last_index, _CMP_LT_OQ), last_index, last);
-    const __mmask16 empty =
-        none | static_cast<__mmask16>(~_mm512_cmp_ps_mask(l, h, _CMP_LE_OQ));
-    const __m512i i0 = _mm512_mask_blend_epi32(
-        empty, _mm512_cvttps_epi32(first_clamped), _mm512_set1_epi32(1));
-    const __m512i i1 = _mm512_mask_blend_epi32(
-        empty, _mm512_cvttps_epi32(last_clamped), _mm512_setzero_si512());
-    _mm512_mask_storeu_epi32(k0 + n, lanes, i0);
-    _mm512_mask_storeu_epi32(k1 + n, lanes, i1);
+void SampleRayScalar(const fusion_internal::KernelView& view, const float* maps,
+                     const float* depths, const fusion_internal::RayTerms& terms,
+                     const int* k0, const int* k1, float bx, float by, float bz,
+                     float* best) {
+  switch (view.distortion) {
+    case Distortion::kNone:
+      return SampleRayScalarOf<Distortion::kNone>(view, maps, depths, terms,
+                                                  k0, k1, bx, by, bz, best);
+    case Distortion::kOpenCv:
+      return SampleRayScalarOf<Distortion::kOpenCv>(view, maps, depths, terms,
+                                                    k0, k1, bx, by, bz, best);
+    case Distortion::kH36m:
+      return SampleRayScalarOf<Distortion::kH36m>(view, maps, depths, terms,
+                                                  k0, k1, bx, by, bz, best);
   }
-}
-#pragma GCC diagnostic pop
-#endif
-
-#pragma GCC pop_options
-
-using SpanFunction = void (*)(const SpanInputs&, int, int*, int*);
-
-SpanFunction SelectSpanFunction(FusionOptions::Simd simd) {
-#ifdef ORPOSE_FUSION_HAVE_AVX2
-  using Simd = FusionOptions::Simd;
-  static const bool has_avx512 = __builtin_cpu_supports("avx512f");
-  if (has_avx512 && (simd == Simd::kAuto || simd == Simd::kAvx512))
-    return &RaySpansAvx512;
-  static const bool has_avx2 = __builtin_cpu_supports("avx2");
-  if (has_avx2 && simd != Simd::kScalar) return &RaySpansAvx2;
-#endif
-  return &RaySpans;
 }
 
 // The rectangles (x0, x1) × (y0, y1), open, outside which the bilinear samples
@@ -1301,6 +819,7 @@ struct HeatmapFuser::Impl {
   std::vector<float> term_sum;  // [V][J][evaluation pixels]
   std::vector<float> depths;
   std::vector<float> full_sum;  // [V][J][H·W] when stride > 1
+  fusion_internal::PackedSamples packed;
   AxisGrid grid_x, grid_y;
   int grid_width = -1, grid_height = -1, grid_stride = -1;
 };
@@ -1341,15 +860,14 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
   const int width = heatmaps->width(), height = heatmaps->height();
   const int K = options_.depth_samples;
 
-  // Depth table and the evaluation grid.
-  // The depth table, padded with 16 copies of the last depth for the 16-wide
-  // kernel.
-  if (static_cast<int>(s.depths.size()) != K + 16 ||
+  // The depth table, padded with copies of the last depth for the vector
+  // kernels, and the evaluation grid.
+  if (static_cast<int>(s.depths.size()) != K + fusion_internal::kMaxLanes ||
       s.depths.front() != static_cast<float>(options_.depth_min_mm) ||
       s.depths.back() != static_cast<float>(options_.depth_max_mm)) {
     const std::vector<double> depths = LogUniformDepths(options_);
     s.depths.assign(depths.begin(), depths.end());
-    s.depths.resize(K + 16, s.depths.back());
+    s.depths.resize(K + fusion_internal::kMaxLanes, s.depths.back());
   }
   const float log2_depth_min =
       std::log2(static_cast<float>(options_.depth_min_mm));
@@ -1357,7 +875,8 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
       (K - 1) / std::log2(options_.depth_max_mm / options_.depth_min_mm));
   // The index error of the approximate log (plus float rounding): each interval
   // is widened by it on both sides before rounding outwards.
-  const float index_error = kApproxLog2Error * index_per_log2 + 1e-2f;
+  const float index_error =
+      fusion_internal::kApproxLog2Error * index_per_log2 + 1e-2f;
   if (s.grid_width != width || s.grid_height != height ||
       s.grid_stride != options_.stride) {
     s.grid_x = MakeAxisGrid(width, options_.stride);
@@ -1426,8 +945,7 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
   // the whole map, which skips exactly-zero samples and changes nothing else.
   constexpr int kMaxBoxes = 4;
   struct MapRegion {
-    std::vector<std::array<float, 4>>
-        box_offsets;  // per box, the half-plane offsets c_i
+    std::vector<RegionOffsets> box_offsets;  // per box, the offsets c_i
   };
   std::vector<MapRegion> regions(static_cast<size_t>(num_views) * num_joints);
   std::vector<int> labels, stack;
@@ -1440,27 +958,40 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
         const bool large =
             box.x1 - box.x0 > 0.5 * width || box.y1 - box.y0 > 0.5 * height;
         region.box_offsets.push_back(
-            RegionOffsets(cameras[v], s.views[v].target, box.x0, box.y0, box.x1,
-                          box.y1, large ? 64 : 12));
+            BoxRegionOffsets(cameras[v], s.views[v].target, box.x0, box.y0,
+                             box.x1, box.y1, large ? 64 : 12));
       }
     }
   }
 
   const bool cross_view = options_.type == FusionOptions::Type::kOrnCrossView;
   const int num_terms = static_cast<int>(terms.size());
-  std::vector<std::array<float, 3>> term_a(num_terms);
+  // Per term a (in camera v) and the offset of its source map in s.padded.
+  std::vector<float> term_ax(num_terms), term_ay(num_terms), term_az(num_terms);
+  std::vector<int32_t> term_map(num_terms);
   // Per (term, box) entry, as structure of arrays: a_z − 1 mm, and per
   // half-plane c_i and β_i = c_i a_z − n_i·a_xy. A term's entries are
-  // consecutive: [entry_begin[t], entry_begin[t+1]).
+  // consecutive: [entry_begin[t], entry_begin[t+1]). Padded for the vector
+  // kernels.
   const int max_entries = num_terms * kMaxBoxes;
-  std::vector<float> soa_az1(max_entries);
-  std::vector<int> span_k0(max_entries), span_k1(max_entries);
-  std::array<std::vector<float>, 4> soa_c, soa_beta;
-  for (int i = 0; i < 4; ++i) {
-    soa_c[i].resize(max_entries);
-    soa_beta[i].resize(max_entries);
+  const int padded_entries = max_entries + fusion_internal::kMaxLanes;
+  std::vector<float> soa_az1(padded_entries, 0.0f);
+  std::vector<int> span_k0(padded_entries), span_k1(padded_entries);
+  std::array<std::vector<float>, kNumHalfPlanes> soa_c, soa_beta;
+  for (int i = 0; i < kNumHalfPlanes; ++i) {
+    soa_c[i].assign(padded_entries, 0.0f);
+    soa_beta[i].assign(padded_entries, 0.0f);
   }
   std::vector<int> entry_begin(num_terms + 1);
+  std::vector<float> best(num_terms);
+  s.packed.Reserve(max_entries * K, num_terms);
+  fusion_internal::RayTerms ray_terms;
+  ray_terms.num_terms = num_terms;
+  ray_terms.ax = term_ax.data();
+  ray_terms.ay = term_ay.data();
+  ray_terms.az = term_az.data();
+  ray_terms.map_offset = term_map.data();
+  ray_terms.entry_begin = entry_begin.data();
   const float depth_min = static_cast<float>(options_.depth_min_mm);
   const float depth_max = static_cast<float>(options_.depth_max_mm);
   std::vector<float*> term_out(num_terms);
@@ -1478,8 +1009,6 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
       if (!cross_view && v != u) continue;
       const Camera& target = cameras[v];
       const TargetView& view = s.views[v].target;
-      const RayKernel kernel = SelectKernel(view.distortion, options_.simd);
-      const SpanFunction span_function = SelectSpanFunction(options_.simd);
       const Eigen::Matrix3f target_from_source =
           (target.cam_from_world * source.cam_from_world.transpose())
               .cast<float>();
@@ -1488,15 +1017,19 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
         const Eigen::Vector3d a = target.cam_from_world *
                                   (source.center_in_world -
                                    target.center_in_world + terms[t].offset_mm);
-        term_a[t] = {static_cast<float>(a.x()), static_cast<float>(a.y()),
-                     static_cast<float>(a.z())};
+        term_ax[t] = static_cast<float>(a.x());
+        term_ay[t] = static_cast<float>(a.y());
+        term_az[t] = static_cast<float>(a.z());
+        term_map[t] = static_cast<int32_t>(
+            (static_cast<size_t>(v) * num_joints + terms[t].source_joint) *
+            padded_size);
         entry_begin[t] = num_entries;
         const MapRegion& region = regions[static_cast<size_t>(v) * num_joints +
                                           terms[t].source_joint];
-        for (const std::array<float, 4>& offsets : region.box_offsets) {
+        for (const RegionOffsets& offsets : region.box_offsets) {
           soa_az1[num_entries] =
               static_cast<float>(a.z() - Camera::kMinDepthMm);
-          for (int i = 0; i < 4; ++i) {
+          for (int i = 0; i < kNumHalfPlanes; ++i) {
             const Eigen::Vector2d& n = view.normals[i];
             soa_c[i][num_entries] = offsets[i];
             soa_beta[i][num_entries] = static_cast<float>(
@@ -1510,7 +1043,7 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
         continue;  // every source map all zero: every term gains 0
       SpanInputs span_inputs;
       span_inputs.az1 = soa_az1.data();
-      for (int i = 0; i < 4; ++i) {
+      for (int i = 0; i < kNumHalfPlanes; ++i) {
         span_inputs.c[i] = soa_c[i].data();
         span_inputs.beta[i] = soa_beta[i].data();
       }
@@ -1527,37 +1060,37 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
             target_from_source *
             Eigen::Vector3f(source_view.ray_x[e], source_view.ray_y[e], 1.0f);
         // d·α ≤ β per constraint, α = n·b_xy − c b_z.
-        std::array<float, 4> normal_dot_b;
-        for (int i = 0; i < 4; ++i) {
-          normal_dot_b[i] =
+        for (int i = 0; i < kNumHalfPlanes; ++i) {
+          span_inputs.normal_dot_b[i] =
               view.normals_f[i][0] * b.x() + view.normals_f[i][1] * b.y();
         }
-        span_inputs.normal_dot_b = normal_dot_b;
         span_inputs.bz = b.z();
-        span_function(span_inputs, num_entries, span_k0.data(), span_k1.data());
+        if (options_.scalar_reference) {
+          RaySpansScalar(span_inputs, num_entries, span_k0.data(),
+                         span_k1.data());
+          SampleRayScalar(view.kernel, s.padded.data(), s.depths.data(),
+                          ray_terms, span_k0.data(), span_k1.data(), b.x(),
+                          b.y(), b.z(), best.data());
+        } else {
+          fusion_internal::RaySpans(span_inputs, num_entries, span_k0.data(),
+                                    span_k1.data());
+          fusion_internal::SampleRay(view.kernel, s.padded.data(),
+                                     s.depths.data(), ray_terms, span_k0.data(),
+                                     span_k1.data(), b.x(), b.y(), b.z(),
+                                     &s.packed, best.data());
+        }
         for (int t = 0; t < num_terms; ++t) {
-          const std::array<float, 3>& a = term_a[t];
-          // The samples of every box's interval; the others are exactly 0, and
-          // 0 enters the maximum unless the intervals cover all K samples.
-          float best = -std::numeric_limits<float>::infinity();
+          // The samples outside the spans are exactly 0, and 0 enters the
+          // maximum unless the spans cover all K samples.
           std::array<std::pair<int, int>, kMaxBoxes> spans;
           int num_spans = 0;
           for (int n = entry_begin[t]; n < entry_begin[t + 1]; ++n) {
-            const int k0 = span_k0[n], k1 = span_k1[n];
-            if (k0 > k1) continue;
-            const float* padded =
-                s.padded.data() +
-                (static_cast<size_t>(v) * num_joints + terms[t].source_joint) *
-                    padded_size;
-            best = std::max(
-                best, kernel(view, padded, s.depths.data(), k0, k1, false, a[0],
-                             a[1], a[2], b.x(), b.y(), b.z()));
-            spans[num_spans++] = {k0, k1};
+            if (span_k0[n] <= span_k1[n])
+              spans[num_spans++] = {span_k0[n], span_k1[n]};
           }
           if (num_spans == 0) continue;  // every sample 0: the sum gains 0
-          // Do the spans cover 0 .. K − 1?
-          for (int i = 1; i < num_spans;
-               ++i) {  // insertion sort by first sample
+          // Do the spans cover 0 .. K − 1? (Insertion sort by first sample.)
+          for (int i = 1; i < num_spans; ++i) {
             for (int j = i; j > 0 && spans[j].first < spans[j - 1].first; --j) {
               std::swap(spans[j], spans[j - 1]);
             }
@@ -1566,8 +1099,9 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
           for (int i = 0; i < num_spans && spans[i].first <= covered; ++i) {
             covered = std::max(covered, spans[i].second + 1);
           }
-          if (covered < K) best = std::max(best, 0.0f);
-          term_out[t][e] += target_weight * best;
+          const float term_best =
+              covered < K ? std::max(best[t], 0.0f) : best[t];
+          term_out[t][e] += target_weight * term_best;
         }
       }
     }

@@ -54,12 +54,12 @@ struct FusionOptions {
   // interpolate it bilinearly in between. 1 = exact (the paper's equations at
   // every pixel).
   int stride = 1;
-  // Which vector instructions the sampling uses; not read from configs (for
-  // tests and benchmarks). kAuto takes the widest the CPU has; a requested set
-  // the CPU lacks falls back to the next narrower one. All give the same values
-  // up to float rounding.
-  enum class Simd { kAuto, kAvx512, kAvx2, kScalar };
-  Simd simd = Simd::kAuto;
+  // Not read from configs (for tests and benchmarks): true runs the plain
+  // scalar loops, the reference that the vector kernels reproduce bit for bit.
+  // The vector kernels run on the widest instruction set the CPU has among
+  // those compiled (Highway's dynamic dispatch); hwy::DisableTargets and
+  // hwy::SetSupportedTargetsForTest restrict that choice.
+  bool scalar_reference = false;
 
   // Reads the `fusion:` mapping strictly:
   //   {type: none|orn_same_view|orn_cross_view, lambda: 0.5, depth_samples:

@@ -5,6 +5,7 @@
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "hwy/targets.h"
 #include "io/skeleton_io.h"
 #include "tests/testing/scene.h"
 
@@ -246,13 +247,15 @@ TEST_F(FusionSceneTest, TypeNoneLeavesHeatmapsUnchanged) {
 // The fast path against the direct evaluation of the equations, sample by
 // sample, with and without lens distortion, on noisy maps (non-zero everywhere)
 // and on sparse ones (blobs on an exactly-zero background, where the fast path
-// clips to the non-zero region); 3 views, 32×32, K = 40 to keep it quick.
+// clips to the non-zero region); 3 views, 32×32, K = 40 to keep it quick. The
+// scalar reference and the vector kernels of every Highway target that is
+// compiled and that the CPU supports: each vector target gives the scalar
+// reference's values bit for bit.
 class FastMatchesDirectTest
-    : public ::testing::TestWithParam<
-          std::tuple<bool, bool, bool, FusionOptions::Simd>> {};
+    : public ::testing::TestWithParam<std::tuple<bool, bool, bool>> {};
 
 TEST_P(FastMatchesDirectTest, SameValues) {
-  const auto [distorted, cross, sparse, simd] = GetParam();
+  const auto [distorted, cross, sparse] = GetParam();
   const Skeleton skeleton = *LoadSkeletonPreset("totalcapture16");
   std::vector<Camera> cameras = testing::RingCameras(3);
   if (distorted) {
@@ -289,35 +292,79 @@ TEST_P(FastMatchesDirectTest, SameValues) {
   FusionOptions options = Options(cross ? FusionOptions::Type::kOrnCrossView
                                         : FusionOptions::Type::kOrnSameView);
   options.depth_samples = 40;
-  options.simd = simd;
   options.depth_min_mm = 200.0;
   options.depth_max_mm = 12000.0;
   const std::vector<double> lengths = BoneLengths(skeleton, pose);
-  HeatmapStack fast = frame.heatmaps, direct = frame.heatmaps;
-  ASSERT_TRUE(FuseHeatmaps(options, skeleton, cameras, lengths,
-                           frame.imu_directions, &fast)
-                  .ok());
+  HeatmapStack direct = frame.heatmaps, reference = frame.heatmaps;
   ASSERT_TRUE(FuseHeatmapsDirect(options, skeleton, cameras, lengths,
                                  frame.imu_directions, &direct)
                   .ok());
-  double max_difference = 0.0, max_change = 0.0;
-  for (size_t i = 0; i < fast.values().size(); ++i) {
-    max_difference =
-        std::max(max_difference,
-                 std::abs(double(fast.values()[i]) - direct.values()[i]));
-    max_change = std::max(max_change, std::abs(double(direct.values()[i]) -
-                                               frame.heatmaps.values()[i]));
+  FusionOptions reference_options = options;
+  reference_options.scalar_reference = true;
+  ASSERT_TRUE(FuseHeatmaps(reference_options, skeleton, cameras, lengths,
+                           frame.imu_directions, &reference)
+                  .ok());
+  const auto max_difference = [](const HeatmapStack& a, const HeatmapStack& b) {
+    double difference = 0.0;
+    for (size_t i = 0; i < a.values().size(); ++i) {
+      difference = std::max(
+          difference, std::abs(double(a.values()[i]) - b.values()[i]));
+    }
+    return difference;
+  };
+  EXPECT_LT(max_difference(reference, direct), 1e-4);
+  EXPECT_GT(max_difference(direct, frame.heatmaps), 0.1);  // not vacuous
+  const std::vector<int64_t> targets = hwy::SupportedAndGeneratedTargets();
+  EXPECT_GE(targets.size(), 2u);  // at least one vector target and emu128
+  for (const int64_t target : targets) {
+    SCOPED_TRACE(hwy::TargetName(target));
+    hwy::SetSupportedTargetsForTest(target);
+    HeatmapStack fast = frame.heatmaps;
+    ASSERT_TRUE(FuseHeatmaps(options, skeleton, cameras, lengths,
+                             frame.imu_directions, &fast)
+                    .ok());
+    EXPECT_EQ(fast.values(), reference.values());
+    EXPECT_LT(max_difference(fast, direct), 1e-4);
   }
-  EXPECT_LT(max_difference, 1e-4);
-  EXPECT_GT(max_change, 0.1);  // the comparison is not vacuous
+  hwy::SetSupportedTargetsForTest(0);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Cameras, FastMatchesDirectTest,
-    ::testing::Combine(::testing::Bool(), ::testing::Bool(), ::testing::Bool(),
-                       ::testing::Values(FusionOptions::Simd::kScalar,
-                                         FusionOptions::Simd::kAvx2,
-                                         FusionOptions::Simd::kAvx512)));
+INSTANTIATE_TEST_SUITE_P(Cameras, FastMatchesDirectTest,
+                         ::testing::Combine(::testing::Bool(),
+                                            ::testing::Bool(),
+                                            ::testing::Bool()));
+
+// The vector kernels of every target against the scalar reference, bit for
+// bit, on the 4-view 64×64 scene with K = 200: dense and sparse maps, exact and
+// with stride 2.
+TEST_F(FusionSceneTest, EveryTargetEqualsTheScalarReference) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<float> noise(0.0f, 0.02f);
+  HeatmapStack dense = frame_.heatmaps;
+  for (float& value : dense.values()) value += noise(rng);
+  for (const int stride : {1, 2}) {
+    for (const HeatmapStack* input : {&frame_.heatmaps, &dense}) {
+      FusionOptions options = Options(FusionOptions::Type::kOrnCrossView);
+      options.stride = stride;
+      options.scalar_reference = true;
+      HeatmapStack reference = *input;
+      ASSERT_TRUE(FuseHeatmaps(options, skeleton_, cameras_, bone_lengths_,
+                               frame_.imu_directions, &reference)
+                      .ok());
+      options.scalar_reference = false;
+      for (const int64_t target : hwy::SupportedAndGeneratedTargets()) {
+        SCOPED_TRACE(hwy::TargetName(target));
+        hwy::SetSupportedTargetsForTest(target);
+        HeatmapStack fast = *input;
+        ASSERT_TRUE(FuseHeatmaps(options, skeleton_, cameras_, bone_lengths_,
+                                 frame_.imu_directions, &fast)
+                        .ok());
+        EXPECT_EQ(fast.values(), reference.values());
+      }
+      hwy::SetSupportedTargetsForTest(0);
+    }
+  }
+}
 
 TEST_F(FusionSceneTest, StrideApproximationIsExactOnItsGridNodes) {
   FusionOptions exact = Options(FusionOptions::Type::kOrnCrossView);

@@ -1,0 +1,324 @@
+// The span search and the packed sampling kernel of HeatmapFuser, once for
+// every Highway target (fusion/fusion_kernels.h). Each line mirrors an
+// operation of the scalar reference in fusion.cc (RaySpansScalar,
+// SampleSpanScalar), in the same order.
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+
+#include "fusion/fusion_kernels.h"
+
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "fusion/fusion_kernels.cc"
+#include "hwy/foreach_target.h"  // IWYU pragma: keep
+#include "hwy/highway.h"
+
+HWY_BEFORE_NAMESPACE();
+namespace orpose {
+namespace fusion_internal {
+namespace HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+using DF = hn::ScalableTag<float>;
+using DI = hn::RebindToSigned<DF>;
+using VF = hn::Vec<DF>;
+using VI = hn::Vec<DI>;
+
+// ApproxLog2 of fusion.cc, lane by lane: exponent + ((q0 m + q1) m − q2) for
+// x = 2^exponent · m, m in [1, 2).
+HWY_INLINE VF ApproxLog2(DF d, VF x) {
+  const DI di;
+  const VI bits = hn::BitCast(di, x);
+  const VI exponent = hn::Sub(
+      hn::And(hn::ShiftRight<23>(bits), hn::Set(di, 0xff)), hn::Set(di, 127));
+  const VF mantissa = hn::BitCast(
+      d, hn::Or(hn::And(bits, hn::Set(di, 0x007fffff)),
+                hn::Set(di, 0x3f800000)));
+  const VF quadratic = hn::Sub(
+      hn::Mul(hn::Add(hn::Mul(hn::Set(d, kLog2Quadratic[0]), mantissa),
+                      hn::Set(d, kLog2Quadratic[1])),
+              mantissa),
+      hn::Set(d, kLog2Quadratic[2]));
+  return hn::Add(hn::ConvertTo(d, exponent), quadratic);
+}
+
+void RaySpansImpl(const SpanInputs& in, int num_entries, int* k0, int* k1) {
+  const DF d;
+  const DI di;
+  const int lanes = static_cast<int>(hn::Lanes(d));
+  const VF zero = hn::Zero(d);
+  const VF bz = hn::Set(d, in.bz), minus_bz = hn::Set(d, -in.bz);
+  const VF log2_depth_min = hn::Set(d, in.log2_depth_min);
+  const VF index_per_log2 = hn::Set(d, in.index_per_log2);
+  const VF index_error = hn::Set(d, in.index_error);
+  const VF last_index = hn::Set(d, in.last_index);
+  for (int n = 0; n < num_entries; n += lanes) {
+    VF l = hn::Set(d, in.depth_min), h = hn::Set(d, in.depth_max);
+    auto none = hn::Lt(zero, zero);
+    // d·α ≤ β: α > 0 lowers h to β/α, α < 0 raises l to it, α = 0 with β < 0
+    // admits no depth.
+    const auto apply = [&](VF alpha, VF beta) HWY_ATTR {
+      const VF ratio = hn::Div(beta, alpha);
+      h = hn::IfThenElse(hn::And(hn::Gt(alpha, zero), hn::Lt(ratio, h)), ratio,
+                         h);
+      l = hn::IfThenElse(hn::And(hn::Lt(alpha, zero), hn::Lt(l, ratio)), ratio,
+                         l);
+      none = hn::Or(none, hn::And(hn::Eq(alpha, zero), hn::Lt(beta, zero)));
+    };
+    apply(minus_bz, hn::LoadU(d, in.az1 + n));
+    for (int i = 0; i < kNumHalfPlanes; ++i) {
+      apply(hn::Sub(hn::Set(d, in.normal_dot_b[i]),
+                    hn::Mul(hn::LoadU(d, in.c[i] + n), bz)),
+            hn::LoadU(d, in.beta[i] + n));
+    }
+    const VF first = hn::Ceil(hn::Sub(
+        hn::Mul(hn::Sub(ApproxLog2(d, l), log2_depth_min), index_per_log2),
+        index_error));
+    const VF last = hn::Floor(hn::Add(
+        hn::Mul(hn::Sub(ApproxLog2(d, h), log2_depth_min), index_per_log2),
+        index_error));
+    const VF first_clamped = hn::IfThenElse(hn::Gt(first, zero), first, zero);
+    const VF last_clamped =
+        hn::IfThenElse(hn::Lt(last, last_index), last, last_index);
+    const auto empty = hn::RebindMask(di, hn::Or(none, hn::Not(hn::Le(l, h))));
+    hn::StoreU(hn::IfThenElse(empty, hn::Set(di, 1),
+                              hn::ConvertTo(di, first_clamped)),
+               di, k0 + n);
+    hn::StoreU(hn::IfThenElseZero(hn::Not(empty),
+                                  hn::ConvertTo(di, last_clamped)),
+               di, k1 + n);
+  }
+}
+
+// The four bilinear corners (row, column) (0, 0), (0, 1), (1, 0), (1, 1) of
+// every lane's cell at `index` in `maps`.
+HWY_INLINE void BilinearCorners(DF d, const float* maps, int stride, VI index,
+                                VF* v00, VF* v01, VF* v10, VF* v11) {
+#if HWY_TARGET == HWY_SCALAR
+  *v00 = hn::GatherIndex(d, maps, index);
+  *v01 = hn::GatherIndex(d, maps + 1, index);
+  *v10 = hn::GatherIndex(d, maps + stride, index);
+  *v11 = hn::GatherIndex(d, maps + stride + 1, index);
+#else
+  // Each corner pair (left, right) is 8 contiguous bytes: gathered as one
+  // 64-bit lane, half of the lanes per gather, then split into the left and
+  // right corners.
+  const hn::Repartition<double, DF> dd;
+  const hn::Repartition<int64_t, DF> dl;
+  const hn::Half<DI> dih;
+  const double* top = reinterpret_cast<const double*>(maps);
+  const double* bottom = reinterpret_cast<const double*>(maps + stride);
+  const auto offset_lo =
+      hn::ShiftLeft<2>(hn::PromoteTo(dl, hn::LowerHalf(dih, index)));
+  const auto offset_hi =
+      hn::ShiftLeft<2>(hn::PromoteTo(dl, hn::UpperHalf(dih, index)));
+  const VF top_lo = hn::BitCast(d, hn::GatherOffset(dd, top, offset_lo));
+  const VF top_hi = hn::BitCast(d, hn::GatherOffset(dd, top, offset_hi));
+  const VF bottom_lo = hn::BitCast(d, hn::GatherOffset(dd, bottom, offset_lo));
+  const VF bottom_hi = hn::BitCast(d, hn::GatherOffset(dd, bottom, offset_hi));
+  *v00 = hn::ConcatEven(d, top_hi, top_lo);
+  *v01 = hn::ConcatOdd(d, top_hi, top_lo);
+  *v10 = hn::ConcatEven(d, bottom_hi, bottom_lo);
+  *v11 = hn::ConcatOdd(d, bottom_hi, bottom_lo);
+#endif
+}
+
+// The values of `count` packed samples (SampleSpanScalar's formulas, lane by
+// lane). Lanes past `count` compute garbage that is not read.
+template <Distortion kDistortion>
+HWY_INLINE void SampleLanes(const KernelView& view, const float* maps, float bx,
+                            float by, float bz, PackedSamples* packed,
+                            int count) {
+  const DF d;
+  const DI di;
+  const int lanes = static_cast<int>(hn::Lanes(d));
+  const std::array<float, 6>& g = view.heatmap_from_distorted;
+  const VF vbx = hn::Set(d, bx), vby = hn::Set(d, by), vbz = hn::Set(d, bz);
+  const VF min_depth = hn::Set(d, static_cast<float>(Camera::kMinDepthMm));
+  const VF one = hn::Set(d, 1.0f), minus_one = hn::Set(d, -1.0f);
+  const VF max_x = hn::Set(d, static_cast<float>(view.width));
+  const VF max_y = hn::Set(d, static_cast<float>(view.height));
+  const VF g0 = hn::Set(d, g[0]), g1 = hn::Set(d, g[1]), g2 = hn::Set(d, g[2]);
+  const VF g3 = hn::Set(d, g[3]), g4 = hn::Set(d, g[4]), g5 = hn::Set(d, g[5]);
+  const int stride = view.width + 2;
+  const VI vstride = hn::Set(di, stride);
+  for (int i = 0; i < count; i += lanes) {
+    const VF depth = hn::LoadU(d, packed->depth.data() + i);
+    const VF mz = hn::Add(hn::LoadU(d, packed->az.data() + i),
+                          hn::Mul(depth, vbz));
+    auto ok = hn::Ge(mz, min_depth);
+    const VF inv_z = hn::Div(one, mz);
+    VF x = hn::Mul(
+        hn::Add(hn::LoadU(d, packed->ax.data() + i), hn::Mul(depth, vbx)),
+        inv_z);
+    VF y = hn::Mul(
+        hn::Add(hn::LoadU(d, packed->ay.data() + i), hn::Mul(depth, vby)),
+        inv_z);
+    if constexpr (kDistortion != Distortion::kNone) {
+      const VF r2 = hn::Add(hn::Mul(x, x), hn::Mul(y, y));
+      ok = hn::And(ok, hn::Le(r2, hn::Set(d, view.valid_radius2)));
+      const VF radial = hn::Add(
+          one,
+          hn::Mul(r2, hn::Add(hn::Set(d, view.k1),
+                              hn::Mul(r2, hn::Add(hn::Set(d, view.k2),
+                                                  hn::Mul(r2, hn::Set(
+                                                                  d, view.k3)))))));
+      const VF p1 = hn::Set(d, view.p1), p2 = hn::Set(d, view.p2);
+      VF xd, yd;
+      if constexpr (kDistortion == Distortion::kOpenCv) {
+        const VF two = hn::Set(d, 2.0f);
+        const VF two_p1 = hn::Set(d, 2.0f * view.p1);
+        const VF two_p2 = hn::Set(d, 2.0f * view.p2);
+        // x r + 2 p1 x y + p2 (r² + 2 x²),  y r + p1 (r² + 2 y²) + 2 p2 x y.
+        xd = hn::Add(
+            hn::Add(hn::Mul(x, radial), hn::Mul(hn::Mul(two_p1, x), y)),
+            hn::Mul(p2, hn::Add(r2, hn::Mul(hn::Mul(two, x), x))));
+        yd = hn::Add(
+            hn::Add(hn::Mul(y, radial),
+                    hn::Mul(p1, hn::Add(r2, hn::Mul(hn::Mul(two, y), y)))),
+            hn::Mul(hn::Mul(two_p2, x), y));
+      } else {
+        // (x, y) (r + p1 y + p2 x) + (p2, p1) r².
+        const VF factor =
+            hn::Add(radial, hn::Add(hn::Mul(p1, y), hn::Mul(p2, x)));
+        xd = hn::Add(hn::Mul(x, factor), hn::Mul(p2, r2));
+        yd = hn::Add(hn::Mul(y, factor), hn::Mul(p1, r2));
+      }
+      x = xd;
+      y = yd;
+    }
+    const VF hx = hn::Add(hn::Add(hn::Mul(g0, x), hn::Mul(g1, y)), g2);
+    const VF hy = hn::Add(hn::Add(hn::Mul(g3, x), hn::Mul(g4, y)), g5);
+    ok = hn::And(ok, hn::And(hn::And(hn::Gt(hx, minus_one), hn::Lt(hx, max_x)),
+                             hn::And(hn::Gt(hy, minus_one), hn::Lt(hy, max_y))));
+    // Padded coordinates, > 0 where ok (truncation is floor); 0 elsewhere (a
+    // safe index).
+    const VF px = hn::IfThenElseZero(ok, hn::Add(hx, one));
+    const VF py = hn::IfThenElseZero(ok, hn::Add(hy, one));
+    const VI ix = hn::ConvertTo(di, px), iy = hn::ConvertTo(di, py);
+    const VF wx = hn::Sub(px, hn::ConvertTo(d, ix));
+    const VF wy = hn::Sub(py, hn::ConvertTo(d, iy));
+    const VI index =
+        hn::Add(hn::Add(hn::Mul(iy, vstride), ix),
+                hn::LoadU(di, packed->map_offset.data() + i));
+    VF v00, v01, v10, v11;
+    BilinearCorners(d, maps, stride, index, &v00, &v01, &v10, &v11);
+    const VF top = hn::Add(v00, hn::Mul(wx, hn::Sub(v01, v00)));
+    const VF bottom = hn::Add(v10, hn::Mul(wx, hn::Sub(v11, v10)));
+    hn::StoreU(
+        hn::IfThenElseZero(ok, hn::Add(top, hn::Mul(wy, hn::Sub(bottom, top)))),
+        d, packed->value.data() + i);
+  }
+}
+
+// Packs the spans of all terms of the ray one after the other (full vectors
+// instead of one partly used vector per span), samples them, and reduces each
+// term's range to its maximum.
+template <Distortion kDistortion>
+HWY_INLINE void SampleRayOf(const KernelView& view, const float* maps,
+                            const float* depths, const RayTerms& terms,
+                            const int* k0, const int* k1, float bx, float by,
+                            float bz, PackedSamples* packed, float* best) {
+  const DF d;
+  const DI di;
+  const int lanes = static_cast<int>(hn::Lanes(d));
+  int count = 0;
+  for (int t = 0; t < terms.num_terms; ++t) {
+    packed->term_begin[t] = count;
+    const VF ax = hn::Set(d, terms.ax[t]), ay = hn::Set(d, terms.ay[t]),
+             az = hn::Set(d, terms.az[t]);
+    const VI map_offset = hn::Set(di, terms.map_offset[t]);
+    for (int n = terms.entry_begin[t]; n < terms.entry_begin[t + 1]; ++n) {
+      const int length = k1[n] - k0[n] + 1;
+      for (int i = 0; i < length; i += lanes) {
+        hn::StoreU(hn::LoadU(d, depths + k0[n] + i), d,
+                   packed->depth.data() + count + i);
+        hn::StoreU(ax, d, packed->ax.data() + count + i);
+        hn::StoreU(ay, d, packed->ay.data() + count + i);
+        hn::StoreU(az, d, packed->az.data() + count + i);
+        hn::StoreU(map_offset, di, packed->map_offset.data() + count + i);
+      }
+      count += std::max(length, 0);
+    }
+  }
+  packed->term_begin[terms.num_terms] = count;
+  const VF minus_infinity =
+      hn::Set(d, -std::numeric_limits<float>::infinity());
+  if (count == 0) {
+    std::fill(best, best + terms.num_terms,
+              -std::numeric_limits<float>::infinity());
+    return;
+  }
+  SampleLanes<kDistortion>(view, maps, bx, by, bz, packed, count);
+  for (int t = 0; t < terms.num_terms; ++t) {
+    const int end = packed->term_begin[t + 1];
+    VF term_best = minus_infinity;
+    for (int i = packed->term_begin[t]; i < end; i += lanes) {
+      term_best = hn::IfThenElse(
+          hn::FirstN(d, static_cast<size_t>(end - i)),
+          hn::Max(term_best, hn::LoadU(d, packed->value.data() + i)),
+          term_best);
+    }
+    best[t] = hn::GetLane(hn::MaxOfLanes(d, term_best));
+  }
+}
+
+void SampleRayImpl(const KernelView& view, const float* maps,
+                   const float* depths, const RayTerms& terms, const int* k0,
+                   const int* k1, float bx, float by, float bz,
+                   PackedSamples* packed, float* best) {
+  switch (view.distortion) {
+    case Distortion::kNone:
+      return SampleRayOf<Distortion::kNone>(view, maps, depths, terms, k0, k1,
+                                            bx, by, bz, packed, best);
+    case Distortion::kOpenCv:
+      return SampleRayOf<Distortion::kOpenCv>(view, maps, depths, terms, k0,
+                                              k1, bx, by, bz, packed, best);
+    case Distortion::kH36m:
+      return SampleRayOf<Distortion::kH36m>(view, maps, depths, terms, k0, k1,
+                                            bx, by, bz, packed, best);
+  }
+}
+
+}  // namespace HWY_NAMESPACE
+}  // namespace fusion_internal
+}  // namespace orpose
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace orpose {
+namespace fusion_internal {
+
+HWY_EXPORT(RaySpansImpl);
+HWY_EXPORT(SampleRayImpl);
+
+void PackedSamples::Reserve(int samples, int terms) {
+  const size_t size = static_cast<size_t>(samples) + kMaxLanes;
+  if (depth.size() < size) {
+    depth.resize(size);
+    ax.resize(size);
+    ay.resize(size);
+    az.resize(size);
+    value.resize(size);
+    map_offset.resize(size);
+  }
+  if (term_begin.size() < static_cast<size_t>(terms) + 1)
+    term_begin.resize(terms + 1);
+}
+
+void RaySpans(const SpanInputs& in, int num_entries, int* k0, int* k1) {
+  HWY_DYNAMIC_DISPATCH(RaySpansImpl)(in, num_entries, k0, k1);
+}
+
+void SampleRay(const KernelView& view, const float* maps, const float* depths,
+               const RayTerms& terms, const int* k0, const int* k1, float bx,
+               float by, float bz, PackedSamples* packed, float* best) {
+  HWY_DYNAMIC_DISPATCH(SampleRayImpl)
+  (view, maps, depths, terms, k0, k1, bx, by, bz, packed, best);
+}
+
+}  // namespace fusion_internal
+}  // namespace orpose
+#endif  // HWY_ONCE

@@ -1,0 +1,93 @@
+#ifndef ORPOSE_FUSION_FUSION_KERNELS_H_
+#define ORPOSE_FUSION_FUSION_KERNELS_H_
+
+// The inner loops of HeatmapFuser (fusion/fusion.cc), for one ray of a source
+// view into one target view: the span search and the sampling, written once
+// with Highway and dispatched at run time to the widest instruction set the
+// CPU has (fusion/fusion_kernels.cc). Every target performs the same IEEE
+// float operations in the same order as the scalar reference in fusion.cc (no
+// fused multiply-adds: the library is compiled with -ffp-contract=off), so
+// every target gives the same bits.
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "core/camera.h"
+
+namespace orpose {
+namespace fusion_internal {
+
+// Vectors are at most this many floats wide; arrays read or written by the
+// kernels are padded by it.
+inline constexpr int kMaxLanes = 16;
+
+// Each (term, box) entry of a ray is clipped by z ≥ 1 mm and this many
+// half-planes d·α ≤ β around the box's region.
+inline constexpr int kNumHalfPlanes = 4;
+
+// The projection of camera-frame points into one target heatmap, in float.
+struct KernelView {
+  std::array<float, 6> heatmap_from_distorted;  // heatmap = G (x', y', 1)
+  Distortion distortion = Distortion::kNone;
+  float k1 = 0, k2 = 0, k3 = 0, p1 = 0, p2 = 0;
+  float valid_radius2 = 0;  // +inf without distortion
+  int width = 0, height = 0;
+};
+
+// The inputs of the span search for one ray: per (term, box) entry, as
+// structure of arrays, a_z − 1 mm, c_i and β_i = c_i a_z − n_i·a_xy; per ray
+// n_i·b_xy and b_z. The per-entry arrays are readable up to a multiple of
+// kMaxLanes.
+struct SpanInputs {
+  const float* az1;
+  std::array<const float*, kNumHalfPlanes> c, beta;
+  std::array<float, kNumHalfPlanes> normal_dot_b;
+  float bz, depth_min, depth_max, log2_depth_min, index_per_log2, index_error;
+  float last_index;  // K − 1
+};
+
+// log2 to within kApproxLog2Error (a quadratic in the mantissa, no division),
+// for a sample index that is then widened by a margin covering that error.
+inline constexpr float kApproxLog2Error = 0.005f;
+inline constexpr float kLog2Quadratic[3] = {-0.34484843f, 2.02466578f,
+                                            1.67487759f};
+
+// The terms of one ray in one target view: per term its a = R_v (C_u − C_v +
+// t), the offset of its source map in the padded map buffer, and its entries
+// [entry_begin[t], entry_begin[t + 1]).
+struct RayTerms {
+  int num_terms = 0;
+  const float* ax;
+  const float* ay;
+  const float* az;
+  const int32_t* map_offset;
+  const int* entry_begin;
+};
+
+// Buffers of the packed kernel: the samples of every span of a ray, one after
+// the other, with their depth and their term's a and map offset.
+struct PackedSamples {
+  std::vector<float> depth, ax, ay, az, value;
+  std::vector<int32_t> map_offset;
+  std::vector<int> term_begin;
+  // Room for `samples` samples and `terms` terms.
+  void Reserve(int samples, int terms);
+};
+
+// The sample span [k0, k1] of every entry (k0 > k1: no sample can be
+// non-zero), computed as RaySpansScalar does (fusion.cc). k0 and k1 are
+// writable up to a multiple of kMaxLanes.
+void RaySpans(const SpanInputs& in, int num_entries, int* k0, int* k1);
+
+// Per term, the maximum of the samples of its entries' spans (−inf when they
+// are all empty): maps are zero-padded (W + 2) × (H + 2), `depths` is
+// readable up to K − 1 + kMaxLanes, b = R_v R_uᵀ (x, y, 1) is the ray.
+void SampleRay(const KernelView& view, const float* maps, const float* depths,
+               const RayTerms& terms, const int* k0, const int* k1, float bx,
+               float by, float bz, PackedSamples* packed, float* best);
+
+}  // namespace fusion_internal
+}  // namespace orpose
+
+#endif  // ORPOSE_FUSION_FUSION_KERNELS_H_
