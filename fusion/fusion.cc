@@ -994,6 +994,11 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
   ray_terms.entry_begin = entry_begin.data();
   const float depth_min = static_cast<float>(options_.depth_min_mm);
   const float depth_max = static_cast<float>(options_.depth_max_mm);
+  // The vector kernels index a view's maps in float (exact below 2^23); beyond
+  // that (maps over ~700×700 px) the scalar loops run.
+  const bool vector_kernels =
+      !options_.scalar_reference &&
+      static_cast<size_t>(num_joints) * padded_size < (size_t{1} << 23);
   std::vector<float*> term_out(num_terms);
   for (int u = 0; u < num_views; ++u) {
     const Camera& source = cameras[u];
@@ -1009,6 +1014,8 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
       if (!cross_view && v != u) continue;
       const Camera& target = cameras[v];
       const TargetView& view = s.views[v].target;
+      const float* maps =
+          s.padded.data() + static_cast<size_t>(v) * num_joints * padded_size;
       const Eigen::Matrix3f target_from_source =
           (target.cam_from_world * source.cam_from_world.transpose())
               .cast<float>();
@@ -1020,9 +1027,8 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
         term_ax[t] = static_cast<float>(a.x());
         term_ay[t] = static_cast<float>(a.y());
         term_az[t] = static_cast<float>(a.z());
-        term_map[t] = static_cast<int32_t>(
-            (static_cast<size_t>(v) * num_joints + terms[t].source_joint) *
-            padded_size);
+        term_map[t] =
+            static_cast<int32_t>(terms[t].source_joint * padded_size);
         entry_begin[t] = num_entries;
         const MapRegion& region = regions[static_cast<size_t>(v) * num_joints +
                                           terms[t].source_joint];
@@ -1065,19 +1071,19 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
               view.normals_f[i][0] * b.x() + view.normals_f[i][1] * b.y();
         }
         span_inputs.bz = b.z();
-        if (options_.scalar_reference) {
-          RaySpansScalar(span_inputs, num_entries, span_k0.data(),
-                         span_k1.data());
-          SampleRayScalar(view.kernel, s.padded.data(), s.depths.data(),
-                          ray_terms, span_k0.data(), span_k1.data(), b.x(),
-                          b.y(), b.z(), best.data());
-        } else {
+        if (vector_kernels) {
           fusion_internal::RaySpans(span_inputs, num_entries, span_k0.data(),
                                     span_k1.data());
-          fusion_internal::SampleRay(view.kernel, s.padded.data(),
-                                     s.depths.data(), ray_terms, span_k0.data(),
-                                     span_k1.data(), b.x(), b.y(), b.z(),
-                                     &s.packed, best.data());
+          fusion_internal::SampleRay(view.kernel, maps, s.depths.data(),
+                                     ray_terms, span_k0.data(), span_k1.data(),
+                                     b.x(), b.y(), b.z(), &s.packed,
+                                     best.data());
+        } else {
+          RaySpansScalar(span_inputs, num_entries, span_k0.data(),
+                         span_k1.data());
+          SampleRayScalar(view.kernel, maps, s.depths.data(), ray_terms,
+                          span_k0.data(), span_k1.data(), b.x(), b.y(), b.z(),
+                          best.data());
         }
         for (int t = 0; t < num_terms; ++t) {
           // The samples outside the spans are exactly 0, and 0 enters the

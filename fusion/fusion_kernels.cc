@@ -143,18 +143,24 @@ HWY_INLINE void SampleLanes(const KernelView& view, const float* maps, float bx,
   const VF g0 = hn::Set(d, g[0]), g1 = hn::Set(d, g[1]), g2 = hn::Set(d, g[2]);
   const VF g3 = hn::Set(d, g[3]), g4 = hn::Set(d, g[4]), g5 = hn::Set(d, g[5]);
   const int stride = view.width + 2;
-  const VI vstride = hn::Set(di, stride);
+  const VF vstride = hn::Set(d, static_cast<float>(stride));
+  const VF two_pow_23 = hn::Set(d, 8388608.0f);
+  const float* HWY_RESTRICT depth_in = packed->depth.data();
+  const float* HWY_RESTRICT ax_in = packed->ax.data();
+  const float* HWY_RESTRICT ay_in = packed->ay.data();
+  const float* HWY_RESTRICT az_in = packed->az.data();
+  const float* HWY_RESTRICT map_offset_in = packed->map_offset.data();
+  float* HWY_RESTRICT value_out = packed->value.data();
   for (int i = 0; i < count; i += lanes) {
-    const VF depth = hn::LoadU(d, packed->depth.data() + i);
-    const VF mz = hn::Add(hn::LoadU(d, packed->az.data() + i),
-                          hn::Mul(depth, vbz));
+    const VF depth = hn::LoadU(d, depth_in + i);
+    const VF mz = hn::Add(hn::LoadU(d, az_in + i), hn::Mul(depth, vbz));
     auto ok = hn::Ge(mz, min_depth);
     const VF inv_z = hn::Div(one, mz);
     VF x = hn::Mul(
-        hn::Add(hn::LoadU(d, packed->ax.data() + i), hn::Mul(depth, vbx)),
+        hn::Add(hn::LoadU(d, ax_in + i), hn::Mul(depth, vbx)),
         inv_z);
     VF y = hn::Mul(
-        hn::Add(hn::LoadU(d, packed->ay.data() + i), hn::Mul(depth, vby)),
+        hn::Add(hn::LoadU(d, ay_in + i), hn::Mul(depth, vby)),
         inv_z);
     if constexpr (kDistortion != Distortion::kNone) {
       const VF r2 = hn::Add(hn::Mul(x, x), hn::Mul(y, y));
@@ -193,23 +199,27 @@ HWY_INLINE void SampleLanes(const KernelView& view, const float* maps, float bx,
     const VF hy = hn::Add(hn::Add(hn::Mul(g3, x), hn::Mul(g4, y)), g5);
     ok = hn::And(ok, hn::And(hn::And(hn::Gt(hx, minus_one), hn::Lt(hx, max_x)),
                              hn::And(hn::Gt(hy, minus_one), hn::Lt(hy, max_y))));
-    // Padded coordinates, > 0 where ok (truncation is floor); 0 elsewhere (a
-    // safe index).
+    // Padded coordinates, > 0 where ok; 0 elsewhere (a safe index). The cell
+    // index row · stride + column + map offset is an integer below 2^23, exact
+    // in float, and its bits after adding 2^23 are 0x4b000000 + the index.
     const VF px = hn::IfThenElseZero(ok, hn::Add(hx, one));
     const VF py = hn::IfThenElseZero(ok, hn::Add(hy, one));
-    const VI ix = hn::ConvertTo(di, px), iy = hn::ConvertTo(di, py);
-    const VF wx = hn::Sub(px, hn::ConvertTo(d, ix));
-    const VF wy = hn::Sub(py, hn::ConvertTo(d, iy));
-    const VI index =
-        hn::Add(hn::Add(hn::Mul(iy, vstride), ix),
-                hn::LoadU(di, packed->map_offset.data() + i));
+    const VF cx = hn::Floor(px), cy = hn::Floor(py);
+    const VF wx = hn::Sub(px, cx);
+    const VF wy = hn::Sub(py, cy);
+    const VF cell = hn::Add(
+        hn::Add(hn::Mul(cy, vstride),
+                hn::LoadU(d, map_offset_in + i)),
+        cx);
+    const VI index = hn::Sub(hn::BitCast(di, hn::Add(cell, two_pow_23)),
+                             hn::Set(di, 0x4b000000));
     VF v00, v01, v10, v11;
     BilinearCorners(d, maps, stride, index, &v00, &v01, &v10, &v11);
     const VF top = hn::Add(v00, hn::Mul(wx, hn::Sub(v01, v00)));
     const VF bottom = hn::Add(v10, hn::Mul(wx, hn::Sub(v11, v10)));
     hn::StoreU(
         hn::IfThenElseZero(ok, hn::Add(top, hn::Mul(wy, hn::Sub(bottom, top)))),
-        d, packed->value.data() + i);
+        d, value_out + i);
   }
 }
 
@@ -222,25 +232,31 @@ HWY_INLINE void SampleRayOf(const KernelView& view, const float* maps,
                             const int* k0, const int* k1, float bx, float by,
                             float bz, PackedSamples* packed, float* best) {
   const DF d;
-  const DI di;
   const int lanes = static_cast<int>(hn::Lanes(d));
+  float* HWY_RESTRICT depth_out = packed->depth.data();
+  float* HWY_RESTRICT ax_out = packed->ax.data();
+  float* HWY_RESTRICT ay_out = packed->ay.data();
+  float* HWY_RESTRICT az_out = packed->az.data();
+  float* HWY_RESTRICT map_offset_out = packed->map_offset.data();
   int count = 0;
   for (int t = 0; t < terms.num_terms; ++t) {
     packed->term_begin[t] = count;
-    const VF ax = hn::Set(d, terms.ax[t]), ay = hn::Set(d, terms.ay[t]),
-             az = hn::Set(d, terms.az[t]);
-    const VI map_offset = hn::Set(di, terms.map_offset[t]);
     for (int n = terms.entry_begin[t]; n < terms.entry_begin[t + 1]; ++n) {
       const int length = k1[n] - k0[n] + 1;
+      if (length <= 0) continue;
+      const VF ax = hn::Set(d, terms.ax[t]), ay = hn::Set(d, terms.ay[t]),
+               az = hn::Set(d, terms.az[t]);
+      const VF map_offset =
+          hn::Set(d, static_cast<float>(terms.map_offset[t]));
+      const float* HWY_RESTRICT depth_in = depths + k0[n];
       for (int i = 0; i < length; i += lanes) {
-        hn::StoreU(hn::LoadU(d, depths + k0[n] + i), d,
-                   packed->depth.data() + count + i);
-        hn::StoreU(ax, d, packed->ax.data() + count + i);
-        hn::StoreU(ay, d, packed->ay.data() + count + i);
-        hn::StoreU(az, d, packed->az.data() + count + i);
-        hn::StoreU(map_offset, di, packed->map_offset.data() + count + i);
+        hn::StoreU(hn::LoadU(d, depth_in + i), d, depth_out + count + i);
+        hn::StoreU(ax, d, ax_out + count + i);
+        hn::StoreU(ay, d, ay_out + count + i);
+        hn::StoreU(az, d, az_out + count + i);
+        hn::StoreU(map_offset, d, map_offset_out + count + i);
       }
-      count += std::max(length, 0);
+      count += length;
     }
   }
   packed->term_begin[terms.num_terms] = count;
@@ -252,14 +268,18 @@ HWY_INLINE void SampleRayOf(const KernelView& view, const float* maps,
     return;
   }
   SampleLanes<kDistortion>(view, maps, bx, by, bz, packed, count);
+  const float* HWY_RESTRICT values = packed->value.data();
   for (int t = 0; t < terms.num_terms; ++t) {
     const int end = packed->term_begin[t + 1];
+    if (end == packed->term_begin[t]) {
+      best[t] = -std::numeric_limits<float>::infinity();
+      continue;
+    }
     VF term_best = minus_infinity;
     for (int i = packed->term_begin[t]; i < end; i += lanes) {
-      term_best = hn::IfThenElse(
-          hn::FirstN(d, static_cast<size_t>(end - i)),
-          hn::Max(term_best, hn::LoadU(d, packed->value.data() + i)),
-          term_best);
+      term_best = hn::IfThenElse(hn::FirstN(d, static_cast<size_t>(end - i)),
+                                 hn::Max(term_best, hn::LoadU(d, values + i)),
+                                 term_best);
     }
     best[t] = hn::GetLane(hn::MaxOfLanes(d, term_best));
   }

@@ -54,8 +54,8 @@ inline constexpr float kLog2Quadratic[3] = {-0.34484843f, 2.02466578f,
                                             1.67487759f};
 
 // The terms of one ray in one target view: per term its a = R_v (C_u − C_v +
-// t), the offset of its source map in the padded map buffer, and its entries
-// [entry_begin[t], entry_begin[t + 1]).
+// t), the offset of its source map among the target view's maps (below 2^23),
+// and its entries [entry_begin[t], entry_begin[t + 1]).
 struct RayTerms {
   int num_terms = 0;
   const float* ax;
@@ -66,10 +66,10 @@ struct RayTerms {
 };
 
 // Buffers of the packed kernel: the samples of every span of a ray, one after
-// the other, with their depth and their term's a and map offset.
+// the other, with their depth and their term's a and map offset (in float,
+// exact: below 2^23).
 struct PackedSamples {
-  std::vector<float> depth, ax, ay, az, value;
-  std::vector<int32_t> map_offset;
+  std::vector<float> depth, ax, ay, az, map_offset, value;
   std::vector<int> term_begin;
   // Room for `samples` samples and `terms` terms.
   void Reserve(int samples, int terms);
