@@ -422,6 +422,7 @@ using fusion_internal::SpanInputs;
 // undistorted normalised coordinates.
 struct TargetView {
   fusion_internal::KernelView kernel;
+  Eigen::Matrix<double, 2, 3> heatmap_from_distorted;  // G
   double valid_radius = kInfinity;
   // distorted normalised = D (heatmap − g).
   Eigen::Matrix2d distorted_from_heatmap = Eigen::Matrix2d::Identity();
@@ -506,6 +507,7 @@ TargetView MakeTargetView(const Camera& camera,
       static_cast<float>(g(0, 0)), static_cast<float>(g(0, 1)),
       static_cast<float>(g(0, 2)), static_cast<float>(g(1, 0)),
       static_cast<float>(g(1, 1)), static_cast<float>(g(1, 2))};
+  view.heatmap_from_distorted = g;
   view.distorted_from_heatmap = g.leftCols<2>().inverse();
   view.heatmap_offset = g.col(2);
   // A rectangle of the heatmap is a parallelogram in distorted normalised
@@ -596,7 +598,8 @@ RegionOffsets BoxRegionOffsets(const Camera& camera, const TargetView& view,
 
 // The scalar reference of the vector kernels (fusion_kernels.h): the maximum of
 // the samples k0..k1 of one ray (−inf when k0 > k1); a sample outside the map
-// or that does not project is 0.
+// or that does not project is 0. Without distortion a and b are given in G
+// coordinates (see fusion_internal::SampleRay).
 template <Distortion kDistortion>
 float SampleSpanScalar(const fusion_internal::KernelView& view,
                        const float* padded_map, const float* depths, int k0,
@@ -617,6 +620,7 @@ float SampleSpanScalar(const fusion_internal::KernelView& view,
     const float inv_z = 1.0f / mz;
     float x = (ax + d * bx) * inv_z;
     float y = (ay + d * by) * inv_z;
+    float hx = x, hy = y;  // without distortion: a and b are in G coordinates
     if constexpr (kDistortion != Distortion::kNone) {
       const float r2 = x * x + y * y;
       if (!(r2 <= view.valid_radius2)) {
@@ -636,11 +640,9 @@ float SampleSpanScalar(const fusion_internal::KernelView& view,
         xd = x * (radial + tangential) + view.p2 * r2;
         yd = y * (radial + tangential) + view.p1 * r2;
       }
-      x = xd;
-      y = yd;
+      hx = g[0] * xd + g[1] * yd + g[2];
+      hy = g[3] * xd + g[4] * yd + g[5];
     }
-    const float hx = g[0] * x + g[1] * y + g[2];
-    const float hy = g[3] * x + g[4] * y + g[5];
     if (!(hx > -1.0f && hx < max_x && hy > -1.0f && hy < max_y)) {
       best = std::max(best, 0.0f);
       continue;
@@ -1016,6 +1018,8 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
       const TargetView& view = s.views[v].target;
       const float* maps =
           s.padded.data() + static_cast<size_t>(v) * num_joints * padded_size;
+      const bool homogeneous = view.kernel.distortion == Distortion::kNone;
+      const std::array<float, 6>& g = view.kernel.heatmap_from_distorted;
       const Eigen::Matrix3f target_from_source =
           (target.cam_from_world * source.cam_from_world.transpose())
               .cast<float>();
@@ -1024,8 +1028,12 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
         const Eigen::Vector3d a = target.cam_from_world *
                                   (source.center_in_world -
                                    target.center_in_world + terms[t].offset_mm);
-        term_ax[t] = static_cast<float>(a.x());
-        term_ay[t] = static_cast<float>(a.y());
+        // Without distortion the kernels take (G (a_x, a_y, a_z), a_z).
+        const Eigen::Vector2d a_xy =
+            homogeneous ? Eigen::Vector2d(view.heatmap_from_distorted * a)
+                        : Eigen::Vector2d(a.head<2>());
+        term_ax[t] = static_cast<float>(a_xy.x());
+        term_ay[t] = static_cast<float>(a_xy.y());
         term_az[t] = static_cast<float>(a.z());
         term_map[t] =
             static_cast<int32_t>(terms[t].source_joint * padded_size);
@@ -1071,18 +1079,22 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
               view.normals_f[i][0] * b.x() + view.normals_f[i][1] * b.y();
         }
         span_inputs.bz = b.z();
+        // Without distortion the kernels take (G b, b_z).
+        const float bx =
+            homogeneous ? g[0] * b.x() + g[1] * b.y() + g[2] * b.z() : b.x();
+        const float by =
+            homogeneous ? g[3] * b.x() + g[4] * b.y() + g[5] * b.z() : b.y();
         if (vector_kernels) {
           fusion_internal::RaySpans(span_inputs, num_entries, span_k0.data(),
                                     span_k1.data());
           fusion_internal::SampleRay(view.kernel, maps, s.depths.data(),
                                      ray_terms, span_k0.data(), span_k1.data(),
-                                     b.x(), b.y(), b.z(), &s.packed,
-                                     best.data());
+                                     bx, by, b.z(), &s.packed, best.data());
         } else {
           RaySpansScalar(span_inputs, num_entries, span_k0.data(),
                          span_k1.data());
           SampleRayScalar(view.kernel, maps, s.depths.data(), ray_terms,
-                          span_k0.data(), span_k1.data(), b.x(), b.y(), b.z(),
+                          span_k0.data(), span_k1.data(), bx, by, b.z(),
                           best.data());
         }
         for (int t = 0; t < num_terms; ++t) {
@@ -1090,20 +1102,25 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
           // maximum unless the spans cover all K samples.
           std::array<std::pair<int, int>, kMaxBoxes> spans;
           int num_spans = 0;
+          bool from_first = false;  // does a span start at sample 0?
           for (int n = entry_begin[t]; n < entry_begin[t + 1]; ++n) {
-            if (span_k0[n] <= span_k1[n])
-              spans[num_spans++] = {span_k0[n], span_k1[n]};
+            if (span_k0[n] > span_k1[n]) continue;
+            spans[num_spans++] = {span_k0[n], span_k1[n]};
+            from_first = from_first || span_k0[n] == 0;
           }
           if (num_spans == 0) continue;  // every sample 0: the sum gains 0
-          // Do the spans cover 0 .. K − 1? (Insertion sort by first sample.)
-          for (int i = 1; i < num_spans; ++i) {
-            for (int j = i; j > 0 && spans[j].first < spans[j - 1].first; --j) {
-              std::swap(spans[j], spans[j - 1]);
-            }
-          }
           int covered = 0;  // samples 0 .. covered − 1 are covered
-          for (int i = 0; i < num_spans && spans[i].first <= covered; ++i) {
-            covered = std::max(covered, spans[i].second + 1);
+          if (from_first) {
+            // Insertion sort by first sample, then the covered prefix.
+            for (int i = 1; i < num_spans; ++i) {
+              for (int j = i; j > 0 && spans[j].first < spans[j - 1].first;
+                   --j) {
+                std::swap(spans[j], spans[j - 1]);
+              }
+            }
+            for (int i = 0; i < num_spans && spans[i].first <= covered; ++i) {
+              covered = std::max(covered, spans[i].second + 1);
+            }
           }
           const float term_best =
               covered < K ? std::max(best[t], 0.0f) : best[t];

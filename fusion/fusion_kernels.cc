@@ -156,12 +156,13 @@ HWY_INLINE void SampleLanes(const KernelView& view, const float* maps, float bx,
     const VF mz = hn::Add(hn::LoadU(d, az_in + i), hn::Mul(depth, vbz));
     auto ok = hn::Ge(mz, min_depth);
     const VF inv_z = hn::Div(one, mz);
-    VF x = hn::Mul(
+    const VF x = hn::Mul(
         hn::Add(hn::LoadU(d, ax_in + i), hn::Mul(depth, vbx)),
         inv_z);
-    VF y = hn::Mul(
+    const VF y = hn::Mul(
         hn::Add(hn::LoadU(d, ay_in + i), hn::Mul(depth, vby)),
         inv_z);
+    VF hx = x, hy = y;  // without distortion: a and b are in G coordinates
     if constexpr (kDistortion != Distortion::kNone) {
       const VF r2 = hn::Add(hn::Mul(x, x), hn::Mul(y, y));
       ok = hn::And(ok, hn::Le(r2, hn::Set(d, view.valid_radius2)));
@@ -192,11 +193,9 @@ HWY_INLINE void SampleLanes(const KernelView& view, const float* maps, float bx,
         xd = hn::Add(hn::Mul(x, factor), hn::Mul(p2, r2));
         yd = hn::Add(hn::Mul(y, factor), hn::Mul(p1, r2));
       }
-      x = xd;
-      y = yd;
+      hx = hn::Add(hn::Add(hn::Mul(g0, xd), hn::Mul(g1, yd)), g2);
+      hy = hn::Add(hn::Add(hn::Mul(g3, xd), hn::Mul(g4, yd)), g5);
     }
-    const VF hx = hn::Add(hn::Add(hn::Mul(g0, x), hn::Mul(g1, y)), g2);
-    const VF hy = hn::Add(hn::Add(hn::Mul(g3, x), hn::Mul(g4, y)), g5);
     ok = hn::And(ok, hn::And(hn::And(hn::Gt(hx, minus_one), hn::Lt(hx, max_x)),
                              hn::And(hn::Gt(hy, minus_one), hn::Lt(hy, max_y))));
     // Padded coordinates, > 0 where ok; 0 elsewhere (a safe index). The cell

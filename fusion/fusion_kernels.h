@@ -82,7 +82,10 @@ void RaySpans(const SpanInputs& in, int num_entries, int* k0, int* k1);
 
 // Per term, the maximum of the samples of its entries' spans (−inf when they
 // are all empty): maps are zero-padded (W + 2) × (H + 2), `depths` is
-// readable up to K − 1 + kMaxLanes, b = R_v R_uᵀ (x, y, 1) is the ray.
+// readable up to K − 1 + kMaxLanes, b = R_v R_uᵀ (x, y, 1) is the ray. With
+// distortion, (a, b) are in camera v; without, in G coordinates: a_xy ← G a
+// and b_xy ← G b (G the 2 × 3 heatmap_from_distorted), so that the heatmap
+// point of m = a + d b is (a_xy + d b_xy) / (a_z + d b_z).
 void SampleRay(const KernelView& view, const float* maps, const float* depths,
                const RayTerms& terms, const int* k0, const int* k1, float bx,
                float by, float bz, PackedSamples* packed, float* best);
