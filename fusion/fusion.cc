@@ -664,8 +664,11 @@ float SampleSpanScalar(const fusion_internal::KernelView& view,
 // constraint d·α ≤ β (α = n·b_xy − c b_z) lowers h (α > 0) or raises l
 // (α < 0); α = 0 with β < 0 admits no depth. The samples whose index is in
 // [index(l) − e, index(h) + e], e the error bound of the approximate log, are
-// the span.
-void RaySpansScalar(const SpanInputs& in, int num_entries, int* k0, int* k1) {
+// the span. Returns the number of entries with a non-empty span, listed in
+// `active`.
+int RaySpansScalar(const SpanInputs& in, int num_entries, int* k0, int* k1,
+                   int* active) {
+  int num_active = 0;
   for (int n = 0; n < num_entries; ++n) {
     float l = in.depth_min, h = in.depth_max;
     bool none = false;
@@ -690,43 +693,45 @@ void RaySpansScalar(const SpanInputs& in, int num_entries, int* k0, int* k1) {
     const bool empty = none || !(l <= h);
     k0[n] = empty ? 1 : static_cast<int>(first_clamped);
     k1[n] = empty ? 0 : static_cast<int>(last_clamped);
+    if (k0[n] <= k1[n]) active[num_active++] = n;
   }
+  return num_active;
 }
 
-// The scalar reference of fusion_internal::SampleRay: per term, the maximum of
-// its entries' spans.
+// The scalar reference of fusion_internal::SampleRay: per active entry, the
+// maximum of its span.
 template <Distortion kDistortion>
 void SampleRayScalarOf(const fusion_internal::KernelView& view,
                        const float* maps, const float* depths,
                        const fusion_internal::RayTerms& terms, const int* k0,
-                       const int* k1, float bx, float by, float bz,
-                       float* best) {
-  for (int t = 0; t < terms.num_terms; ++t) {
-    best[t] = -std::numeric_limits<float>::infinity();
-    for (int n = terms.entry_begin[t]; n < terms.entry_begin[t + 1]; ++n) {
-      if (k0[n] > k1[n]) continue;
-      best[t] = std::max(
-          best[t], SampleSpanScalar<kDistortion>(
-                       view, maps + terms.map_offset[t], depths, k0[n], k1[n],
-                       terms.ax[t], terms.ay[t], terms.az[t], bx, by, bz));
-    }
+                       const int* k1, const int* active, int num_active,
+                       float bx, float by, float bz, float* best) {
+  for (int s = 0; s < num_active; ++s) {
+    const int n = active[s], t = terms.entry_term[n];
+    best[s] = SampleSpanScalar<kDistortion>(
+        view, maps + terms.map_offset[t], depths, k0[n], k1[n], terms.ax[t],
+        terms.ay[t], terms.az[t], bx, by, bz);
   }
 }
 
 void SampleRayScalar(const fusion_internal::KernelView& view, const float* maps,
                      const float* depths, const fusion_internal::RayTerms& terms,
-                     const int* k0, const int* k1, float bx, float by, float bz,
+                     const int* k0, const int* k1, const int* active,
+                     int num_active, float bx, float by, float bz,
                      float* best) {
   switch (view.distortion) {
     case Distortion::kNone:
       return SampleRayScalarOf<Distortion::kNone>(view, maps, depths, terms,
-                                                  k0, k1, bx, by, bz, best);
+                                                  k0, k1, active, num_active,
+                                                  bx, by, bz, best);
     case Distortion::kOpenCv:
       return SampleRayScalarOf<Distortion::kOpenCv>(view, maps, depths, terms,
-                                                    k0, k1, bx, by, bz, best);
+                                                    k0, k1, active, num_active,
+                                                    bx, by, bz, best);
     case Distortion::kH36m:
       return SampleRayScalarOf<Distortion::kH36m>(view, maps, depths, terms,
-                                                  k0, k1, bx, by, bz, best);
+                                                  k0, k1, active, num_active,
+                                                  bx, by, bz, best);
   }
 }
 
@@ -822,6 +827,7 @@ struct HeatmapFuser::Impl {
   std::vector<float> depths;
   std::vector<float> full_sum;  // [V][J][H·W] when stride > 1
   fusion_internal::PackedSamples packed;
+  std::vector<float> pixel_sum;  // [evaluation pixels][J], one source view
   AxisGrid grid_x, grid_y;
   int grid_width = -1, grid_height = -1, grid_stride = -1;
 };
@@ -972,28 +978,26 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
   std::vector<float> term_ax(num_terms), term_ay(num_terms), term_az(num_terms);
   std::vector<int32_t> term_map(num_terms);
   // Per (term, box) entry, as structure of arrays: a_z − 1 mm, and per
-  // half-plane c_i and β_i = c_i a_z − n_i·a_xy. A term's entries are
-  // consecutive: [entry_begin[t], entry_begin[t+1]). Padded for the vector
-  // kernels.
+  // half-plane c_i and β_i = c_i a_z − n_i·a_xy, and its term (a term's
+  // entries are consecutive). Padded for the vector kernels.
   const int max_entries = num_terms * kMaxBoxes;
   const int padded_entries = max_entries + fusion_internal::kMaxLanes;
   std::vector<float> soa_az1(padded_entries, 0.0f);
   std::vector<int> span_k0(padded_entries), span_k1(padded_entries);
+  std::vector<int> entry_term(padded_entries), active(padded_entries);
   std::array<std::vector<float>, kNumHalfPlanes> soa_c, soa_beta;
   for (int i = 0; i < kNumHalfPlanes; ++i) {
     soa_c[i].assign(padded_entries, 0.0f);
     soa_beta[i].assign(padded_entries, 0.0f);
   }
-  std::vector<int> entry_begin(num_terms + 1);
-  std::vector<float> best(num_terms);
-  s.packed.Reserve(max_entries * K, num_terms);
+  std::vector<float> best(max_entries);  // per active entry
+  s.packed.Reserve(max_entries * K, max_entries);
   fusion_internal::RayTerms ray_terms;
-  ray_terms.num_terms = num_terms;
   ray_terms.ax = term_ax.data();
   ray_terms.ay = term_ay.data();
   ray_terms.az = term_az.data();
   ray_terms.map_offset = term_map.data();
-  ray_terms.entry_begin = entry_begin.data();
+  ray_terms.entry_term = entry_term.data();
   const float depth_min = static_cast<float>(options_.depth_min_mm);
   const float depth_max = static_cast<float>(options_.depth_max_mm);
   // The vector kernels index a view's maps in float (exact below 2^23); beyond
@@ -1001,17 +1005,15 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
   const bool vector_kernels =
       !options_.scalar_reference &&
       static_cast<size_t>(num_joints) * padded_size < (size_t{1} << 23);
-  std::vector<float*> term_out(num_terms);
+  // Σ over terms of T for the source view, [evaluation pixel][J]: a ray's terms
+  // add to one cache line.
+  s.pixel_sum.resize(eval_pixels * num_joints);
   for (int u = 0; u < num_views; ++u) {
     const Camera& source = cameras[u];
     const ViewGeometry& source_view = s.views[u];
     const int num_targets = cross_view ? num_views : 1;
     const float target_weight = 1.0f / num_targets;
-    for (int t = 0; t < num_terms; ++t) {
-      term_out[t] = s.term_sum.data() + (static_cast<size_t>(u) * num_joints +
-                                         terms[t].target_joint) *
-                                            eval_pixels;
-    }
+    std::fill(s.pixel_sum.begin(), s.pixel_sum.end(), 0.0f);
     for (int v = 0; v < num_views; ++v) {
       if (!cross_view && v != u) continue;
       const Camera& target = cameras[v];
@@ -1037,10 +1039,10 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
         term_az[t] = static_cast<float>(a.z());
         term_map[t] =
             static_cast<int32_t>(terms[t].source_joint * padded_size);
-        entry_begin[t] = num_entries;
         const MapRegion& region = regions[static_cast<size_t>(v) * num_joints +
                                           terms[t].source_joint];
         for (const RegionOffsets& offsets : region.box_offsets) {
+          entry_term[num_entries] = t;
           soa_az1[num_entries] =
               static_cast<float>(a.z() - Camera::kMinDepthMm);
           for (int i = 0; i < kNumHalfPlanes; ++i) {
@@ -1052,7 +1054,6 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
           ++num_entries;
         }
       }
-      entry_begin[num_terms] = num_entries;
       if (num_entries == 0)
         continue;  // every source map all zero: every term gains 0
       SpanInputs span_inputs;
@@ -1084,49 +1085,62 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
             homogeneous ? g[0] * b.x() + g[1] * b.y() + g[2] * b.z() : b.x();
         const float by =
             homogeneous ? g[3] * b.x() + g[4] * b.y() + g[5] * b.z() : b.y();
+        int num_active;
         if (vector_kernels) {
-          fusion_internal::RaySpans(span_inputs, num_entries, span_k0.data(),
-                                    span_k1.data());
+          num_active = fusion_internal::RaySpans(span_inputs, num_entries,
+                                                 span_k0.data(), span_k1.data(),
+                                                 active.data());
+          if (num_active == 0) continue;  // every sample 0: the sums gain 0
           fusion_internal::SampleRay(view.kernel, maps, s.depths.data(),
                                      ray_terms, span_k0.data(), span_k1.data(),
-                                     bx, by, b.z(), &s.packed, best.data());
+                                     active.data(), num_active, bx, by, b.z(),
+                                     &s.packed, best.data());
         } else {
-          RaySpansScalar(span_inputs, num_entries, span_k0.data(),
-                         span_k1.data());
+          num_active = RaySpansScalar(span_inputs, num_entries, span_k0.data(),
+                                      span_k1.data(), active.data());
           SampleRayScalar(view.kernel, maps, s.depths.data(), ray_terms,
-                          span_k0.data(), span_k1.data(), bx, by, b.z(),
-                          best.data());
+                          span_k0.data(), span_k1.data(), active.data(),
+                          num_active, bx, by, b.z(), best.data());
         }
-        for (int t = 0; t < num_terms; ++t) {
-          // The samples outside the spans are exactly 0, and 0 enters the
-          // maximum unless the spans cover all K samples.
+        // Per term with a non-empty span (the others gain 0): the maximum of
+        // its spans; the samples outside them are exactly 0, and 0 enters the
+        // maximum unless the spans cover all K samples.
+        float* sum = s.pixel_sum.data() + e * num_joints;
+        for (int i = 0; i < num_active;) {
+          const int t = entry_term[active[i]];
+          float term_best = -std::numeric_limits<float>::infinity();
           std::array<std::pair<int, int>, kMaxBoxes> spans;
           int num_spans = 0;
           bool from_first = false;  // does a span start at sample 0?
-          for (int n = entry_begin[t]; n < entry_begin[t + 1]; ++n) {
-            if (span_k0[n] > span_k1[n]) continue;
+          for (; i < num_active && entry_term[active[i]] == t; ++i) {
+            const int n = active[i];
+            term_best = std::max(term_best, best[i]);
             spans[num_spans++] = {span_k0[n], span_k1[n]};
             from_first = from_first || span_k0[n] == 0;
           }
-          if (num_spans == 0) continue;  // every sample 0: the sum gains 0
           int covered = 0;  // samples 0 .. covered − 1 are covered
           if (from_first) {
             // Insertion sort by first sample, then the covered prefix.
-            for (int i = 1; i < num_spans; ++i) {
-              for (int j = i; j > 0 && spans[j].first < spans[j - 1].first;
+            for (int a = 1; a < num_spans; ++a) {
+              for (int j = a; j > 0 && spans[j].first < spans[j - 1].first;
                    --j) {
                 std::swap(spans[j], spans[j - 1]);
               }
             }
-            for (int i = 0; i < num_spans && spans[i].first <= covered; ++i) {
-              covered = std::max(covered, spans[i].second + 1);
+            for (int a = 0; a < num_spans && spans[a].first <= covered; ++a) {
+              covered = std::max(covered, spans[a].second + 1);
             }
           }
-          const float term_best =
-              covered < K ? std::max(best[t], 0.0f) : best[t];
-          term_out[t][e] += target_weight * term_best;
+          if (covered < K) term_best = std::max(term_best, 0.0f);
+          sum[terms[t].target_joint] += target_weight * term_best;
         }
       }
+    }
+    for (int j = 0; j < num_joints; ++j) {
+      float* out = s.term_sum.data() +
+                   (static_cast<size_t>(u) * num_joints + j) * eval_pixels;
+      for (size_t e = 0; e < eval_pixels; ++e)
+        out[e] = s.pixel_sum[e * num_joints + j];
     }
   }
 

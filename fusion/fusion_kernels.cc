@@ -44,7 +44,8 @@ HWY_INLINE VF ApproxLog2(DF d, VF x) {
   return hn::Add(hn::ConvertTo(d, exponent), quadratic);
 }
 
-void RaySpansImpl(const SpanInputs& in, int num_entries, int* k0, int* k1) {
+int RaySpansImpl(const SpanInputs& in, int num_entries, int* k0, int* k1,
+                 int* active) {
   const DF d;
   const DI di;
   const int lanes = static_cast<int>(hn::Lanes(d));
@@ -54,6 +55,7 @@ void RaySpansImpl(const SpanInputs& in, int num_entries, int* k0, int* k1) {
   const VF index_per_log2 = hn::Set(d, in.index_per_log2);
   const VF index_error = hn::Set(d, in.index_error);
   const VF last_index = hn::Set(d, in.last_index);
+  int num_active = 0;
   for (int n = 0; n < num_entries; n += lanes) {
     VF l = hn::Set(d, in.depth_min), h = hn::Set(d, in.depth_max);
     auto none = hn::Lt(zero, zero);
@@ -83,13 +85,19 @@ void RaySpansImpl(const SpanInputs& in, int num_entries, int* k0, int* k1) {
     const VF last_clamped =
         hn::IfThenElse(hn::Lt(last, last_index), last, last_index);
     const auto empty = hn::RebindMask(di, hn::Or(none, hn::Not(hn::Le(l, h))));
-    hn::StoreU(hn::IfThenElse(empty, hn::Set(di, 1),
-                              hn::ConvertTo(di, first_clamped)),
-               di, k0 + n);
-    hn::StoreU(hn::IfThenElseZero(hn::Not(empty),
-                                  hn::ConvertTo(di, last_clamped)),
-               di, k1 + n);
+    const VI first_index =
+        hn::IfThenElse(empty, hn::Set(di, 1), hn::ConvertTo(di, first_clamped));
+    const VI last_index_i =
+        hn::IfThenElseZero(hn::Not(empty), hn::ConvertTo(di, last_clamped));
+    hn::StoreU(first_index, di, k0 + n);
+    hn::StoreU(last_index_i, di, k1 + n);
+    num_active += static_cast<int>(hn::CompressStore(
+        hn::Iota(di, n),
+        hn::AndNot(hn::Gt(first_index, last_index_i),
+                hn::FirstN(di, static_cast<size_t>(num_entries - n))),
+        di, active + num_active));
   }
+  return num_active;
 }
 
 // The four bilinear corners (row, column) (0, 0), (0, 1), (1, 0), (1, 1) of
@@ -222,14 +230,15 @@ HWY_INLINE void SampleLanes(const KernelView& view, const float* maps, float bx,
   }
 }
 
-// Packs the spans of all terms of the ray one after the other (full vectors
+// Packs the non-empty spans of the ray one after the other (full vectors
 // instead of one partly used vector per span), samples them, and reduces each
-// term's range to its maximum.
+// span to its maximum.
 template <Distortion kDistortion>
 HWY_INLINE void SampleRayOf(const KernelView& view, const float* maps,
                             const float* depths, const RayTerms& terms,
-                            const int* k0, const int* k1, float bx, float by,
-                            float bz, PackedSamples* packed, float* best) {
+                            const int* k0, const int* k1, const int* active,
+                            int num_active, float bx, float by, float bz,
+                            PackedSamples* packed, float* best) {
   const DF d;
   const int lanes = static_cast<int>(hn::Lanes(d));
   float* HWY_RESTRICT depth_out = packed->depth.data();
@@ -237,67 +246,57 @@ HWY_INLINE void SampleRayOf(const KernelView& view, const float* maps,
   float* HWY_RESTRICT ay_out = packed->ay.data();
   float* HWY_RESTRICT az_out = packed->az.data();
   float* HWY_RESTRICT map_offset_out = packed->map_offset.data();
+  int* HWY_RESTRICT span_begin = packed->span_begin.data();
   int count = 0;
-  for (int t = 0; t < terms.num_terms; ++t) {
-    packed->term_begin[t] = count;
-    for (int n = terms.entry_begin[t]; n < terms.entry_begin[t + 1]; ++n) {
-      const int length = k1[n] - k0[n] + 1;
-      if (length <= 0) continue;
-      const VF ax = hn::Set(d, terms.ax[t]), ay = hn::Set(d, terms.ay[t]),
-               az = hn::Set(d, terms.az[t]);
-      const VF map_offset =
-          hn::Set(d, static_cast<float>(terms.map_offset[t]));
-      const float* HWY_RESTRICT depth_in = depths + k0[n];
-      for (int i = 0; i < length; i += lanes) {
-        hn::StoreU(hn::LoadU(d, depth_in + i), d, depth_out + count + i);
-        hn::StoreU(ax, d, ax_out + count + i);
-        hn::StoreU(ay, d, ay_out + count + i);
-        hn::StoreU(az, d, az_out + count + i);
-        hn::StoreU(map_offset, d, map_offset_out + count + i);
-      }
-      count += length;
+  for (int s = 0; s < num_active; ++s) {
+    const int n = active[s], t = terms.entry_term[n];
+    const int length = k1[n] - k0[n] + 1;
+    const VF ax = hn::Set(d, terms.ax[t]), ay = hn::Set(d, terms.ay[t]),
+             az = hn::Set(d, terms.az[t]);
+    const VF map_offset = hn::Set(d, static_cast<float>(terms.map_offset[t]));
+    const float* HWY_RESTRICT depth_in = depths + k0[n];
+    span_begin[s] = count;
+    for (int i = 0; i < length; i += lanes) {
+      hn::StoreU(hn::LoadU(d, depth_in + i), d, depth_out + count + i);
+      hn::StoreU(ax, d, ax_out + count + i);
+      hn::StoreU(ay, d, ay_out + count + i);
+      hn::StoreU(az, d, az_out + count + i);
+      hn::StoreU(map_offset, d, map_offset_out + count + i);
     }
+    count += length;
   }
-  packed->term_begin[terms.num_terms] = count;
-  const VF minus_infinity =
-      hn::Set(d, -std::numeric_limits<float>::infinity());
-  if (count == 0) {
-    std::fill(best, best + terms.num_terms,
-              -std::numeric_limits<float>::infinity());
-    return;
-  }
+  span_begin[num_active] = count;
   SampleLanes<kDistortion>(view, maps, bx, by, bz, packed, count);
   const float* HWY_RESTRICT values = packed->value.data();
-  for (int t = 0; t < terms.num_terms; ++t) {
-    const int end = packed->term_begin[t + 1];
-    if (end == packed->term_begin[t]) {
-      best[t] = -std::numeric_limits<float>::infinity();
-      continue;
+  for (int s = 0; s < num_active; ++s) {
+    const int end = span_begin[s + 1];
+    VF span_best = hn::Set(d, -std::numeric_limits<float>::infinity());
+    for (int i = span_begin[s]; i < end; i += lanes) {
+      span_best = hn::IfThenElse(hn::FirstN(d, static_cast<size_t>(end - i)),
+                                 hn::Max(span_best, hn::LoadU(d, values + i)),
+                                 span_best);
     }
-    VF term_best = minus_infinity;
-    for (int i = packed->term_begin[t]; i < end; i += lanes) {
-      term_best = hn::IfThenElse(hn::FirstN(d, static_cast<size_t>(end - i)),
-                                 hn::Max(term_best, hn::LoadU(d, values + i)),
-                                 term_best);
-    }
-    best[t] = hn::GetLane(hn::MaxOfLanes(d, term_best));
+    best[s] = hn::GetLane(hn::MaxOfLanes(d, span_best));
   }
 }
 
 void SampleRayImpl(const KernelView& view, const float* maps,
                    const float* depths, const RayTerms& terms, const int* k0,
-                   const int* k1, float bx, float by, float bz,
-                   PackedSamples* packed, float* best) {
+                   const int* k1, const int* active, int num_active, float bx,
+                   float by, float bz, PackedSamples* packed, float* best) {
   switch (view.distortion) {
     case Distortion::kNone:
       return SampleRayOf<Distortion::kNone>(view, maps, depths, terms, k0, k1,
-                                            bx, by, bz, packed, best);
+                                            active, num_active, bx, by, bz,
+                                            packed, best);
     case Distortion::kOpenCv:
       return SampleRayOf<Distortion::kOpenCv>(view, maps, depths, terms, k0,
-                                              k1, bx, by, bz, packed, best);
+                                              k1, active, num_active, bx, by,
+                                              bz, packed, best);
     case Distortion::kH36m:
       return SampleRayOf<Distortion::kH36m>(view, maps, depths, terms, k0, k1,
-                                            bx, by, bz, packed, best);
+                                            active, num_active, bx, by, bz,
+                                            packed, best);
   }
 }
 
@@ -313,29 +312,32 @@ namespace fusion_internal {
 HWY_EXPORT(RaySpansImpl);
 HWY_EXPORT(SampleRayImpl);
 
-void PackedSamples::Reserve(int samples, int terms) {
+void PackedSamples::Reserve(int samples, int spans) {
   const size_t size = static_cast<size_t>(samples) + kMaxLanes;
   if (depth.size() < size) {
     depth.resize(size);
     ax.resize(size);
     ay.resize(size);
     az.resize(size);
-    value.resize(size);
     map_offset.resize(size);
+    value.resize(size);
   }
-  if (term_begin.size() < static_cast<size_t>(terms) + 1)
-    term_begin.resize(terms + 1);
+  if (span_begin.size() < static_cast<size_t>(spans) + 1)
+    span_begin.resize(spans + 1);
 }
 
-void RaySpans(const SpanInputs& in, int num_entries, int* k0, int* k1) {
-  HWY_DYNAMIC_DISPATCH(RaySpansImpl)(in, num_entries, k0, k1);
+int RaySpans(const SpanInputs& in, int num_entries, int* k0, int* k1,
+             int* active) {
+  return HWY_DYNAMIC_DISPATCH(RaySpansImpl)(in, num_entries, k0, k1, active);
 }
 
 void SampleRay(const KernelView& view, const float* maps, const float* depths,
-               const RayTerms& terms, const int* k0, const int* k1, float bx,
-               float by, float bz, PackedSamples* packed, float* best) {
+               const RayTerms& terms, const int* k0, const int* k1,
+               const int* active, int num_active, float bx, float by, float bz,
+               PackedSamples* packed, float* best) {
   HWY_DYNAMIC_DISPATCH(SampleRayImpl)
-  (view, maps, depths, terms, k0, k1, bx, by, bz, packed, best);
+  (view, maps, depths, terms, k0, k1, active, num_active, bx, by, bz, packed,
+   best);
 }
 
 }  // namespace fusion_internal

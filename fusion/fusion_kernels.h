@@ -53,16 +53,15 @@ inline constexpr float kApproxLog2Error = 0.005f;
 inline constexpr float kLog2Quadratic[3] = {-0.34484843f, 2.02466578f,
                                             1.67487759f};
 
-// The terms of one ray in one target view: per term its a = R_v (C_u − C_v +
-// t), the offset of its source map among the target view's maps (below 2^23),
-// and its entries [entry_begin[t], entry_begin[t + 1]).
+// The terms of one source view in one target view: per term its a = R_v (C_u −
+// C_v + t) and the offset of its source map among the target view's maps
+// (below 2^23); per (term, box) entry its term.
 struct RayTerms {
-  int num_terms = 0;
   const float* ax;
   const float* ay;
   const float* az;
   const int32_t* map_offset;
-  const int* entry_begin;
+  const int* entry_term;
 };
 
 // Buffers of the packed kernel: the samples of every span of a ray, one after
@@ -70,25 +69,28 @@ struct RayTerms {
 // exact: below 2^23).
 struct PackedSamples {
   std::vector<float> depth, ax, ay, az, map_offset, value;
-  std::vector<int> term_begin;
-  // Room for `samples` samples and `terms` terms.
-  void Reserve(int samples, int terms);
+  std::vector<int> span_begin;
+  // Room for `samples` samples and `spans` spans.
+  void Reserve(int samples, int spans);
 };
 
 // The sample span [k0, k1] of every entry (k0 > k1: no sample can be
-// non-zero), computed as RaySpansScalar does (fusion.cc). k0 and k1 are
-// writable up to a multiple of kMaxLanes.
-void RaySpans(const SpanInputs& in, int num_entries, int* k0, int* k1);
+// non-zero), computed as RaySpansScalar does (fusion.cc), and the entries
+// whose span is not empty, in order (`active`); returns their number. k0, k1
+// and active are writable up to a multiple of kMaxLanes.
+int RaySpans(const SpanInputs& in, int num_entries, int* k0, int* k1,
+             int* active);
 
-// Per term, the maximum of the samples of its entries' spans (−inf when they
-// are all empty): maps are zero-padded (W + 2) × (H + 2), `depths` is
-// readable up to K − 1 + kMaxLanes, b = R_v R_uᵀ (x, y, 1) is the ray. With
-// distortion, (a, b) are in camera v; without, in G coordinates: a_xy ← G a
-// and b_xy ← G b (G the 2 × 3 heatmap_from_distorted), so that the heatmap
-// point of m = a + d b is (a_xy + d b_xy) / (a_z + d b_z).
+// For each active entry, the maximum of the samples of its span: maps are
+// zero-padded (W + 2) × (H + 2), `depths` is readable up to K − 1 + kMaxLanes,
+// b = R_v R_uᵀ (x, y, 1) is the ray. With distortion, (a, b) are in camera v;
+// without, in G coordinates: a_xy ← G a and b_xy ← G b (G the 2 × 3
+// heatmap_from_distorted), so that the heatmap point of m = a + d b is
+// (a_xy + d b_xy) / (a_z + d b_z).
 void SampleRay(const KernelView& view, const float* maps, const float* depths,
-               const RayTerms& terms, const int* k0, const int* k1, float bx,
-               float by, float bz, PackedSamples* packed, float* best);
+               const RayTerms& terms, const int* k0, const int* k1,
+               const int* active, int num_active, float bx, float by, float bz,
+               PackedSamples* packed, float* best);
 
 }  // namespace fusion_internal
 }  // namespace orpose
