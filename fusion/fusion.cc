@@ -417,6 +417,21 @@ namespace {
 using fusion_internal::kNumHalfPlanes;
 using fusion_internal::SpanInputs;
 
+// An open region of a heatmap outside which its bilinear samples are exactly 0:
+// the octagon x0 < x < x1, y0 < y < y1, s0 < x + y < s1, t0 < x − y < t1.
+struct Region {
+  double x0, y0, x1, y1, s0, s1, t0, t1;
+};
+
+// The outward unit normals n_h of the octagon's sides in heatmap coordinates:
+// y > y0, x < x1, y < y1, x > x0, x + y < s1, x + y > s0, x − y < t1,
+// x − y > t0.
+const std::array<Eigen::Vector2d, kNumHalfPlanes> kHeatmapNormals = {
+    Eigen::Vector2d(0.0, -1.0),         Eigen::Vector2d(1.0, 0.0),
+    Eigen::Vector2d(0.0, 1.0),          Eigen::Vector2d(-1.0, 0.0),
+    Eigen::Vector2d(M_SQRT1_2, M_SQRT1_2), Eigen::Vector2d(-M_SQRT1_2, -M_SQRT1_2),
+    Eigen::Vector2d(M_SQRT1_2, -M_SQRT1_2), Eigen::Vector2d(-M_SQRT1_2, M_SQRT1_2)};
+
 // Projection of camera-frame points into one target heatmap, in float, and the
 // directions of the half-planes that bound a heatmap rectangle's region in
 // undistorted normalised coordinates.
@@ -427,10 +442,11 @@ struct TargetView {
   // distorted normalised = D (heatmap − g).
   Eigen::Matrix2d distorted_from_heatmap = Eigen::Matrix2d::Identity();
   Eigen::Vector2d heatmap_offset = Eigen::Vector2d::Zero();
-  // Outward unit normals of the images of the heatmap's x = const and y = const
-  // edges (order: y = y0, x = x1, y = y1, x = x0).
-  std::array<Eigen::Vector2d, 4> normals;
-  std::array<std::array<float, 2>, 4> normals_f;
+  // Outward unit normals, in distorted normalised coordinates, of the
+  // half-planes n_h·h ≤ c of heatmap coordinates h that bound an octagon (see
+  // Region): n = Dᵀ-image of n_h, normalised.
+  std::array<Eigen::Vector2d, kNumHalfPlanes> normals;
+  std::array<std::array<float, 2>, kNumHalfPlanes> normals_f;
 };
 
 // What a view's geometry was computed from; the cache key.
@@ -510,25 +526,10 @@ TargetView MakeTargetView(const Camera& camera,
   view.heatmap_from_distorted = g;
   view.distorted_from_heatmap = g.leftCols<2>().inverse();
   view.heatmap_offset = g.col(2);
-  // A rectangle of the heatmap is a parallelogram in distorted normalised
-  // coordinates.
-  const std::array<Eigen::Vector2d, 4> corners = {
-      view.distorted_from_heatmap *
-          (Eigen::Vector2d(0.0, 0.0) - view.heatmap_offset),
-      view.distorted_from_heatmap *
-          (Eigen::Vector2d(1.0, 0.0) - view.heatmap_offset),
-      view.distorted_from_heatmap *
-          (Eigen::Vector2d(1.0, 1.0) - view.heatmap_offset),
-      view.distorted_from_heatmap *
-          (Eigen::Vector2d(0.0, 1.0) - view.heatmap_offset)};
-  const Eigen::Vector2d centroid =
-      (corners[0] + corners[1] + corners[2] + corners[3]) / 4.0;
-  for (int i = 0; i < 4; ++i) {
-    const Eigen::Vector2d edge = corners[(i + 1) % 4] - corners[i];
-    Eigen::Vector2d normal(edge.y(), -edge.x());
-    normal.normalize();
-    if (normal.dot(0.5 * (corners[i] + corners[(i + 1) % 4]) - centroid) < 0.0)
-      normal = -normal;
+  // n_h·h ≤ c ⇔ (G_linᵀ n_h)·x' ≤ c − n_h·g for h = G_lin x' + g.
+  for (int i = 0; i < kNumHalfPlanes; ++i) {
+    const Eigen::Vector2d normal =
+        (g.leftCols<2>().transpose() * kHeatmapNormals[i]).normalized();
     view.normals[i] = normal;
     view.normals_f[i] = {static_cast<float>(normal.x()),
                          static_cast<float>(normal.y())};
@@ -536,31 +537,52 @@ TargetView MakeTargetView(const Camera& camera,
   return view;
 }
 
-// Offsets c of the four half-planes n_i·m ≤ c_i (m undistorted normalised) that
-// contain every m whose projection falls in the heatmap rectangle (x0, x1) ×
-// (y0, y1). Without distortion the region is the parallelogram itself (exact).
-// With distortion the region is bounded by the undistorted rectangle boundary:
-// the offsets go through the outermost of `samples_per_edge` undistorted
-// boundary points per edge, plus a margin for the curvature between them; if
-// the boundary leaves the lens model's valid radius, the valid disk bounds the
-// region instead (every sample checks the radius).
+// The heatmap vertices of a region's octagon, in order: its box clipped by the
+// four diagonal half-planes.
+std::vector<Eigen::Vector2d> RegionPolygon(const Region& region) {
+  std::vector<Eigen::Vector2d> polygon = {{region.x0, region.y0},
+                                          {region.x1, region.y0},
+                                          {region.x1, region.y1},
+                                          {region.x0, region.y1}};
+  const std::array<double, 4> bounds = {region.s1, -region.s0, region.t1,
+                                        -region.t0};
+  for (int i = 0; i < 4; ++i) {
+    // Keep n·h ≤ c, n the diagonal normal scaled to (±1, ±1).
+    const Eigen::Vector2d n = kHeatmapNormals[4 + i] * std::sqrt(2.0);
+    const double c = bounds[i];
+    std::vector<Eigen::Vector2d> clipped;
+    for (size_t k = 0; k < polygon.size(); ++k) {
+      const Eigen::Vector2d& p = polygon[k];
+      const Eigen::Vector2d& q = polygon[(k + 1) % polygon.size()];
+      const double fp = n.dot(p) - c, fq = n.dot(q) - c;
+      if (fp <= 0.0) clipped.push_back(p);
+      if ((fp < 0.0 && fq > 0.0) || (fp > 0.0 && fq < 0.0))
+        clipped.push_back(p + (q - p) * (fp / (fp - fq)));
+    }
+    polygon = clipped;
+  }
+  return polygon;
+}
+
+// Offsets c of the half-planes n_i·m ≤ c_i (m undistorted normalised) that
+// contain every m whose projection falls in the region's octagon. Without
+// distortion the region is the octagon's image itself (exact: each offset goes
+// through its outermost vertex). With distortion the region is bounded by the
+// undistorted octagon boundary: the offsets go through the outermost of
+// `samples_per_edge` undistorted boundary points per edge, plus a margin for
+// the curvature between them; if the boundary leaves the lens model's valid
+// radius, the valid disk bounds the region instead (every sample checks the
+// radius).
 using RegionOffsets = std::array<float, kNumHalfPlanes>;
-RegionOffsets BoxRegionOffsets(const Camera& camera, const TargetView& view,
-                               double x0, double y0, double x1, double y1,
-                               int samples_per_edge) {
-  const std::array<Eigen::Vector2d, 4> corners = {
-      view.distorted_from_heatmap *
-          (Eigen::Vector2d(x0, y0) - view.heatmap_offset),
-      view.distorted_from_heatmap *
-          (Eigen::Vector2d(x1, y0) - view.heatmap_offset),
-      view.distorted_from_heatmap *
-          (Eigen::Vector2d(x1, y1) - view.heatmap_offset),
-      view.distorted_from_heatmap *
-          (Eigen::Vector2d(x0, y1) - view.heatmap_offset)};
-  std::array<double, 4> offsets;
+RegionOffsets OctagonOffsets(const Camera& camera, const TargetView& view,
+                             const Region& region, int samples_per_edge) {
+  std::vector<Eigen::Vector2d> corners = RegionPolygon(region);
+  for (Eigen::Vector2d& corner : corners)
+    corner = view.distorted_from_heatmap * (corner - view.heatmap_offset);
+  std::array<double, kNumHalfPlanes> offsets;
   offsets.fill(-kInfinity);
   if (camera.distortion == Distortion::kNone) {
-    for (int i = 0; i < 4; ++i) {
+    for (int i = 0; i < kNumHalfPlanes; ++i) {
       for (const Eigen::Vector2d& corner : corners) {
         offsets[i] = std::max(offsets[i], view.normals[i].dot(corner));
       }
@@ -568,10 +590,11 @@ RegionOffsets BoxRegionOffsets(const Camera& camera, const TargetView& view,
   } else {
     bool inside_valid_radius = true;
     double extent = 0.0;
-    for (int e = 0; e < 4 && inside_valid_radius; ++e) {
+    const size_t num_corners = corners.size();
+    for (size_t e = 0; e < num_corners && inside_valid_radius; ++e) {
       for (int s = 0; s < samples_per_edge; ++s) {
         const Eigen::Vector2d distorted =
-            corners[e] + (corners[(e + 1) % 4] - corners[e]) *
+            corners[e] + (corners[(e + 1) % num_corners] - corners[e]) *
                              (static_cast<double>(s) / samples_per_edge);
         const Eigen::Vector2d pixel(camera.fx * distorted.x() + camera.cx,
                                     camera.fy * distorted.y() + camera.cy);
@@ -582,18 +605,20 @@ RegionOffsets BoxRegionOffsets(const Camera& camera, const TargetView& view,
           break;
         }
         extent = std::max(extent, undistorted.norm());
-        for (int i = 0; i < 4; ++i) {
+        for (int i = 0; i < kNumHalfPlanes; ++i) {
           offsets[i] = std::max(offsets[i], view.normals[i].dot(undistorted));
         }
       }
     }
-    for (int i = 0; i < 4; ++i) {
+    for (int i = 0; i < kNumHalfPlanes; ++i) {
       offsets[i] = inside_valid_radius ? offsets[i] + 1e-3 * (extent + 1e-3)
                                        : view.valid_radius * 1.0001;
     }
   }
-  return {static_cast<float>(offsets[0]), static_cast<float>(offsets[1]),
-          static_cast<float>(offsets[2]), static_cast<float>(offsets[3])};
+  RegionOffsets result;
+  for (int i = 0; i < kNumHalfPlanes; ++i)
+    result[i] = static_cast<float>(offsets[i]);
+  return result;
 }
 
 // The scalar reference of the vector kernels (fusion_kernels.h): the maximum of
@@ -735,22 +760,20 @@ void SampleRayScalar(const fusion_internal::KernelView& view, const float* maps,
   }
 }
 
-// The rectangles (x0, x1) × (y0, y1), open, outside which the bilinear samples
-// of a map are exactly 0: the bounding boxes of its 8-connected groups of
-// non-zero pixels widened by one pixel, overlapping ones merged, at most
-// `max_boxes` (the closest merged first).
-struct Box {
-  double x0, y0, x1, y1;
-};
-std::vector<Box> NonZeroBoxes(const float* map, int width, int height,
-                              int max_boxes, std::vector<int>* labels,
-                              std::vector<int>* stack) {
-  std::vector<Box> boxes;
+// The regions outside which the bilinear samples of a map are exactly 0: per
+// 8-connected group of non-zero pixels (p_x, p_y), the octagon of the open
+// squares |x − p_x| < 1, |y − p_y| < 1 around them (the bounds of p_x, p_y,
+// p_x + p_y and p_x − p_y widened by 1, 1, 2 and 2); overlapping ones merged
+// (bound by bound), at most `max_regions` (the closest merged first).
+std::vector<Region> NonZeroRegions(const float* map, int width, int height,
+                                   int max_regions, std::vector<int>* labels,
+                                   std::vector<int>* stack) {
+  std::vector<Region> regions;
   labels->assign(static_cast<size_t>(width) * height, -1);
   for (int start = 0; start < width * height; ++start) {
     if (map[start] == 0.0f || (*labels)[start] >= 0) continue;
-    const int label = static_cast<int>(boxes.size());
-    Box box{1e9, 1e9, -1e9, -1e9};
+    const int label = static_cast<int>(regions.size());
+    Region r{1e9, 1e9, -1e9, -1e9, 1e9, -1e9, 1e9, -1e9};
     stack->clear();
     stack->push_back(start);
     (*labels)[start] = label;
@@ -758,10 +781,14 @@ std::vector<Box> NonZeroBoxes(const float* map, int width, int height,
       const int p = stack->back();
       stack->pop_back();
       const int px = p % width, py = p / width;
-      box.x0 = std::min<double>(box.x0, px);
-      box.x1 = std::max<double>(box.x1, px);
-      box.y0 = std::min<double>(box.y0, py);
-      box.y1 = std::max<double>(box.y1, py);
+      r.x0 = std::min<double>(r.x0, px);
+      r.x1 = std::max<double>(r.x1, px);
+      r.y0 = std::min<double>(r.y0, py);
+      r.y1 = std::max<double>(r.y1, py);
+      r.s0 = std::min<double>(r.s0, px + py);
+      r.s1 = std::max<double>(r.s1, px + py);
+      r.t0 = std::min<double>(r.t0, px - py);
+      r.t1 = std::max<double>(r.t1, px - py);
       for (int dy = -1; dy <= 1; ++dy) {
         for (int dx = -1; dx <= 1; ++dx) {
           const int qx = px + dx, qy = py + dy;
@@ -773,20 +800,25 @@ std::vector<Box> NonZeroBoxes(const float* map, int width, int height,
         }
       }
     }
-    boxes.push_back({box.x0 - 1.0, box.y0 - 1.0, box.x1 + 1.0, box.y1 + 1.0});
+    regions.push_back({r.x0 - 1.0, r.y0 - 1.0, r.x1 + 1.0, r.y1 + 1.0,
+                       r.s0 - 2.0, r.s1 + 2.0, r.t0 - 2.0, r.t1 + 2.0});
   }
-  auto merged = [](const Box& a, const Box& b) {
-    return Box{std::min(a.x0, b.x0), std::min(a.y0, b.y0), std::max(a.x1, b.x1),
-               std::max(a.y1, b.y1)};
+  auto merged = [](const Region& a, const Region& b) {
+    return Region{std::min(a.x0, b.x0), std::min(a.y0, b.y0),
+                  std::max(a.x1, b.x1), std::max(a.y1, b.y1),
+                  std::min(a.s0, b.s0), std::max(a.s1, b.s1),
+                  std::min(a.t0, b.t0), std::max(a.t1, b.t1)};
   };
-  auto area = [](const Box& a) { return (a.x1 - a.x0) * (a.y1 - a.y0); };
+  auto area = [](const Region& a) { return (a.x1 - a.x0) * (a.y1 - a.y0); };
+  std::vector<Region>& boxes = regions;
+  const int max_boxes = max_regions;
   bool changed = true;
   while (changed) {
     changed = false;
     for (size_t i = 0; i < boxes.size() && !changed; ++i) {
       for (size_t j = i + 1; j < boxes.size() && !changed; ++j) {
-        const Box& a = boxes[i];
-        const Box& b = boxes[j];
+        const Region& a = boxes[i];
+        const Region& b = boxes[j];
         const bool overlap =
             a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1;
         const bool too_many = static_cast<int>(boxes.size()) > max_boxes;
@@ -815,7 +847,7 @@ std::vector<Box> NonZeroBoxes(const float* map, int width, int height,
       }
     }
   }
-  return boxes;
+  return regions;
 }
 
 }  // namespace
@@ -949,7 +981,7 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
                     0.0f);
 
   // Where each source map can be non-zero: bilinear samples are exactly 0
-  // outside the boxes of NonZeroBoxes. The clipping uses those boxes instead of
+  // outside the regions of NonZeroRegions. The clipping uses those instead of
   // the whole map, which skips exactly-zero samples and changes nothing else.
   constexpr int kMaxBoxes = 4;
   struct MapRegion {
@@ -961,13 +993,13 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
     for (int j = 0; j < num_joints; ++j) {
       if (!is_source[j]) continue;
       MapRegion& region = regions[static_cast<size_t>(v) * num_joints + j];
-      for (const Box& box : NonZeroBoxes(heatmaps->map(v, j), width, height,
-                                         kMaxBoxes, &labels, &stack)) {
+      for (const Region& box : NonZeroRegions(heatmaps->map(v, j), width,
+                                              height, kMaxBoxes, &labels,
+                                              &stack)) {
         const bool large =
             box.x1 - box.x0 > 0.5 * width || box.y1 - box.y0 > 0.5 * height;
-        region.box_offsets.push_back(
-            BoxRegionOffsets(cameras[v], s.views[v].target, box.x0, box.y0,
-                             box.x1, box.y1, large ? 64 : 12));
+        region.box_offsets.push_back(OctagonOffsets(
+            cameras[v], s.views[v].target, box, large ? 64 : 12));
       }
     }
   }

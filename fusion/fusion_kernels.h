@@ -22,9 +22,10 @@ namespace fusion_internal {
 // kernels are padded by it.
 inline constexpr int kMaxLanes = 16;
 
-// Each (term, box) entry of a ray is clipped by z ≥ 1 mm and this many
-// half-planes d·α ≤ β around the box's region.
-inline constexpr int kNumHalfPlanes = 4;
+// Each (term, region) entry of a ray is clipped by z ≥ 1 mm and this many
+// half-planes d·α ≤ β: the images of the sides of an octagon around the
+// region's non-zero pixels.
+inline constexpr int kNumHalfPlanes = 8;
 
 // The projection of camera-frame points into one target heatmap, in float.
 struct KernelView {
