@@ -427,13 +427,17 @@ struct Region {
 // y > y0, x < x1, y < y1, x > x0, x + y < s1, x + y > s0, x − y < t1,
 // x − y > t0.
 const std::array<Eigen::Vector2d, kNumHalfPlanes> kHeatmapNormals = {
-    Eigen::Vector2d(0.0, -1.0),         Eigen::Vector2d(1.0, 0.0),
-    Eigen::Vector2d(0.0, 1.0),          Eigen::Vector2d(-1.0, 0.0),
-    Eigen::Vector2d(M_SQRT1_2, M_SQRT1_2), Eigen::Vector2d(-M_SQRT1_2, -M_SQRT1_2),
-    Eigen::Vector2d(M_SQRT1_2, -M_SQRT1_2), Eigen::Vector2d(-M_SQRT1_2, M_SQRT1_2)};
+    Eigen::Vector2d(0.0, -1.0),
+    Eigen::Vector2d(1.0, 0.0),
+    Eigen::Vector2d(0.0, 1.0),
+    Eigen::Vector2d(-1.0, 0.0),
+    Eigen::Vector2d(M_SQRT1_2, M_SQRT1_2),
+    Eigen::Vector2d(-M_SQRT1_2, -M_SQRT1_2),
+    Eigen::Vector2d(M_SQRT1_2, -M_SQRT1_2),
+    Eigen::Vector2d(-M_SQRT1_2, M_SQRT1_2)};
 
 // Projection of camera-frame points into one target heatmap, in float, and the
-// directions of the half-planes that bound a heatmap rectangle's region in
+// directions of the half-planes that bound a heatmap octagon's region in
 // undistorted normalised coordinates.
 struct TargetView {
   fusion_internal::KernelView kernel;
@@ -740,23 +744,23 @@ void SampleRayScalarOf(const fusion_internal::KernelView& view,
 }
 
 void SampleRayScalar(const fusion_internal::KernelView& view, const float* maps,
-                     const float* depths, const fusion_internal::RayTerms& terms,
-                     const int* k0, const int* k1, const int* active,
-                     int num_active, float bx, float by, float bz,
-                     float* best) {
+                     const float* depths,
+                     const fusion_internal::RayTerms& terms, const int* k0,
+                     const int* k1, const int* active, int num_active, float bx,
+                     float by, float bz, float* best) {
   switch (view.distortion) {
     case Distortion::kNone:
-      return SampleRayScalarOf<Distortion::kNone>(view, maps, depths, terms,
-                                                  k0, k1, active, num_active,
-                                                  bx, by, bz, best);
+      return SampleRayScalarOf<Distortion::kNone>(view, maps, depths, terms, k0,
+                                                  k1, active, num_active, bx,
+                                                  by, bz, best);
     case Distortion::kOpenCv:
       return SampleRayScalarOf<Distortion::kOpenCv>(view, maps, depths, terms,
                                                     k0, k1, active, num_active,
                                                     bx, by, bz, best);
     case Distortion::kH36m:
-      return SampleRayScalarOf<Distortion::kH36m>(view, maps, depths, terms,
-                                                  k0, k1, active, num_active,
-                                                  bx, by, bz, best);
+      return SampleRayScalarOf<Distortion::kH36m>(view, maps, depths, terms, k0,
+                                                  k1, active, num_active, bx,
+                                                  by, bz, best);
   }
 }
 
@@ -993,9 +997,9 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
     for (int j = 0; j < num_joints; ++j) {
       if (!is_source[j]) continue;
       MapRegion& region = regions[static_cast<size_t>(v) * num_joints + j];
-      for (const Region& box : NonZeroRegions(heatmaps->map(v, j), width,
-                                              height, kMaxBoxes, &labels,
-                                              &stack)) {
+      for (const Region& box :
+           NonZeroRegions(heatmaps->map(v, j), width, height, kMaxBoxes,
+                          &labels, &stack)) {
         const bool large =
             box.x1 - box.x0 > 0.5 * width || box.y1 - box.y0 > 0.5 * height;
         region.box_offsets.push_back(OctagonOffsets(
@@ -1023,7 +1027,6 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
     soa_beta[i].assign(padded_entries, 0.0f);
   }
   std::vector<float> best(max_entries);  // per active entry
-  s.packed.Reserve(max_entries * K, max_entries);
   fusion_internal::RayTerms ray_terms;
   ray_terms.ax = term_ax.data();
   ray_terms.ay = term_ay.data();
@@ -1069,8 +1072,7 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
         term_ax[t] = static_cast<float>(a_xy.x());
         term_ay[t] = static_cast<float>(a_xy.y());
         term_az[t] = static_cast<float>(a.z());
-        term_map[t] =
-            static_cast<int32_t>(terms[t].source_joint * padded_size);
+        term_map[t] = static_cast<int32_t>(terms[t].source_joint * padded_size);
         const MapRegion& region = regions[static_cast<size_t>(v) * num_joints +
                                           terms[t].source_joint];
         for (const RegionOffsets& offsets : region.box_offsets) {

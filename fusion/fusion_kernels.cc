@@ -3,12 +3,12 @@
 // operation of the scalar reference in fusion.cc (RaySpansScalar,
 // SampleSpanScalar), in the same order.
 
+#include "fusion/fusion_kernels.h"
+
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
-
-#include "fusion/fusion_kernels.h"
 
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "fusion/fusion_kernels.cc"
@@ -34,13 +34,13 @@ HWY_INLINE VF ApproxLog2(DF d, VF x) {
   const VI exponent = hn::Sub(
       hn::And(hn::ShiftRight<23>(bits), hn::Set(di, 0xff)), hn::Set(di, 127));
   const VF mantissa = hn::BitCast(
-      d, hn::Or(hn::And(bits, hn::Set(di, 0x007fffff)),
-                hn::Set(di, 0x3f800000)));
-  const VF quadratic = hn::Sub(
-      hn::Mul(hn::Add(hn::Mul(hn::Set(d, kLog2Quadratic[0]), mantissa),
-                      hn::Set(d, kLog2Quadratic[1])),
-              mantissa),
-      hn::Set(d, kLog2Quadratic[2]));
+      d,
+      hn::Or(hn::And(bits, hn::Set(di, 0x007fffff)), hn::Set(di, 0x3f800000)));
+  const VF quadratic =
+      hn::Sub(hn::Mul(hn::Add(hn::Mul(hn::Set(d, kLog2Quadratic[0]), mantissa),
+                              hn::Set(d, kLog2Quadratic[1])),
+                      mantissa),
+              hn::Set(d, kLog2Quadratic[2]));
   return hn::Add(hn::ConvertTo(d, exponent), quadratic);
 }
 
@@ -94,7 +94,7 @@ int RaySpansImpl(const SpanInputs& in, int num_entries, int* k0, int* k1,
     num_active += static_cast<int>(hn::CompressStore(
         hn::Iota(di, n),
         hn::AndNot(hn::Gt(first_index, last_index_i),
-                hn::FirstN(di, static_cast<size_t>(num_entries - n))),
+                   hn::FirstN(di, static_cast<size_t>(num_entries - n))),
         di, active + num_active));
   }
   return num_active;
@@ -164,22 +164,21 @@ HWY_INLINE void SampleLanes(const KernelView& view, const float* maps, float bx,
     const VF mz = hn::Add(hn::LoadU(d, az_in + i), hn::Mul(depth, vbz));
     auto ok = hn::Ge(mz, min_depth);
     const VF inv_z = hn::Div(one, mz);
-    const VF x = hn::Mul(
-        hn::Add(hn::LoadU(d, ax_in + i), hn::Mul(depth, vbx)),
-        inv_z);
-    const VF y = hn::Mul(
-        hn::Add(hn::LoadU(d, ay_in + i), hn::Mul(depth, vby)),
-        inv_z);
+    const VF x =
+        hn::Mul(hn::Add(hn::LoadU(d, ax_in + i), hn::Mul(depth, vbx)), inv_z);
+    const VF y =
+        hn::Mul(hn::Add(hn::LoadU(d, ay_in + i), hn::Mul(depth, vby)), inv_z);
     VF hx = x, hy = y;  // without distortion: a and b are in G coordinates
     if constexpr (kDistortion != Distortion::kNone) {
       const VF r2 = hn::Add(hn::Mul(x, x), hn::Mul(y, y));
       ok = hn::And(ok, hn::Le(r2, hn::Set(d, view.valid_radius2)));
       const VF radial = hn::Add(
           one,
-          hn::Mul(r2, hn::Add(hn::Set(d, view.k1),
-                              hn::Mul(r2, hn::Add(hn::Set(d, view.k2),
-                                                  hn::Mul(r2, hn::Set(
-                                                                  d, view.k3)))))));
+          hn::Mul(
+              r2,
+              hn::Add(hn::Set(d, view.k1),
+                      hn::Mul(r2, hn::Add(hn::Set(d, view.k2),
+                                          hn::Mul(r2, hn::Set(d, view.k3)))))));
       const VF p1 = hn::Set(d, view.p1), p2 = hn::Set(d, view.p2);
       VF xd, yd;
       if constexpr (kDistortion == Distortion::kOpenCv) {
@@ -187,9 +186,9 @@ HWY_INLINE void SampleLanes(const KernelView& view, const float* maps, float bx,
         const VF two_p1 = hn::Set(d, 2.0f * view.p1);
         const VF two_p2 = hn::Set(d, 2.0f * view.p2);
         // x r + 2 p1 x y + p2 (r² + 2 x²),  y r + p1 (r² + 2 y²) + 2 p2 x y.
-        xd = hn::Add(
-            hn::Add(hn::Mul(x, radial), hn::Mul(hn::Mul(two_p1, x), y)),
-            hn::Mul(p2, hn::Add(r2, hn::Mul(hn::Mul(two, x), x))));
+        xd =
+            hn::Add(hn::Add(hn::Mul(x, radial), hn::Mul(hn::Mul(two_p1, x), y)),
+                    hn::Mul(p2, hn::Add(r2, hn::Mul(hn::Mul(two, x), x))));
         yd = hn::Add(
             hn::Add(hn::Mul(y, radial),
                     hn::Mul(p1, hn::Add(r2, hn::Mul(hn::Mul(two, y), y)))),
@@ -204,8 +203,9 @@ HWY_INLINE void SampleLanes(const KernelView& view, const float* maps, float bx,
       hx = hn::Add(hn::Add(hn::Mul(g0, xd), hn::Mul(g1, yd)), g2);
       hy = hn::Add(hn::Add(hn::Mul(g3, xd), hn::Mul(g4, yd)), g5);
     }
-    ok = hn::And(ok, hn::And(hn::And(hn::Gt(hx, minus_one), hn::Lt(hx, max_x)),
-                             hn::And(hn::Gt(hy, minus_one), hn::Lt(hy, max_y))));
+    ok =
+        hn::And(ok, hn::And(hn::And(hn::Gt(hx, minus_one), hn::Lt(hx, max_x)),
+                            hn::And(hn::Gt(hy, minus_one), hn::Lt(hy, max_y))));
     // Padded coordinates, > 0 where ok; 0 elsewhere (a safe index). The cell
     // index row · stride + column + map offset is an integer below 2^23, exact
     // in float, and its bits after adding 2^23 are 0x4b000000 + the index.
@@ -215,9 +215,7 @@ HWY_INLINE void SampleLanes(const KernelView& view, const float* maps, float bx,
     const VF wx = hn::Sub(px, cx);
     const VF wy = hn::Sub(py, cy);
     const VF cell = hn::Add(
-        hn::Add(hn::Mul(cy, vstride),
-                hn::LoadU(d, map_offset_in + i)),
-        cx);
+        hn::Add(hn::Mul(cy, vstride), hn::LoadU(d, map_offset_in + i)), cx);
     const VI index = hn::Sub(hn::BitCast(di, hn::Add(cell, two_pow_23)),
                              hn::Set(di, 0x4b000000));
     VF v00, v01, v10, v11;
@@ -227,6 +225,31 @@ HWY_INLINE void SampleLanes(const KernelView& view, const float* maps, float bx,
     hn::StoreU(
         hn::IfThenElseZero(ok, hn::Add(top, hn::Mul(wy, hn::Sub(bottom, top)))),
         d, value_out + i);
+  }
+}
+
+// Samples the `count` packed samples and raises the maximum of each piece's
+// span in `best`.
+template <Distortion kDistortion>
+HWY_INLINE void SamplePieces(const KernelView& view, const float* maps,
+                             float bx, float by, float bz, int count,
+                             int num_pieces, PackedSamples* packed,
+                             float* best) {
+  const DF d;
+  const int lanes = static_cast<int>(hn::Lanes(d));
+  SampleLanes<kDistortion>(view, maps, bx, by, bz, packed, count);
+  const float* HWY_RESTRICT values = packed->value.data();
+  const int* HWY_RESTRICT piece_begin = packed->piece_begin.data();
+  for (int p = 0; p < num_pieces; ++p) {
+    const int end = piece_begin[p + 1];
+    VF piece_best = hn::Set(d, -std::numeric_limits<float>::infinity());
+    for (int i = piece_begin[p]; i < end; i += lanes) {
+      piece_best = hn::IfThenElse(hn::FirstN(d, static_cast<size_t>(end - i)),
+                                  hn::Max(piece_best, hn::LoadU(d, values + i)),
+                                  piece_best);
+    }
+    float& span_best = best[packed->piece_span[p]];
+    span_best = std::max(span_best, hn::GetLane(hn::MaxOfLanes(d, piece_best)));
   }
 }
 
@@ -246,38 +269,41 @@ HWY_INLINE void SampleRayOf(const KernelView& view, const float* maps,
   float* HWY_RESTRICT ay_out = packed->ay.data();
   float* HWY_RESTRICT az_out = packed->az.data();
   float* HWY_RESTRICT map_offset_out = packed->map_offset.data();
-  int* HWY_RESTRICT span_begin = packed->span_begin.data();
-  int count = 0;
+  int* HWY_RESTRICT piece_span = packed->piece_span.data();
+  int* HWY_RESTRICT piece_begin = packed->piece_begin.data();
+  int count = 0, num_pieces = 0;
   for (int s = 0; s < num_active; ++s) {
+    best[s] = -std::numeric_limits<float>::infinity();
     const int n = active[s], t = terms.entry_term[n];
-    const int length = k1[n] - k0[n] + 1;
     const VF ax = hn::Set(d, terms.ax[t]), ay = hn::Set(d, terms.ay[t]),
              az = hn::Set(d, terms.az[t]);
     const VF map_offset = hn::Set(d, static_cast<float>(terms.map_offset[t]));
-    const float* HWY_RESTRICT depth_in = depths + k0[n];
-    span_begin[s] = count;
-    for (int i = 0; i < length; i += lanes) {
-      hn::StoreU(hn::LoadU(d, depth_in + i), d, depth_out + count + i);
-      hn::StoreU(ax, d, ax_out + count + i);
-      hn::StoreU(ay, d, ay_out + count + i);
-      hn::StoreU(az, d, az_out + count + i);
-      hn::StoreU(map_offset, d, map_offset_out + count + i);
+    for (int k = k0[n]; k <= k1[n];) {
+      if (count == PackedSamples::kCapacity) {
+        piece_begin[num_pieces] = count;
+        SamplePieces<kDistortion>(view, maps, bx, by, bz, count, num_pieces,
+                                  packed, best);
+        count = num_pieces = 0;
+      }
+      const int length =
+          std::min(k1[n] - k + 1, PackedSamples::kCapacity - count);
+      const float* HWY_RESTRICT depth_in = depths + k;
+      piece_span[num_pieces] = s;
+      piece_begin[num_pieces++] = count;
+      for (int i = 0; i < length; i += lanes) {
+        hn::StoreU(hn::LoadU(d, depth_in + i), d, depth_out + count + i);
+        hn::StoreU(ax, d, ax_out + count + i);
+        hn::StoreU(ay, d, ay_out + count + i);
+        hn::StoreU(az, d, az_out + count + i);
+        hn::StoreU(map_offset, d, map_offset_out + count + i);
+      }
+      count += length;
+      k += length;
     }
-    count += length;
   }
-  span_begin[num_active] = count;
-  SampleLanes<kDistortion>(view, maps, bx, by, bz, packed, count);
-  const float* HWY_RESTRICT values = packed->value.data();
-  for (int s = 0; s < num_active; ++s) {
-    const int end = span_begin[s + 1];
-    VF span_best = hn::Set(d, -std::numeric_limits<float>::infinity());
-    for (int i = span_begin[s]; i < end; i += lanes) {
-      span_best = hn::IfThenElse(hn::FirstN(d, static_cast<size_t>(end - i)),
-                                 hn::Max(span_best, hn::LoadU(d, values + i)),
-                                 span_best);
-    }
-    best[s] = hn::GetLane(hn::MaxOfLanes(d, span_best));
-  }
+  piece_begin[num_pieces] = count;
+  SamplePieces<kDistortion>(view, maps, bx, by, bz, count, num_pieces, packed,
+                            best);
 }
 
 void SampleRayImpl(const KernelView& view, const float* maps,
@@ -290,9 +316,9 @@ void SampleRayImpl(const KernelView& view, const float* maps,
                                             active, num_active, bx, by, bz,
                                             packed, best);
     case Distortion::kOpenCv:
-      return SampleRayOf<Distortion::kOpenCv>(view, maps, depths, terms, k0,
-                                              k1, active, num_active, bx, by,
-                                              bz, packed, best);
+      return SampleRayOf<Distortion::kOpenCv>(view, maps, depths, terms, k0, k1,
+                                              active, num_active, bx, by, bz,
+                                              packed, best);
     case Distortion::kH36m:
       return SampleRayOf<Distortion::kH36m>(view, maps, depths, terms, k0, k1,
                                             active, num_active, bx, by, bz,
@@ -312,19 +338,15 @@ namespace fusion_internal {
 HWY_EXPORT(RaySpansImpl);
 HWY_EXPORT(SampleRayImpl);
 
-void PackedSamples::Reserve(int samples, int spans) {
-  const size_t size = static_cast<size_t>(samples) + kMaxLanes;
-  if (depth.size() < size) {
-    depth.resize(size);
-    ax.resize(size);
-    ay.resize(size);
-    az.resize(size);
-    map_offset.resize(size);
-    value.resize(size);
-  }
-  if (span_begin.size() < static_cast<size_t>(spans) + 1)
-    span_begin.resize(spans + 1);
-}
+PackedSamples::PackedSamples()
+    : depth(kCapacity + kMaxLanes),
+      ax(kCapacity + kMaxLanes),
+      ay(kCapacity + kMaxLanes),
+      az(kCapacity + kMaxLanes),
+      map_offset(kCapacity + kMaxLanes),
+      value(kCapacity + kMaxLanes),
+      piece_span(kCapacity),
+      piece_begin(kCapacity + 1) {}
 
 int RaySpans(const SpanInputs& in, int num_entries, int* k0, int* k1,
              int* active) {

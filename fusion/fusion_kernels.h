@@ -65,14 +65,15 @@ struct RayTerms {
   const int* entry_term;
 };
 
-// Buffers of the packed kernel: the samples of every span of a ray, one after
-// the other, with their depth and their term's a and map offset (in float,
-// exact: below 2^23).
+// Buffers of the packed kernel: up to kCapacity samples of the spans of a ray,
+// one after the other, with their depth and their term's a and map offset (in
+// float, exact: below 2^23), and the pieces of spans they hold (a span longer
+// than the room left is split; the buffer is sampled whenever it is full).
 struct PackedSamples {
+  static constexpr int kCapacity = 1024;
+  PackedSamples();
   std::vector<float> depth, ax, ay, az, map_offset, value;
-  std::vector<int> span_begin;
-  // Room for `samples` samples and `spans` spans.
-  void Reserve(int samples, int spans);
+  std::vector<int> piece_span, piece_begin;  // per piece; piece_begin + 1
 };
 
 // The sample span [k0, k1] of every entry (k0 > k1: no sample can be

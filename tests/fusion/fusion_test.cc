@@ -307,8 +307,8 @@ TEST_P(FastMatchesDirectTest, SameValues) {
   const auto max_difference = [](const HeatmapStack& a, const HeatmapStack& b) {
     double difference = 0.0;
     for (size_t i = 0; i < a.values().size(); ++i) {
-      difference = std::max(
-          difference, std::abs(double(a.values()[i]) - b.values()[i]));
+      difference =
+          std::max(difference, std::abs(double(a.values()[i]) - b.values()[i]));
     }
     return difference;
   };
