@@ -136,14 +136,12 @@ HWY_INLINE void BilinearCorners(DF d, const float* maps, int stride, VI index,
 // The values of `count` packed samples (SampleSpanScalar's formulas, lane by
 // lane). Lanes past `count` compute garbage that is not read.
 template <Distortion kDistortion>
-HWY_INLINE void SampleLanes(const KernelView& view, const float* maps, float bx,
-                            float by, float bz, PackedSamples* packed,
-                            int count) {
+HWY_INLINE void SampleLanes(const KernelView& view, const float* maps,
+                            PackedSamples* packed, int count) {
   const DF d;
   const DI di;
   const int lanes = static_cast<int>(hn::Lanes(d));
   const std::array<float, 6>& g = view.heatmap_from_distorted;
-  const VF vbx = hn::Set(d, bx), vby = hn::Set(d, by), vbz = hn::Set(d, bz);
   const VF min_depth = hn::Set(d, static_cast<float>(Camera::kMinDepthMm));
   const VF one = hn::Set(d, 1.0f), minus_one = hn::Set(d, -1.0f);
   const VF max_x = hn::Set(d, static_cast<float>(view.width));
@@ -153,21 +151,17 @@ HWY_INLINE void SampleLanes(const KernelView& view, const float* maps, float bx,
   const int stride = view.width + 2;
   const VF vstride = hn::Set(d, static_cast<float>(stride));
   const VF two_pow_23 = hn::Set(d, 8388608.0f);
-  const float* HWY_RESTRICT depth_in = packed->depth.data();
-  const float* HWY_RESTRICT ax_in = packed->ax.data();
-  const float* HWY_RESTRICT ay_in = packed->ay.data();
-  const float* HWY_RESTRICT az_in = packed->az.data();
+  const float* HWY_RESTRICT mx_in = packed->mx.data();
+  const float* HWY_RESTRICT my_in = packed->my.data();
+  const float* HWY_RESTRICT mz_in = packed->mz.data();
   const float* HWY_RESTRICT map_offset_in = packed->map_offset.data();
   float* HWY_RESTRICT value_out = packed->value.data();
   for (int i = 0; i < count; i += lanes) {
-    const VF depth = hn::LoadU(d, depth_in + i);
-    const VF mz = hn::Add(hn::LoadU(d, az_in + i), hn::Mul(depth, vbz));
+    const VF mz = hn::LoadU(d, mz_in + i);
     auto ok = hn::Ge(mz, min_depth);
     const VF inv_z = hn::Div(one, mz);
-    const VF x =
-        hn::Mul(hn::Add(hn::LoadU(d, ax_in + i), hn::Mul(depth, vbx)), inv_z);
-    const VF y =
-        hn::Mul(hn::Add(hn::LoadU(d, ay_in + i), hn::Mul(depth, vby)), inv_z);
+    const VF x = hn::Mul(hn::LoadU(d, mx_in + i), inv_z);
+    const VF y = hn::Mul(hn::LoadU(d, my_in + i), inv_z);
     VF hx = x, hy = y;  // without distortion: a and b are in G coordinates
     if constexpr (kDistortion != Distortion::kNone) {
       const VF r2 = hn::Add(hn::Mul(x, x), hn::Mul(y, y));
@@ -232,12 +226,11 @@ HWY_INLINE void SampleLanes(const KernelView& view, const float* maps, float bx,
 // span in `best`.
 template <Distortion kDistortion>
 HWY_INLINE void SamplePieces(const KernelView& view, const float* maps,
-                             float bx, float by, float bz, int count,
-                             int num_pieces, PackedSamples* packed,
+                             int count, int num_pieces, PackedSamples* packed,
                              float* best) {
   const DF d;
   const int lanes = static_cast<int>(hn::Lanes(d));
-  SampleLanes<kDistortion>(view, maps, bx, by, bz, packed, count);
+  SampleLanes<kDistortion>(view, maps, packed, count);
   const float* HWY_RESTRICT values = packed->value.data();
   const int* HWY_RESTRICT piece_begin = packed->piece_begin.data();
   for (int p = 0; p < num_pieces; ++p) {
@@ -264,10 +257,10 @@ HWY_INLINE void SampleRayOf(const KernelView& view, const float* maps,
                             PackedSamples* packed, float* best) {
   const DF d;
   const int lanes = static_cast<int>(hn::Lanes(d));
-  float* HWY_RESTRICT depth_out = packed->depth.data();
-  float* HWY_RESTRICT ax_out = packed->ax.data();
-  float* HWY_RESTRICT ay_out = packed->ay.data();
-  float* HWY_RESTRICT az_out = packed->az.data();
+  const VF vbx = hn::Set(d, bx), vby = hn::Set(d, by), vbz = hn::Set(d, bz);
+  float* HWY_RESTRICT mx_out = packed->mx.data();
+  float* HWY_RESTRICT my_out = packed->my.data();
+  float* HWY_RESTRICT mz_out = packed->mz.data();
   float* HWY_RESTRICT map_offset_out = packed->map_offset.data();
   int* HWY_RESTRICT piece_span = packed->piece_span.data();
   int* HWY_RESTRICT piece_begin = packed->piece_begin.data();
@@ -281,8 +274,7 @@ HWY_INLINE void SampleRayOf(const KernelView& view, const float* maps,
     for (int k = k0[n]; k <= k1[n];) {
       if (count == PackedSamples::kCapacity) {
         piece_begin[num_pieces] = count;
-        SamplePieces<kDistortion>(view, maps, bx, by, bz, count, num_pieces,
-                                  packed, best);
+        SamplePieces<kDistortion>(view, maps, count, num_pieces, packed, best);
         count = num_pieces = 0;
       }
       const int length =
@@ -291,10 +283,11 @@ HWY_INLINE void SampleRayOf(const KernelView& view, const float* maps,
       piece_span[num_pieces] = s;
       piece_begin[num_pieces++] = count;
       for (int i = 0; i < length; i += lanes) {
-        hn::StoreU(hn::LoadU(d, depth_in + i), d, depth_out + count + i);
-        hn::StoreU(ax, d, ax_out + count + i);
-        hn::StoreU(ay, d, ay_out + count + i);
-        hn::StoreU(az, d, az_out + count + i);
+        // m = a + d b.
+        const VF depth = hn::LoadU(d, depth_in + i);
+        hn::StoreU(hn::Add(ax, hn::Mul(depth, vbx)), d, mx_out + count + i);
+        hn::StoreU(hn::Add(ay, hn::Mul(depth, vby)), d, my_out + count + i);
+        hn::StoreU(hn::Add(az, hn::Mul(depth, vbz)), d, mz_out + count + i);
         hn::StoreU(map_offset, d, map_offset_out + count + i);
       }
       count += length;
@@ -302,8 +295,7 @@ HWY_INLINE void SampleRayOf(const KernelView& view, const float* maps,
     }
   }
   piece_begin[num_pieces] = count;
-  SamplePieces<kDistortion>(view, maps, bx, by, bz, count, num_pieces, packed,
-                            best);
+  SamplePieces<kDistortion>(view, maps, count, num_pieces, packed, best);
 }
 
 void SampleRayImpl(const KernelView& view, const float* maps,
@@ -339,10 +331,9 @@ HWY_EXPORT(RaySpansImpl);
 HWY_EXPORT(SampleRayImpl);
 
 PackedSamples::PackedSamples()
-    : depth(kCapacity + kMaxLanes),
-      ax(kCapacity + kMaxLanes),
-      ay(kCapacity + kMaxLanes),
-      az(kCapacity + kMaxLanes),
+    : mx(kCapacity + kMaxLanes),
+      my(kCapacity + kMaxLanes),
+      mz(kCapacity + kMaxLanes),
       map_offset(kCapacity + kMaxLanes),
       value(kCapacity + kMaxLanes),
       piece_span(kCapacity),

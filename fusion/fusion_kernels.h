@@ -66,13 +66,14 @@ struct RayTerms {
 };
 
 // Buffers of the packed kernel: up to kCapacity samples of the spans of a ray,
-// one after the other, with their depth and their term's a and map offset (in
-// float, exact: below 2^23), and the pieces of spans they hold (a span longer
-// than the room left is split; the buffer is sampled whenever it is full).
+// one after the other, with their point m = a + d b and their term's map
+// offset (in float, exact: below 2^23), and the pieces of spans they hold (a
+// span longer than the room left is split; the buffer is sampled whenever it
+// is full).
 struct PackedSamples {
   static constexpr int kCapacity = 1024;
   PackedSamples();
-  std::vector<float> depth, ax, ay, az, map_offset, value;
+  std::vector<float> mx, my, mz, map_offset, value;
   std::vector<int> piece_span, piece_begin;  // per piece; piece_begin + 1
 };
 
