@@ -23,29 +23,6 @@ absl::Status ReadFrames(const ConfigNode& root, ExperimentConfig* config) {
   return absl::OkStatus();
 }
 
-// The stages in order; a frame stage may not follow a sequence stage, and a sequence stage
-// needs a frame stage before it to seed it.
-absl::Status ReadPipeline(const ConfigNode& root, ExperimentConfig* config) {
-  ORPOSE_ASSIGN_OR_RETURN(const std::vector<ConfigNode> pipeline, root.ChildList("pipeline"));
-  if (pipeline.empty()) return root.Error("pipeline", "expected at least one solver stage");
-  bool seen_sequence_stage = false;
-  for (const ConfigNode& stage_config : pipeline) {
-    ORPOSE_ASSIGN_OR_RETURN(SolverStage stage, CreateSolverStage(stage_config));
-    if (stage.frame_solver != nullptr && seen_sequence_stage) {
-      return stage_config.Error(
-          "type", absl::StrCat("the frame solver '", stage.type,
-                               "' follows a sequence solver; sequence stages must come last"));
-    }
-    if (stage.sequence_solver != nullptr && config->stages.empty()) {
-      return root.Error("pipeline", absl::StrCat("the sequence solver '", stage.type,
-                                                 "' needs a frame stage before it to seed it"));
-    }
-    seen_sequence_stage = seen_sequence_stage || stage.sequence_solver != nullptr;
-    config->stages.push_back(std::move(stage));
-  }
-  return absl::OkStatus();
-}
-
 absl::StatusOr<ExperimentConfig> ReadExperimentConfig(const ConfigNode& root,
                                                       const ExperimentRequest& request) {
   ExperimentConfig config;
@@ -61,7 +38,7 @@ absl::StatusOr<ExperimentConfig> ReadExperimentConfig(const ConfigNode& root,
     ORPOSE_ASSIGN_OR_RETURN(const ConfigNode fusion, root.Child("fusion"));
     ORPOSE_ASSIGN_OR_RETURN(config.fusion, FusionOptions::FromConfig(fusion));
   }
-  ORPOSE_RETURN_IF_ERROR(ReadPipeline(root, &config));
+  ORPOSE_RETURN_IF_ERROR(ReadPipeline(root, &config.stages));
   config.output_dir =
       !request.output_dir.empty()
           ? request.output_dir
@@ -78,6 +55,27 @@ absl::StatusOr<ExperimentConfig> ReadExperimentConfig(const ConfigNode& root,
 }
 
 }  // namespace
+
+absl::Status ReadPipeline(const ConfigNode& root, std::vector<SolverStage>* stages) {
+  ORPOSE_ASSIGN_OR_RETURN(const std::vector<ConfigNode> pipeline, root.ChildList("pipeline"));
+  if (pipeline.empty()) return root.Error("pipeline", "expected at least one solver stage");
+  bool seen_sequence_stage = false;
+  for (const ConfigNode& stage_config : pipeline) {
+    ORPOSE_ASSIGN_OR_RETURN(SolverStage stage, CreateSolverStage(stage_config));
+    if (stage.frame_solver != nullptr && seen_sequence_stage) {
+      return stage_config.Error(
+          "type", absl::StrCat("the frame solver '", stage.type,
+                               "' follows a sequence solver; sequence stages must come last"));
+    }
+    if (stage.sequence_solver != nullptr && stages->empty()) {
+      return root.Error("pipeline", absl::StrCat("the sequence solver '", stage.type,
+                                                 "' needs a frame stage before it to seed it"));
+    }
+    seen_sequence_stage = seen_sequence_stage || stage.sequence_solver != nullptr;
+    stages->push_back(std::move(stage));
+  }
+  return absl::OkStatus();
+}
 
 absl::StatusOr<ExperimentConfig> LoadExperimentConfig(const ExperimentRequest& request) {
   if (!std::filesystem::exists(request.config_path)) {

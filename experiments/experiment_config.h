@@ -35,6 +35,10 @@ struct ExperimentConfig {
   YAML::Node document;  // the config after the overrides (written as config.resolved.yaml)
 };
 
+// Reads the `pipeline:` list of `root` into `stages`, in order; a frame stage may not follow a
+// sequence stage, and a sequence stage needs a frame stage before it to seed it.
+absl::Status ReadPipeline(const ConfigNode& root, std::vector<SolverStage>* stages);
+
 // Loads the request's config file, applies the overrides and reads it; errors name the file,
 // the line and the key path.
 absl::StatusOr<ExperimentConfig> LoadExperimentConfig(const ExperimentRequest& request);

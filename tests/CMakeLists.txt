@@ -24,3 +24,9 @@ foreach(test_source ${ORPOSE_TEST_SOURCES})
   add_test(NAME ${target} COMMAND ${target})
   set_tests_properties(${target} PROPERTIES TIMEOUT 900)
 endforeach()
+
+# The Python module's tests (tests/python/test_*.py), with Debian's python3-pytest.
+add_test(NAME python_pytest
+  COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+set_tests_properties(python_pytest PROPERTIES TIMEOUT 900
+  ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;ORPOSE_BUILD_DIR=${CMAKE_BINARY_DIR}")

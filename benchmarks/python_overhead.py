@@ -1,0 +1,62 @@
+#!/usr/bin/python3
+"""The cost of calling the solvers from Python: Pipeline.solve (triangulate → orpsm) per frame,
+timed around the Python call, against the C++ time of the same solves in the same run (the
+stages' own wall times, measured inside the C++ call as `orpose run` measures them), and
+bench_psm's orpsm figure on its synthetic scene for scale.
+
+  cmake --build build --target orpose_python bench_psm
+  PYTHONPATH=build/python /usr/bin/python3 benchmarks/python_overhead.py \
+      [--data data/tc_like.h5] [--frames 200] [--repeats 3]
+"""
+
+import argparse
+import os
+import statistics
+import subprocess
+import time
+
+import orpose
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--data", default=os.path.join(ROOT, "data", "tc_like.h5"))
+    parser.add_argument("--frames", type=int, default=200)
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--bench_psm", default=os.path.join(ROOT, "build", "bin", "bench_psm"))
+    args = parser.parse_args()
+
+    dataset = orpose.Dataset(args.data)
+    frames = [dataset[k] for k in range(min(args.frames, len(dataset)))]  # read before timing
+    pipeline = orpose.Pipeline.for_dataset("[{type: triangulate}, {type: orpsm}]", dataset)
+    pipeline.solve(frames[0])  # warm-up: the solver's buffers
+    python_ms, cpp_ms, python_cpu_ms = [], [], []
+    for _ in range(args.repeats):
+        for frame in frames:
+            wall, cpu = time.perf_counter(), time.process_time()
+            result = pipeline.solve(frame)
+            python_cpu_ms.append(1e3 * (time.process_time() - cpu))
+            python_ms.append(1e3 * (time.perf_counter() - wall))
+            cpp_ms.append(sum(stage["time_ms"] for stage in result["stages"]))
+    total_python, total_cpp = sum(python_ms), sum(cpp_ms)
+    overhead = [p - c for p, c in zip(python_ms, cpp_ms)]
+    print(f"{len(frames)} frames × {args.repeats} of {args.data}, "
+          f"{len(frames[0]['heatmaps'])} views, triangulate → orpsm")
+    print(f"Pipeline.solve from Python: {total_python / len(python_ms):.3f} ms/frame wall "
+          f"({sum(python_cpu_ms) / len(python_cpu_ms):.3f} ms CPU)")
+    print(f"the same solves in C++:     {total_cpp / len(cpp_ms):.3f} ms/frame wall")
+    print(f"call overhead: mean {statistics.mean(overhead) * 1e3:.1f} µs, median "
+          f"{statistics.median(overhead) * 1e3:.1f} µs per frame = "
+          f"{100.0 * (total_python - total_cpp) / total_cpp:.2f} % of the C++ time")
+    if os.path.exists(args.bench_psm):
+        output = subprocess.run([args.bench_psm, "--benchmark_filter=BM_orpsm/bins:16$",
+                                 "--benchmark_min_time=0.5"],
+                                capture_output=True, text=True).stdout
+        print("bench_psm (synthetic scene, same run):")
+        print("\n".join(l for l in output.splitlines() if "orpsm" in l))
+
+
+if __name__ == "__main__":
+    main()
