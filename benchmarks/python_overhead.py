@@ -32,24 +32,25 @@ def main():
     frames = [dataset[k] for k in range(min(args.frames, len(dataset)))]  # read before timing
     pipeline = orpose.Pipeline.for_dataset("[{type: triangulate}, {type: orpsm}]", dataset)
     pipeline.solve(frames[0])  # warm-up: the solver's buffers
-    python_ms, cpp_ms, python_cpu_ms = [], [], []
+    timings = {"wall": ([], []), "CPU": ([], [])}  # (Python call, C++ solves) per frame
     for _ in range(args.repeats):
         for frame in frames:
-            wall, cpu = time.perf_counter(), time.process_time()
+            wall, cpu = time.perf_counter(), time.thread_time()
             result = pipeline.solve(frame)
-            python_cpu_ms.append(1e3 * (time.process_time() - cpu))
-            python_ms.append(1e3 * (time.perf_counter() - wall))
-            cpp_ms.append(sum(stage["time_ms"] for stage in result["stages"]))
-    total_python, total_cpp = sum(python_ms), sum(cpp_ms)
-    overhead = [p - c for p, c in zip(python_ms, cpp_ms)]
+            cpu = 1e3 * (time.thread_time() - cpu)
+            wall = 1e3 * (time.perf_counter() - wall)
+            for kind, python_ms, key in (("wall", wall, "time_ms"), ("CPU", cpu, "cpu_ms")):
+                timings[kind][0].append(python_ms)
+                timings[kind][1].append(sum(stage[key] for stage in result["stages"]))
     print(f"{len(frames)} frames × {args.repeats} of {args.data}, "
           f"{len(frames[0]['heatmaps'])} views, triangulate → orpsm")
-    print(f"Pipeline.solve from Python: {total_python / len(python_ms):.3f} ms/frame wall "
-          f"({sum(python_cpu_ms) / len(python_cpu_ms):.3f} ms CPU)")
-    print(f"the same solves in C++:     {total_cpp / len(cpp_ms):.3f} ms/frame wall")
-    print(f"call overhead: mean {statistics.mean(overhead) * 1e3:.1f} µs, median "
-          f"{statistics.median(overhead) * 1e3:.1f} µs per frame = "
-          f"{100.0 * (total_python - total_cpp) / total_cpp:.2f} % of the C++ time")
+    for kind, (python_ms, cpp_ms) in timings.items():
+        overhead = [p - c for p, c in zip(python_ms, cpp_ms)]
+        print(f"{kind:4s}: Pipeline.solve from Python {statistics.mean(python_ms):.3f} ms/frame, "
+              f"the same solves in C++ {statistics.mean(cpp_ms):.3f} ms/frame; overhead "
+              f"mean {1e3 * statistics.mean(overhead):.1f} µs, median "
+              f"{1e3 * statistics.median(overhead):.1f} µs = "
+              f"{100.0 * sum(overhead) / sum(cpp_ms):.2f} % of the C++ time")
     if os.path.exists(args.bench_psm):
         output = subprocess.run([args.bench_psm, "--benchmark_filter=BM_orpsm/bins:16$",
                                  "--benchmark_min_time=0.5"],

@@ -12,6 +12,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <ctime>
 #include <limits>
 #include <memory>
 #include <mutex>
@@ -45,6 +48,13 @@ namespace py = pybind11;
 using FloatArray = py::array_t<float, py::array::c_style | py::array::forcecast>;
 using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 using Clock = std::chrono::steady_clock;
+
+// CPU time of the calling thread, ms.
+double ThreadCpuMs() {
+  timespec now;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+  return 1e3 * now.tv_sec + 1e-6 * now.tv_nsec;
+}
 
 // --- Status → exception -----------------------------------------------------------------------
 
@@ -128,21 +138,35 @@ Eigen::Matrix3Xd ArrayToPoints(const DoubleArray& array, py::ssize_t count,
   return points;
 }
 
-// One frame's heatmaps (V·J·H·W floats) and crops (V·2·3 doubles, heatmap_from_image):
-// finite values and invertible crops, as the dataset reader checks them.
-HeatmapStack ToHeatmaps(const float* values, const double* crops, int views, int joints,
-                        int height, int width) {
+// One frame's heatmaps (V·J·H·W floats) and crops (V·2·3 doubles, heatmap_from_image) into
+// `stack`, whose buffer is reused when the sizes are unchanged; finite values and invertible
+// crops, as the dataset reader checks them.
+void FillHeatmaps(const float* values, const double* crops, int views, int joints, int height,
+                  int width, HeatmapStack* stack) {
   if (height < 2 || width < 2) {
     throw py::value_error(absl::StrCat("heatmaps: expected maps of at least 2 × 2 pixels, found ",
                                        height, " × ", width));
   }
-  HeatmapStack stack(views, joints, height, width);
-  for (size_t i = 0; i < stack.values().size(); ++i) {
-    if (!std::isfinite(values[i])) {
-      throw py::value_error(absl::StrCat("heatmaps: expected finite values, found ", values[i],
-                                         " at flat index ", i));
-    }
-    stack.values()[i] = values[i];
+  if (stack->views() != views || stack->joints() != joints || stack->height() != height ||
+      stack->width() != width) {
+    *stack = HeatmapStack(views, joints, height, width);
+  }
+  // Copied in one pass that also flags NaN and ±inf (all exponent bits set), a loop the
+  // compiler vectorises.
+  std::vector<float>& copy = stack->values();
+  uint32_t non_finite = 0;
+  for (size_t i = 0; i < copy.size(); ++i) {
+    uint32_t bits;
+    std::memcpy(&bits, &values[i], sizeof(bits));
+    non_finite |= static_cast<uint32_t>((bits & 0x7f800000u) == 0x7f800000u);
+    copy[i] = values[i];
+  }
+  if (non_finite != 0) {
+    const size_t i = std::find_if(copy.begin(), copy.end(),
+                                  [](float value) { return !std::isfinite(value); }) -
+                     copy.begin();
+    throw py::value_error(absl::StrCat("heatmaps: expected finite values, found ", copy[i],
+                                       " at flat index ", i));
   }
   for (int v = 0; v < views; ++v) {
     Affine2d affine;
@@ -154,18 +178,17 @@ HeatmapStack ToHeatmaps(const float* values, const double* crops, int views, int
       throw py::value_error(
           absl::StrCat("crops: view ", v, ": expected a finite invertible 2×3 affine"));
     }
-    stack.set_heatmap_from_image(v, affine);
+    stack->set_heatmap_from_image(v, affine);
   }
-  return stack;
 }
 
 // Heatmaps [V, J, H, W] (views, joints: -1 = any) and crops [V, 2, 3].
-HeatmapStack ToHeatmaps(const FloatArray& heatmaps, const DoubleArray& crops, py::ssize_t views,
-                        py::ssize_t joints) {
+void FillHeatmaps(const FloatArray& heatmaps, const DoubleArray& crops, py::ssize_t views,
+                  py::ssize_t joints, HeatmapStack* stack) {
   CheckShape(heatmaps, {views, joints, -1, -1}, "heatmaps", "[V, J, H, W]");
   CheckShape(crops, {heatmaps.shape(0), 2, 3}, "crops", "[V, 2, 3]");
-  return ToHeatmaps(heatmaps.data(), crops.data(), heatmaps.shape(0), heatmaps.shape(1),
-                    heatmaps.shape(2), heatmaps.shape(3));
+  FillHeatmaps(heatmaps.data(), crops.data(), heatmaps.shape(0), heatmaps.shape(1),
+               heatmaps.shape(2), heatmaps.shape(3), stack);
 }
 
 py::array_t<float> HeatmapsToArray(const HeatmapStack& stack) {
@@ -211,14 +234,27 @@ std::optional<Eigen::Matrix3Xd> ToGroundTruth(const py::object& truth, const Ske
   return points;
 }
 
-Frame ToFrame(const FloatArray& heatmaps, const DoubleArray& crops, const py::object& imu,
-              const py::object& truth, const Skeleton& skeleton, size_t views) {
-  Frame frame;
-  frame.heatmaps = ToHeatmaps(heatmaps, crops, static_cast<py::ssize_t>(views),
-                              skeleton.num_joints());
-  frame.imu_directions = ToImuDirections(imu, skeleton);
-  frame.ground_truth = ToGroundTruth(truth, skeleton);
-  return frame;
+// A frame given as (heatmaps, crops, imu_directions, ground_truth, info dict or None), into
+// `frame` (its heatmap buffer reused). Without info the frames are consecutive.
+void FillFrame(const py::handle& item, const Skeleton& skeleton, size_t views, int64_t position,
+               Frame* frame) {
+  const py::tuple t = item.cast<py::tuple>();
+  if (t.size() != 5) throw py::value_error("expected (heatmaps, crops, imu, truth, info)");
+  FillHeatmaps(AsArray<FloatArray>(t[0], "heatmaps"), AsArray<DoubleArray>(t[1], "crops"),
+               static_cast<py::ssize_t>(views), skeleton.num_joints(), &frame->heatmaps);
+  frame->imu_directions = ToImuDirections(py::reinterpret_borrow<py::object>(t[2]), skeleton);
+  frame->ground_truth = ToGroundTruth(py::reinterpret_borrow<py::object>(t[3]), skeleton);
+  frame->index = position;
+  frame->info = FrameInfo{"", "", "", position};
+  if (t[4].is_none()) return;
+  const py::dict info = t[4].cast<py::dict>();
+  if (info.contains("index")) frame->index = info["index"].cast<int64_t>();
+  if (info.contains("sequence")) frame->info.sequence = info["sequence"].cast<std::string>();
+  if (info.contains("subject")) frame->info.subject = info["subject"].cast<std::string>();
+  if (info.contains("action")) frame->info.action = info["action"].cast<std::string>();
+  if (info.contains("frame_in_sequence")) {
+    frame->info.frame_in_sequence = info["frame_in_sequence"].cast<int64_t>();
+  }
 }
 
 std::vector<double> ToBoneLengths(const std::vector<double>& lengths, const Skeleton& skeleton) {
@@ -381,9 +417,9 @@ class Fuser {
   py::array_t<float> Fuse(const FloatArray& heatmaps, const std::vector<Camera>& cameras,
                           const DoubleArray& crops, const py::object& imu) {
     CheckCameras(cameras);
-    HeatmapStack stack =
-        ToHeatmaps(heatmaps, crops, static_cast<py::ssize_t>(cameras.size()),
-                   skeleton_.num_joints());
+    HeatmapStack stack;
+    FillHeatmaps(heatmaps, crops, static_cast<py::ssize_t>(cameras.size()),
+                 skeleton_.num_joints(), &stack);
     const ImuDirections directions = ToImuDirections(imu, skeleton_);
     absl::Status status;
     {
@@ -416,10 +452,50 @@ struct StageOutcome {
   bool solved = false;  // false: the stage failed (its error) and the previous pose was kept
   std::string error;
   double time_ms = 0.0;  // wall time of the solve, as the runner measures it
+  double cpu_ms = 0.0;   // CPU time of the solving thread
   SolveSummary summary;
   bool has_pose = false;  // false: no stage has answered yet (joints NaN)
   PoseEstimate pose;
 };
+
+py::dict PoseToDict(const StageOutcome& outcome, int joints) {
+  py::dict dict;
+  if (outcome.has_pose) {
+    dict["joints"] = PointsToArray(outcome.pose.joints);
+    dict["confidence"] = NewArray<double>({outcome.pose.confidence.size()},
+                                          outcome.pose.confidence.data());
+  } else {
+    const Eigen::Matrix3Xd nan =
+        Eigen::Matrix3Xd::Constant(3, joints, std::numeric_limits<double>::quiet_NaN());
+    dict["joints"] = PointsToArray(nan);
+    dict["confidence"] = NewArray<double>({joints}, nan.data());
+  }
+  return dict;
+}
+
+// One frame's result: the last stage's pose and every stage's summary.
+py::dict ResultToDict(const std::vector<StageOutcome>& outcomes,
+                      const std::vector<std::string>& types, int joints) {
+  py::list stages;
+  for (size_t s = 0; s < outcomes.size(); ++s) {
+    const StageOutcome& outcome = outcomes[s];
+    py::dict stage = PoseToDict(outcome, joints);
+    stage["type"] = types[s];
+    stage["solved"] = outcome.solved;
+    stage["error"] = outcome.solved ? py::object(py::none()) : py::object(py::str(outcome.error));
+    stage["time_ms"] = outcome.time_ms;
+    stage["cpu_ms"] = outcome.cpu_ms;
+    stage["iterations"] = outcome.summary.iterations;
+    stage["initial_cost"] = outcome.summary.initial_cost;
+    stage["final_cost"] = outcome.summary.final_cost;
+    stage["termination"] = outcome.summary.termination;
+    stages.append(stage);
+  }
+  py::dict result = PoseToDict(outcomes.back(), joints);
+  result["has_pose"] = outcomes.back().has_pose;
+  result["stages"] = stages;
+  return result;
+}
 
 // The registry's solvers chained as a `pipeline:` list of an experiment config; each stage
 // seeded by the one before; a stage that fails keeps the previous stage's pose, as
@@ -468,9 +544,36 @@ class Pipeline {
   const std::vector<Camera>& cameras() const { return cameras_; }
   const std::vector<double>& bone_lengths() const { return bone_lengths_; }
 
+  // The frames of one clip, in time order (tuples as FillFrame reads them): one result dict
+  // per frame. One call at a time: the lock is taken with the GIL released (so that a waiting
+  // thread never holds it), the frames are converted into reused buffers, and the solves run
+  // without the GIL.
+  py::list SolveFrames(const py::list& items) {
+    std::unique_lock<std::mutex> lock(mutex_, std::defer_lock);
+    {
+      py::gil_scoped_release release;
+      lock.lock();
+    }
+    scratch_.resize(items.size());
+    for (size_t f = 0; f < items.size(); ++f) {
+      FillFrame(items[f], skeleton_, cameras_.size(), static_cast<int64_t>(f), &scratch_[f]);
+    }
+    std::vector<std::vector<StageOutcome>> outcomes;
+    {
+      py::gil_scoped_release release;
+      outcomes = Solve(scratch_);
+    }
+    py::list results;
+    const std::vector<std::string> types = stage_types();
+    for (const std::vector<StageOutcome>& outcome : outcomes) {
+      results.append(ResultToDict(outcome, types, skeleton_.num_joints()));
+    }
+    return results;
+  }
+
+ private:
   // outcomes[f][s] for the frames of one clip, in time order.
   std::vector<std::vector<StageOutcome>> Solve(const std::vector<Frame>& frames) {
-    std::lock_guard<std::mutex> lock(mutex_);
     std::vector<std::vector<StageOutcome>> outcomes(frames.size(),
                                                     std::vector<StageOutcome>(stages_.size()));
     for (size_t f = 0; f < frames.size(); ++f) SolveFrame(frames[f], &outcomes[f]);
@@ -480,14 +583,15 @@ class Pipeline {
     return outcomes;
   }
 
- private:
   void SolveFrame(const Frame& frame, std::vector<StageOutcome>* outcomes) {
     const PoseEstimate* previous = nullptr;
     for (size_t s = 0; s < stages_.size() && stages_[s].frame_solver != nullptr; ++s) {
       StageOutcome& outcome = (*outcomes)[s];
       const PoseProblem problem{skeleton_, cameras_, frame, bone_lengths_, previous};
       const Clock::time_point start = Clock::now();
+      const double cpu_start = ThreadCpuMs();
       absl::StatusOr<SolveResult> result = stages_[s].frame_solver->Solve(problem);
+      outcome.cpu_ms = ThreadCpuMs() - cpu_start;
       outcome.time_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
       if (result.ok()) {
         outcome.solved = outcome.has_pose = true;
@@ -521,8 +625,10 @@ class Pipeline {
     } else {
       const SequenceProblem problem{skeleton_, cameras_, bone_lengths_, observations, initial};
       const Clock::time_point start = Clock::now();
+      const double cpu_start = ThreadCpuMs();
       absl::StatusOr<std::vector<SolveResult>> results =
           stages_[s].sequence_solver->SolveSequence(problem);
+      const double cpu_ms = ThreadCpuMs() - cpu_start;
       const double time_ms =
           std::chrono::duration<double, std::milli>(Clock::now() - start).count();
       if (results.ok() && results->size() == frames.size()) {
@@ -532,6 +638,7 @@ class Pipeline {
           outcome.pose = std::move((*results)[f].pose);
           outcome.summary = std::move((*results)[f].summary);
           outcome.time_ms = time_ms / frames.size();
+          outcome.cpu_ms = cpu_ms / frames.size();
         }
         return;
       }
@@ -550,46 +657,9 @@ class Pipeline {
   const std::vector<Camera> cameras_;
   const std::vector<double> bone_lengths_;
   std::vector<SolverStage> stages_;
-  std::mutex mutex_;  // the solvers keep buffers between frames: one solve at a time
+  std::vector<Frame> scratch_;  // the converted frames of the last call (buffers reused)
+  std::mutex mutex_;            // the solvers keep buffers between frames: one call at a time
 };
-
-py::dict PoseToDict(const StageOutcome& outcome, int joints) {
-  py::dict dict;
-  if (outcome.has_pose) {
-    dict["joints"] = PointsToArray(outcome.pose.joints);
-    dict["confidence"] = NewArray<double>({outcome.pose.confidence.size()},
-                                          outcome.pose.confidence.data());
-  } else {
-    const Eigen::Matrix3Xd nan =
-        Eigen::Matrix3Xd::Constant(3, joints, std::numeric_limits<double>::quiet_NaN());
-    dict["joints"] = PointsToArray(nan);
-    dict["confidence"] = NewArray<double>({joints}, nan.data());
-  }
-  return dict;
-}
-
-// One frame's result: the last stage's pose and every stage's summary.
-py::dict ResultToDict(const std::vector<StageOutcome>& outcomes,
-                      const std::vector<std::string>& types, int joints) {
-  py::list stages;
-  for (size_t s = 0; s < outcomes.size(); ++s) {
-    const StageOutcome& outcome = outcomes[s];
-    py::dict stage = PoseToDict(outcome, joints);
-    stage["type"] = types[s];
-    stage["solved"] = outcome.solved;
-    stage["error"] = outcome.solved ? py::object(py::none()) : py::object(py::str(outcome.error));
-    stage["time_ms"] = outcome.time_ms;
-    stage["iterations"] = outcome.summary.iterations;
-    stage["initial_cost"] = outcome.summary.initial_cost;
-    stage["final_cost"] = outcome.summary.final_cost;
-    stage["termination"] = outcome.summary.termination;
-    stages.append(stage);
-  }
-  py::dict result = PoseToDict(outcomes.back(), joints);
-  result["has_pose"] = outcomes.back().has_pose;
-  result["stages"] = stages;
-  return result;
-}
 
 // --- Dataset ----------------------------------------------------------------------------------
 
@@ -758,9 +828,9 @@ py::dict Pckh(const FloatArray& heatmaps, const DoubleArray& crops,
   const size_t map_size = static_cast<size_t>(views) * joints * height * width;
   PckhAccumulator pckh(skeleton);
   for (py::ssize_t f = 0; f < frames; ++f) {
-    const HeatmapStack stack = ToHeatmaps(heatmaps.data() + f * map_size,
-                                          crops.data() + f * views * 6, views, joints, height,
-                                          width);
+    HeatmapStack stack;
+    FillHeatmaps(heatmaps.data() + f * map_size, crops.data() + f * views * 6, views, joints,
+                 height, width, &stack);
     Eigen::Matrix3Xd t(3, joints);
     std::copy(truth.data() + f * joints * 3, truth.data() + (f + 1) * joints * 3, t.data());
     if (!t.allFinite()) throw py::value_error(absl::StrCat("truth: frame ", f, ": not finite"));
@@ -873,46 +943,7 @@ PYBIND11_MODULE(_orpose, m) {
       .def_property_readonly("skeleton", &Pipeline::skeleton)
       .def_property_readonly("cameras", &Pipeline::cameras)
       .def_property_readonly("bone_lengths", &Pipeline::bone_lengths)
-      .def("solve_frames",
-           [](Pipeline& pipeline, const py::list& frames) {
-             std::vector<Frame> clip;
-             for (const py::handle& item : frames) {
-               const py::tuple t = item.cast<py::tuple>();
-               if (t.size() != 5) {
-                 throw py::value_error("expected (heatmaps, crops, imu, truth, info)");
-               }
-               clip.push_back(ToFrame(AsArray<FloatArray>(t[0], "heatmaps"),
-                                      AsArray<DoubleArray>(t[1], "crops"),
-                                      py::reinterpret_borrow<py::object>(t[2]),
-                                      py::reinterpret_borrow<py::object>(t[3]),
-                                      pipeline.skeleton(), pipeline.cameras().size()));
-               Frame& frame = clip.back();
-               frame.index = static_cast<int64_t>(clip.size()) - 1;
-               frame.info.frame_in_sequence = frame.index;  // consecutive unless told
-               if (!t[4].is_none()) {
-                 const py::dict info = t[4].cast<py::dict>();
-                 if (info.contains("index")) frame.index = info["index"].cast<int64_t>();
-                 if (info.contains("sequence")) frame.info.sequence = info["sequence"].cast<std::string>();
-                 if (info.contains("subject")) frame.info.subject = info["subject"].cast<std::string>();
-                 if (info.contains("action")) frame.info.action = info["action"].cast<std::string>();
-                 if (info.contains("frame_in_sequence")) {
-                   frame.info.frame_in_sequence = info["frame_in_sequence"].cast<int64_t>();
-                 }
-               }
-             }
-             std::vector<std::vector<StageOutcome>> outcomes;
-             {
-               py::gil_scoped_release release;
-               outcomes = pipeline.Solve(clip);
-             }
-             py::list results;
-             for (const std::vector<StageOutcome>& outcome : outcomes) {
-               results.append(ResultToDict(outcome, pipeline.stage_types(),
-                                           pipeline.skeleton().num_joints()));
-             }
-             return results;
-           },
-           py::arg("frames"));
+      .def("solve_frames", &Pipeline::SolveFrames, py::arg("frames"));
 
   py::class_<Dataset>(m, "_Dataset")
       .def(py::init<const std::string&>(), py::arg("path"))
