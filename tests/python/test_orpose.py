@@ -4,6 +4,7 @@ the ORN fusion equal to the run's, the metrics dict, and exceptions for bad inpu
 
 import json
 import os
+import subprocess
 import threading
 
 import h5py
@@ -11,7 +12,7 @@ import numpy as np
 import pytest
 
 import orpose
-from conftest import ROOT, orpose_cli, run_cli
+from conftest import BUILD, ROOT, orpose_cli, run_cli
 
 DEMO_PIPELINE = "[{type: triangulate}, {type: orpsm}]"  # configs/experiments/demo.yaml
 
@@ -301,3 +302,41 @@ def test_solves_from_threads_equal_serial_solves(dataset_path):
         thread.join()
     for a, b in zip(serial, threaded):
         np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.parametrize("change", [
+    {"heatmaps": np.zeros((4, 16, 64))},
+    {"heatmaps": np.zeros((4, 16, 1, 1))},
+    {"heatmaps": [[1.0, 2.0]]},
+    {"heatmaps": "heatmaps"},
+    {"crops": np.zeros((4, 3, 2))},
+    {"crops": np.full((4, 2, 3), np.nan)},
+    {"imu_directions": np.zeros((7, 3))},
+    {"imu_directions": np.array([[np.nan, 0.0, 1.0]] * 8)},
+    {"ground_truth": np.zeros((16, 2))},
+    {"ground_truth": np.full((16, 3), np.nan)},
+])
+def test_malformed_frames_raise_never_crash(dataset_path, change):
+    dataset = orpose.Dataset(dataset_path)
+    pipeline = orpose.Pipeline.for_dataset(DEMO_PIPELINE, dataset)
+    with pytest.raises((ValueError, TypeError)):
+        pipeline.solve(dataset[0], **change)
+    fuser = orpose.Fuser(dataset.skeleton, dataset.bone_length_template,
+                         {"type": "orn_same_view", "depth_samples": 2})
+    frame = {**dataset[0], **change}
+    if "ground_truth" not in change:
+        with pytest.raises((ValueError, TypeError)):
+            fuser(frame["heatmaps"], dataset.cameras, frame["crops"], frame["imu_directions"])
+
+
+def test_cmake_install_gives_an_importable_package(workdir):
+    prefix = workdir / "prefix"
+    subprocess.run(["cmake", "--install", BUILD, "--prefix", str(prefix)], check=True,
+                   capture_output=True)
+    site = next(prefix.glob("lib/python3*/site-packages"))
+    completed = subprocess.run(
+        ["/usr/bin/python3", "-c", "import orpose, orpose.compat; print(orpose.__file__)"],
+        capture_output=True, text=True, cwd=str(workdir),
+        env={**os.environ, "PYTHONPATH": str(site)})
+    assert completed.returncode == 0, completed.stderr
+    assert completed.stdout.startswith(str(site))
