@@ -6,6 +6,7 @@ import json
 import os
 import subprocess
 import threading
+import time
 
 import h5py
 import numpy as np
@@ -340,3 +341,25 @@ def test_cmake_install_gives_an_importable_package(workdir):
         env={**os.environ, "PYTHONPATH": str(site)})
     assert completed.returncode == 0, completed.stderr
     assert completed.stdout.startswith(str(site))
+
+
+def test_the_gil_is_released_while_cpp_runs(dataset_path):
+    dataset = orpose.Dataset(dataset_path)
+    frame = dataset[0]
+    fuser = orpose.Fuser(dataset.skeleton, dataset.bone_length_template,
+                         {"type": "orn_cross_view"})
+    span = []
+
+    def fuse():
+        start = time.perf_counter()
+        fuser(frame["heatmaps"], dataset.cameras, frame["crops"], frame["imu_directions"])
+        span.extend([start, time.perf_counter()])
+
+    worker = threading.Thread(target=fuse)
+    ticks = []
+    worker.start()
+    while worker.is_alive():
+        ticks.append(time.perf_counter())
+    worker.join()
+    during = sum(span[0] < t < span[1] for t in ticks)
+    assert during > 100, f"{during} Python steps ran during the {span[1] - span[0]:.3f} s fusion"
