@@ -308,12 +308,20 @@ YAML::Node ToYaml(const py::handle& value) {
                                     " as a config value"));
 }
 
+// Python values as YAML parsed from one line of flow-style text, so that config errors name
+// "<source>:1" like those of a file rather than a command-line override.
+YAML::Node ToParsedYaml(const py::handle& value) {
+  YAML::Emitter text;
+  text << YAML::Flow << ToYaml(value);
+  return YAML::Load(text.c_str());
+}
+
 // A config given as YAML text or as a Python dict, as a ConfigNode mapping.
 ConfigNode ToConfig(const py::object& config, const std::string& source) {
   if (py::isinstance<py::str>(config)) {
     return Unwrap(ConfigNode::FromString(config.cast<std::string>(), source));
   }
-  return Unwrap(ConfigNode::FromYaml(ToYaml(config), source, ""));
+  return Unwrap(ConfigNode::FromYaml(ToParsedYaml(config), source, ""));
 }
 
 py::object GroupTableToDict(const GroupTable& table) {
@@ -522,7 +530,7 @@ class Pipeline {
         throw py::value_error(absl::StrCat(source, ":", e.mark.line + 1, ": invalid YAML: ", e.msg));
       }
     } else {
-      node = ToYaml(config);
+      node = ToParsedYaml(config);
     }
     if (node.IsSequence()) {
       YAML::Node wrapped(YAML::NodeType::Map);
