@@ -229,7 +229,8 @@ ImuDirections ToImuDirections(const py::object& imu, const Skeleton& skeleton) {
 std::optional<Eigen::Matrix3Xd> ToGroundTruth(const py::object& truth, const Skeleton& skeleton) {
   if (truth.is_none()) return std::nullopt;
   Eigen::Matrix3Xd points =
-      ArrayToPoints(AsArray<DoubleArray>(truth, "ground_truth"), skeleton.num_joints(), "ground_truth", "[J, 3]");
+      ArrayToPoints(AsArray<DoubleArray>(truth, "ground_truth"), skeleton.num_joints(),
+                    "ground_truth", "[J, 3]");
   if (!points.allFinite()) throw py::value_error("ground_truth: expected finite coordinates");
   return points;
 }
@@ -385,7 +386,8 @@ py::array_t<double> MapPixels(const DoubleArray& pixels, Map map) {
   const py::ssize_t n = pixels.shape(0);
   py::array_t<double> out({n, py::ssize_t{Out}});
   for (py::ssize_t i = 0; i < n; ++i) {
-    const Eigen::Matrix<double, Out, 1> value = map(Eigen::Vector2d(pixels.at(i, 0), pixels.at(i, 1)));
+    const Eigen::Matrix<double, Out, 1> value =
+        map(Eigen::Vector2d(pixels.at(i, 0), pixels.at(i, 1)));
     for (int c = 0; c < Out; ++c) out.mutable_at(i, c) = value[c];
   }
   return out;
@@ -527,7 +529,8 @@ class Pipeline {
       try {
         node = YAML::Load(config.cast<std::string>());
       } catch (const YAML::Exception& e) {
-        throw py::value_error(absl::StrCat(source, ":", e.mark.line + 1, ": invalid YAML: ", e.msg));
+        throw py::value_error(
+            absl::StrCat(source, ":", e.mark.line + 1, ": invalid YAML: ", e.msg));
       }
     } else {
       node = ToParsedYaml(config);
@@ -874,8 +877,11 @@ PYBIND11_MODULE(_orpose, m) {
       .def_readonly("width", &Camera::width)
       .def_readonly("height", &Camera::height)
       .def_property_readonly("distortion",
-                             [](const Camera& c) { return std::string(DistortionName(c.distortion)); })
-      .def_property_readonly("k", [](const Camera& c) { return std::vector<double>{c.k1, c.k2, c.k3}; })
+                             [](const Camera& c) {
+                               return std::string(DistortionName(c.distortion));
+                             })
+      .def_property_readonly("k",
+                             [](const Camera& c) { return std::vector<double>{c.k1, c.k2, c.k3}; })
       .def_property_readonly("p", [](const Camera& c) { return std::vector<double>{c.p1, c.p2}; })
       .def("project", &Project, py::arg("points"))
       .def("ray",
@@ -898,8 +904,9 @@ PYBIND11_MODULE(_orpose, m) {
       });
 
   py::class_<Skeleton>(m, "Skeleton")
-      .def_static("preset", [](const std::string& name) { return Unwrap(LoadSkeletonPreset(name)); },
-                  py::arg("name"))
+      .def_static(
+          "preset", [](const std::string& name) { return Unwrap(LoadSkeletonPreset(name)); },
+          py::arg("name"))
       .def_static("from_file",
                   [](const std::string& path) { return Unwrap(LoadSkeletonFile(path)); },
                   py::arg("path"))

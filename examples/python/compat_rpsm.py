@@ -73,7 +73,8 @@ def main():
                              [f"frames={{start: 0, count: {count}, step: 1}}"],
                              data=args.data, out=out)
     print(f"{count} frames of {args.data}")
-    print(f"orpose.compat.rpsm            MPJPE (All) {compat_errors['mpjpe_mm']['Mean (All)']:.2f} mm")
+    mpjpe = compat_errors["mpjpe_mm"]["Mean (All)"]
+    print(f"orpose.compat.rpsm            MPJPE (All) {mpjpe:.2f} mm")
     print(f"orpose run {config:22s} MPJPE (All) {metrics['mpjpe_mm']['Mean (All)']:.2f} mm")
 
 

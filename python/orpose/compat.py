@@ -45,7 +45,8 @@ def camera_from_reference(cam, distortion="h36m"):
         _numpy(cam["R"]).reshape(3, 3), _numpy(cam["T"]).reshape(3),
         float(_numpy(cam["fx"])), float(_numpy(cam["fy"])), cx, cy,
         int(cam.get("width", round(2 * cx))), int(cam.get("height", round(2 * cy))),
-        distortion=cam.get("distortion", distortion), k=list(_numpy(cam.get("k", np.zeros(3))).reshape(3)),
+        distortion=cam.get("distortion", distortion),
+        k=list(_numpy(cam.get("k", np.zeros(3))).reshape(3)),
         p=list(_numpy(cam.get("p", np.zeros(2))).reshape(2)), name=str(cam.get("name", "")))
 
 
