@@ -6,7 +6,7 @@ bench_psm's orpsm figure on its synthetic scene for scale.
 
   cmake --build build --target orpose_python bench_psm
   PYTHONPATH=build/python /usr/bin/python3 benchmarks/python_overhead.py \
-      [--data data/tc_like.h5] [--frames 200] [--repeats 3]
+      [--data data/tc_like.h5] [--frames 200] [--repeats 3] [--fresh]
 """
 
 import argparse
@@ -25,6 +25,10 @@ def main():
     parser.add_argument("--data", default=os.path.join(ROOT, "data", "tc_like.h5"))
     parser.add_argument("--frames", type=int, default=200)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--fresh", action="store_true",
+                        help="copy each frame's heatmaps just before its solve (in cache, as "
+                             "a network's output is in a training loop); default: all frames "
+                             "read beforehand (out of cache)")
     parser.add_argument("--bench_psm", default=os.path.join(ROOT, "build", "bin", "bench_psm"))
     args = parser.parse_args()
 
@@ -35,6 +39,8 @@ def main():
     timings = {"wall": ([], []), "CPU": ([], [])}  # (Python call, C++ solves) per frame
     for _ in range(args.repeats):
         for frame in frames:
+            if args.fresh:
+                frame = {**frame, "heatmaps": frame["heatmaps"].copy()}
             wall, cpu = time.perf_counter(), time.thread_time()
             result = pipeline.solve(frame)
             cpu = 1e3 * (time.thread_time() - cpu)
@@ -43,7 +49,8 @@ def main():
                 timings[kind][0].append(python_ms)
                 timings[kind][1].append(sum(stage[key] for stage in result["stages"]))
     print(f"{len(frames)} frames × {args.repeats} of {args.data}, "
-          f"{len(frames[0]['heatmaps'])} views, triangulate → orpsm")
+          f"{len(frames[0]['heatmaps'])} views, triangulate → orpsm, heatmaps "
+          f"{'fresh (in cache)' if args.fresh else 'read beforehand (out of cache)'}")
     for kind, (python_ms, cpp_ms) in timings.items():
         overhead = [p - c for p, c in zip(python_ms, cpp_ms)]
         print(f"{kind:4s}: Pipeline.solve from Python {statistics.mean(python_ms):.3f} ms/frame, "
