@@ -559,7 +559,12 @@ class Pipeline {
   // per frame. One call at a time: the lock is taken with the GIL released (so that a waiting
   // thread never holds it), the frames are converted into reused buffers, and the solves run
   // without the GIL.
-  py::list SolveFrames(const py::list& items) {
+  // `bone_lengths` (one per bone), when given, replaces the pipeline's template for this call.
+  py::list SolveFrames(const py::list& items, const py::object& bone_lengths) {
+    const std::vector<double> lengths =
+        bone_lengths.is_none()
+            ? bone_lengths_
+            : ToBoneLengths(bone_lengths.cast<std::vector<double>>(), skeleton_);
     std::unique_lock<std::mutex> lock(mutex_, std::defer_lock);
     {
       py::gil_scoped_release release;
@@ -572,7 +577,7 @@ class Pipeline {
     std::vector<std::vector<StageOutcome>> outcomes;
     {
       py::gil_scoped_release release;
-      outcomes = Solve(scratch_);
+      outcomes = Solve(scratch_, lengths);
     }
     py::list results;
     const std::vector<std::string> types = stage_types();
@@ -584,21 +589,23 @@ class Pipeline {
 
  private:
   // outcomes[f][s] for the frames of one clip, in time order.
-  std::vector<std::vector<StageOutcome>> Solve(const std::vector<Frame>& frames) {
+  std::vector<std::vector<StageOutcome>> Solve(const std::vector<Frame>& frames,
+                                               const std::vector<double>& lengths) {
     std::vector<std::vector<StageOutcome>> outcomes(frames.size(),
                                                     std::vector<StageOutcome>(stages_.size()));
-    for (size_t f = 0; f < frames.size(); ++f) SolveFrame(frames[f], &outcomes[f]);
+    for (size_t f = 0; f < frames.size(); ++f) SolveFrame(frames[f], lengths, &outcomes[f]);
     for (size_t s = 0; s < stages_.size(); ++s) {
-      if (stages_[s].sequence_solver != nullptr) SolveClip(frames, s, &outcomes);
+      if (stages_[s].sequence_solver != nullptr) SolveClip(frames, lengths, s, &outcomes);
     }
     return outcomes;
   }
 
-  void SolveFrame(const Frame& frame, std::vector<StageOutcome>* outcomes) {
+  void SolveFrame(const Frame& frame, const std::vector<double>& lengths,
+                  std::vector<StageOutcome>* outcomes) {
     const PoseEstimate* previous = nullptr;
     for (size_t s = 0; s < stages_.size() && stages_[s].frame_solver != nullptr; ++s) {
       StageOutcome& outcome = (*outcomes)[s];
-      const PoseProblem problem{skeleton_, cameras_, frame, bone_lengths_, previous};
+      const PoseProblem problem{skeleton_, cameras_, frame, lengths, previous};
       const Clock::time_point start = Clock::now();
       const double cpu_start = ThreadCpuMs();
       absl::StatusOr<SolveResult> result = stages_[s].frame_solver->Solve(problem);
@@ -619,7 +626,7 @@ class Pipeline {
     }
   }
 
-  void SolveClip(const std::vector<Frame>& frames, size_t s,
+  void SolveClip(const std::vector<Frame>& frames, const std::vector<double>& lengths, size_t s,
                  std::vector<std::vector<StageOutcome>>* outcomes) {
     std::vector<FrameObservations> observations;
     std::vector<PoseEstimate> initial;
@@ -634,7 +641,7 @@ class Pipeline {
     if (!seeded) {
       failure = absl::FailedPreconditionError("the previous stage failed on some of the frames");
     } else {
-      const SequenceProblem problem{skeleton_, cameras_, bone_lengths_, observations, initial};
+      const SequenceProblem problem{skeleton_, cameras_, lengths, observations, initial};
       const Clock::time_point start = Clock::now();
       const double cpu_start = ThreadCpuMs();
       absl::StatusOr<std::vector<SolveResult>> results =
@@ -958,7 +965,8 @@ PYBIND11_MODULE(_orpose, m) {
       .def_property_readonly("skeleton", &Pipeline::skeleton)
       .def_property_readonly("cameras", &Pipeline::cameras)
       .def_property_readonly("bone_lengths", &Pipeline::bone_lengths)
-      .def("solve_frames", &Pipeline::SolveFrames, py::arg("frames"));
+      .def("solve_frames", &Pipeline::SolveFrames, py::arg("frames"),
+           py::arg("bone_lengths") = py::none());
 
   py::class_<Dataset>(m, "_Dataset")
       .def(py::init<const std::string&>(), py::arg("path"))

@@ -101,20 +101,23 @@ class Pipeline:
         return self._pipeline.stage_types
 
     def solve(self, frame=None, *, heatmaps=None, crops=None, imu_directions=None,
-              ground_truth=None):
+              ground_truth=None, bone_lengths=None):
         """One frame (a Dataset frame dict, or the arrays as keywords) through the frame stages:
         {'joints': [J, 3] mm, 'confidence': [J], 'has_pose', 'stages': [per-stage dict with
         type, solved, error, time_ms, iterations, initial_cost, final_cost, termination,
-        joints, confidence]}."""
+        joints, confidence]}. `bone_lengths` (one per bone) replaces the pipeline's limb-length
+        template for this call."""
         return self._pipeline.solve_frames(
-            [_frame_tuple(frame, heatmaps, crops, imu_directions, ground_truth)])[0]
+            [_frame_tuple(frame, heatmaps, crops, imu_directions, ground_truth)],
+            None if bone_lengths is None else list(bone_lengths))[0]
 
-    def solve_clip(self, frames):
+    def solve_clip(self, frames, bone_lengths=None):
         """The frames of one clip, in time order, through every stage (sequence stages solve
         the clip at once): one result per frame, as solve() returns it. A frame dict's
         `frame_in_sequence` sets the time step of the temporal terms (consecutive frames
         without it)."""
-        return self._pipeline.solve_frames([_frame_tuple(f) for f in frames])
+        return self._pipeline.solve_frames([_frame_tuple(f) for f in frames],
+                                           None if bone_lengths is None else list(bone_lengths))
 
 
 class Dataset:

@@ -9,9 +9,13 @@ of the skeleton preset, fx/fy kept apart, bilinear sampling in ORN, the pairwise
 computed here from the limb lengths and tolerance rather than passed in).
 """
 
+import functools
+
 import numpy as np
 
 import orpose
+
+_preset = functools.lru_cache(maxsize=None)(orpose.Skeleton.preset)  # reads a YAML file
 
 # The reference's PICT_STRUCT defaults (its experiments' configs).
 _DEFAULTS = {"FIRST_NBINS": 16, "RECUR_NBINS": 2, "RECUR_DEPTH": 10, "GRID_SIZE": 2000.0,
@@ -119,14 +123,21 @@ def _unit(vectors):
 _pipelines = {}
 
 
-def _pipeline(stage, skeleton, cameras, lengths):
-    key = (repr(sorted(stage.items())), skeleton.name, tuple(lengths),
-           tuple(repr(sorted(c.to_dict().items(), key=lambda kv: kv[0])) for c in cameras))
+def _camera_key(camera):
+    return (camera.distortion, camera.width, camera.height,
+            np.concatenate([camera.R.ravel(), camera.T, [camera.fx, camera.fy, camera.cx,
+                                                         camera.cy], camera.k, camera.p]).tobytes())
+
+
+def _pipeline(stage, skeleton, cameras):
+    """A one-stage pipeline, kept for the next call with the same stage and cameras (the
+    solver keeps its buffers); the limb lengths are given per solve."""
+    key = (repr(sorted(stage.items())), skeleton.name, tuple(_camera_key(c) for c in cameras))
     if key not in _pipelines:
         if len(_pipelines) > 8:
             _pipelines.clear()
         _pipelines[key] = orpose.Pipeline([stage], skeleton=skeleton, cameras=cameras,
-                                          bone_lengths=lengths)
+                                          bone_lengths=[1.0] * skeleton.num_bones)
     return _pipelines[key]
 
 
@@ -140,7 +151,7 @@ def rpsm(cams, heatmaps, boxes, grid_center, limb_length, pairwise_constraint=No
     (NETWORK.IMAGE_SIZE, PICT_STRUCT.*). `pairwise_constraint` is not used (the solver builds
     its limb terms from limb_length and the tolerance). Returns the pose [J, 3], mm."""
     if isinstance(skeleton, str):
-        skeleton = orpose.Skeleton.preset(skeleton)
+        skeleton = _preset(skeleton)
     heatmaps = _numpy(heatmaps, np.float32)
     if heatmaps.ndim != 4:
         raise ValueError(f"heatmaps: expected [V, J, H, W], found shape {heatmaps.shape}")
@@ -174,11 +185,11 @@ def rpsm(cams, heatmaps, boxes, grid_center, limb_length, pairwise_constraint=No
     if with_imu:
         stage["orientation_potential"] = "reference"
         imu = _unit(_bone_vectors(kwargs["bone_vectors"], skeleton, kwargs.get("human_body")))
-    lengths = _bone_lengths(limb_length, skeleton)
-    pipeline = _pipeline(stage, skeleton, cameras, lengths)
+    pipeline = _pipeline(stage, skeleton, cameras)
     center = _numpy(grid_center).reshape(1, 3)
     result = pipeline.solve(heatmaps=heatmaps, crops=np.stack(crops), imu_directions=imu,
-                            ground_truth=np.repeat(center, skeleton.num_joints, axis=0))
+                            ground_truth=np.repeat(center, skeleton.num_joints, axis=0),
+                            bone_lengths=_bone_lengths(limb_length, skeleton))
     stage_result = result["stages"][-1]
     if not stage_result["solved"]:
         raise RuntimeError(stage_result["error"])
@@ -200,7 +211,7 @@ class CamFusion:
                  lambda_=0.5, depth_samples=100, depth_range_mm=(10 ** 2.7, 10 ** 3.9),
                  use_vector_lengths=True, human_body=None):
         self.nview = int(nview)
-        self.skeleton = orpose.Skeleton.preset(skeleton) if isinstance(skeleton, str) else skeleton
+        self.skeleton = _preset(skeleton) if isinstance(skeleton, str) else skeleton
         self.bone_lengths = None if bone_lengths is None else list(bone_lengths)
         self.options = {"type": "orn_cross_view" if cross_view else "orn_same_view",
                         "lambda": float(lambda_), "depth_samples": int(depth_samples),

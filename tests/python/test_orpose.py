@@ -363,3 +363,17 @@ def test_the_gil_is_released_while_cpp_runs(dataset_path):
     worker.join()
     during = sum(span[0] < t < span[1] for t in ticks)
     assert during > 100, f"{during} Python steps ran during the {span[1] - span[0]:.3f} s fusion"
+
+
+def test_bone_lengths_given_per_solve_replace_the_template(dataset_path):
+    dataset = orpose.Dataset(dataset_path)
+    frame = dataset[5]
+    template = np.asarray(dataset.bone_length_template)
+    pipeline = orpose.Pipeline.for_dataset("[{type: orpsm}]", dataset)
+    default = pipeline.solve(frame)["joints"]
+    np.testing.assert_array_equal(pipeline.solve(frame, bone_lengths=template)["joints"], default)
+    longer = pipeline.solve(frame, bone_lengths=1.3 * template)["joints"]
+    assert not np.array_equal(longer, default)
+    np.testing.assert_array_equal(pipeline.solve(frame)["joints"], default)  # not kept
+    with pytest.raises(ValueError, match="bone_lengths: expected finite positive"):
+        pipeline.solve(frame, bone_lengths=-template)
