@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "experiments/slurm.h"
 #include "gflags/gflags.h"
 
 // Flags shared by several commands (defined in orpose_main.cc). A command defines its own
@@ -19,6 +20,8 @@ namespace orpose {
 struct CommandContext {
   std::vector<std::string> overrides;   // every --set a.b=value, in order
   std::vector<std::string> positional;  // arguments after the command name that are not flags
+  std::vector<std::string> grids;       // every --grid key.path=[values], in order (sweep)
+  std::vector<std::string> configs;     // every --config value, in order (gflags keeps the last)
 };
 
 // Exit codes of every command.
@@ -34,6 +37,10 @@ int RunRunCommand(const CommandContext& context);     // examples/run_command.cc
 int RunInfoCommand(const CommandContext& context);    // examples/info_command.cc
 int RunSynthCommand(const CommandContext& context);   // examples/synth_command.cc
 int RunFigureCommand(const CommandContext& context);  // examples/figure_command.cc
+int RunMergeCommand(const CommandContext& context);   // examples/merge_command.cc
+int RunSweepCommand(const CommandContext& context);   // examples/sweep_command.cc
+// The --shards and --slurm_* flags (examples/sweep_command.cc).
+SlurmOptions SlurmOptionsFromFlags();
 
 }  // namespace orpose
 

@@ -43,10 +43,22 @@ struct Command {
 const std::vector<Command>& Commands() {
   static const std::vector<Command> kCommands = {
       {"run", &RunRunCommand,
-       "orpose run --config C [--data D] [--out DIR] [--set key.path=value]...\n"
+       "orpose run --config C [--data D] [--out DIR] [--threads N] [--shard K/N] [--set key.path=value]...\n"
+       "      [--emit slurm --shards N]\n"
        "  Runs an experiment: the 2D fusion stage and the solver pipeline of config C over\n"
        "  the dataset, writing predictions.h5, metrics.json, metrics.md, solver_summary.json\n"
-       "  and config.resolved.yaml into DIR (default: outputs.dir or results/<config name>)."},
+       "  and config.resolved.yaml into DIR (default: outputs.dir or results/<config name>);\n"
+       "  with --shard K/N only the K-th slice of the frames, into DIR.shard-K-of-N."},
+      {"merge", &RunMergeCommand,
+       "orpose merge OUT DIR...\n"
+       "  Merges the shard outputs DIR... of one run (orpose run --shard K/N) into OUT: the\n"
+       "  files the unsharded run writes."},
+      {"sweep", &RunSweepCommand,
+       "orpose sweep --config C [--config C2]... [--grid key.path=[v1,v2]]... --out DIR\n"
+       "      [--set key.path=value]... [--data D] [--threads N] [--emit slurm --shards N]\n"
+       "  Runs the cross product of the grids over each config into DIR/<config>/<point>\n"
+       "  (skipping runs whose outputs are complete and match) and writes DIR/sweep.md and\n"
+       "  DIR/sweep.csv; with --emit slurm writes a job-array script instead."},
       {"synth", &RunSynthCommand,
        "orpose synth --config S --out D.h5 [--set key.path=value]...\n"
        "  Synthesizes a benchmark dataset from motion capture with simulation config S and\n"
@@ -138,10 +150,16 @@ int main(int argc, char** argv) {
       context.overrides.push_back(argv[++i]);
     } else if (absl::StartsWith(arg, "--set=")) {
       context.overrides.push_back(arg.substr(6));
+    } else if (arg == "--grid" && i + 1 < argc) {
+      context.grids.push_back(argv[++i]);
+    } else if (absl::StartsWith(arg, "--grid=")) {
+      context.grids.push_back(arg.substr(7));
     } else if (arg == "--help" || arg == "-h") {
       orpose::PrintCommandHelp(*command, std::cout);
       return 0;
     } else {
+      if (arg == "--config" && i + 1 < argc) context.configs.push_back(argv[i + 1]);
+      if (absl::StartsWith(arg, "--config=")) context.configs.push_back(arg.substr(9));
       remaining.push_back(argv[i]);
     }
   }

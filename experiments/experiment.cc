@@ -1,5 +1,8 @@
 #include "experiments/experiment.h"
 
+#include <chrono>
+#include <tuple>
+#include <string>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -7,6 +10,7 @@
 #include "experiments/experiment_config.h"
 #include "experiments/run_outputs.h"
 #include "experiments/run_stages.h"
+#include "experiments/shards.h"
 #include "io/config.h"
 #include "io/dataset.h"
 #include "io/skeleton_io.h"
@@ -52,11 +56,31 @@ absl::StatusOr<std::vector<int64_t>> SelectRows(const ExperimentRequest& request
   return rows;
 }
 
+// The rows of the request's shard; with a sequence stage, clips (runs of one sequence) whole.
+absl::Status SelectShard(const ExperimentRequest& request, const ExperimentConfig& config,
+                         DatasetReader* reader, std::vector<int64_t>* rows, ShardInfo* shard) {
+  std::vector<std::string> clip_labels;
+  if (config.stages.back().sequence_solver != nullptr) {
+    for (const int64_t row : *rows) {
+      ORPOSE_ASSIGN_OR_RETURN(const Frame frame, reader->ReadFrameMetadata(row));
+      clip_labels.push_back(frame.info.sequence);
+    }
+  }
+  shard->index = request.shard_index;
+  shard->count = request.shard_count;
+  shard->selected_rows = rows->size();
+  ORPOSE_ASSIGN_OR_RETURN(std::tie(shard->begin, shard->end),
+                          ShardRange(rows->size(), clip_labels, shard->index, shard->count));
+  *rows = std::vector<int64_t>(rows->begin() + shard->begin, rows->begin() + shard->end);
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 absl::StatusOr<ExperimentResult> RunExperiment(const ExperimentRequest& request,
                                                std::ostream& progress) {
-  ORPOSE_ASSIGN_OR_RETURN(const ExperimentConfig config, LoadExperimentConfig(request));
+  const auto start = std::chrono::steady_clock::now();
+  ORPOSE_ASSIGN_OR_RETURN(ExperimentConfig config, LoadExperimentConfig(request));
   ORPOSE_ASSIGN_OR_RETURN(std::unique_ptr<DatasetReader> reader,
                           DatasetReader::Open(config.dataset_path));
   const DatasetHeader& header = reader->header();
@@ -66,17 +90,28 @@ absl::StatusOr<ExperimentResult> RunExperiment(const ExperimentRequest& request,
                           ReadBoneLengths(request, config, header, skeleton));
   ORPOSE_ASSIGN_OR_RETURN(std::vector<int64_t> rows,
                           SelectRows(request, config, reader->num_frames()));
+  const bool sharded = request.shard_count > 1;
+  ShardInfo shard;
+  if (sharded) {
+    ORPOSE_RETURN_IF_ERROR(SelectShard(request, config, reader.get(), &rows, &shard));
+    shard.skeleton_name = header.skeleton_name;
+    shard.frames_in_file = reader->num_frames();
+    config.output_dir = ShardOutputDir(config.output_dir, shard.index, shard.count);
+  }
 
   const RunContext context{skeleton, header.cameras, bone_lengths};
   std::vector<FrameObservations> observations;  // for the sequence stages
   ORPOSE_ASSIGN_OR_RETURN(StageOutputs outputs,
                           RunFrameStages(config, context, reader.get(), std::move(rows),
                                          &observations, progress));
-  RunSequenceStages(config, context, observations, &outputs);
+  ORPOSE_RETURN_IF_ERROR(RunSequenceStages(config, context, observations, &outputs, progress));
+  outputs.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   const ExperimentResult result = SummarizeRun(request, config, skeleton, outputs);
   ORPOSE_RETURN_IF_ERROR(
       WriteRunOutputs(request, config, skeleton, outputs, result, reader->num_frames()));
+  if (sharded) ORPOSE_RETURN_IF_ERROR(WriteShardRecord(config.output_dir, request, shard, outputs));
   return result;
 }
 

@@ -25,8 +25,11 @@ struct ExperimentResult {
   long frames = 0;
   std::vector<StageFigures> stages;         // in pipeline order
   std::array<GroupTable, 3> pckh{};         // of the heatmaps entering the solvers
+  double read_time_ms_per_frame = 0.0;      // reading and decompressing a frame
   double fusion_time_ms_per_frame = 0.0;
-  double total_time_ms_per_frame = 0.0;     // fusion + every stage
+  double total_time_ms_per_frame = 0.0;     // read + fusion + every stage (CPU)
+  int threads = 1;                          // worker threads of the run
+  double wall_time_s = 0.0;                 // of the run (merged shards: their sum)
   std::string metrics_markdown;             // the content of metrics.md
 };
 
@@ -34,6 +37,9 @@ struct ExperimentResult {
 // 2D stage and the pipeline over the frames and writes predictions.h5, metrics.json,
 // metrics.md, solver_summary.json and config.resolved.yaml into the output directory, each
 // through a temporary file and a rename. `progress` gets a line now and then on long runs.
+// With request.shard_count = N > 1 the run takes its slice of the frames (whole clips when
+// the pipeline has a sequence stage) and writes into `<output dir>.shard-K-of-N` with a
+// shard.json for `orpose merge` (experiments/shards.h).
 absl::StatusOr<ExperimentResult> RunExperiment(const ExperimentRequest& request,
                                                std::ostream& progress);
 

@@ -1,6 +1,8 @@
 #include "experiments/experiment_config.h"
 
+#include <algorithm>
 #include <filesystem>
+#include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "core/status_macros.h"
@@ -8,6 +10,8 @@
 
 namespace orpose {
 namespace {
+
+constexpr int kMaxThreads = 1024;
 
 absl::Status ReadFrames(const ConfigNode& root, ExperimentConfig* config) {
   if (!root.Has("frames")) return absl::OkStatus();
@@ -20,6 +24,19 @@ absl::Status ReadFrames(const ConfigNode& root, ExperimentConfig* config) {
   config->frame_start = start;
   config->frame_count = count;
   config->frame_step = step;
+  return absl::OkStatus();
+}
+
+absl::Status ReadSequenceWindows(const ConfigNode& root, ExperimentConfig* config) {
+  if (!root.Has("sequence")) return absl::OkStatus();
+  ORPOSE_ASSIGN_OR_RETURN(const ConfigNode sequence, root.Child("sequence"));
+  ORPOSE_RETURN_IF_ERROR(sequence.GetInRange("window", 0, 1 << 30, &config->sequence_window));
+  ORPOSE_RETURN_IF_ERROR(sequence.GetInRange("overlap", 0, 1 << 30, &config->sequence_overlap));
+  ORPOSE_RETURN_IF_ERROR(sequence.CheckNoUnknownKeys());
+  if (config->sequence_window > 0 && 2 * config->sequence_overlap >= config->sequence_window) {
+    return sequence.Error("overlap", absl::StrCat("must be less than half of sequence.window (",
+                                                  config->sequence_window, ")"));
+  }
   return absl::OkStatus();
 }
 
@@ -42,6 +59,7 @@ absl::Status ReadPipeline(const ConfigNode& root, ExperimentConfig* config) {
     }
     seen_sequence_stage = seen_sequence_stage || stage.sequence_solver != nullptr;
     config->stages.push_back(std::move(stage));
+    config->stage_configs.push_back(stage_config);
   }
   return absl::OkStatus();
 }
@@ -62,6 +80,10 @@ absl::StatusOr<ExperimentConfig> ReadExperimentConfig(const ConfigNode& root,
     ORPOSE_ASSIGN_OR_RETURN(config.fusion, FusionOptions::FromConfig(fusion));
   }
   ORPOSE_RETURN_IF_ERROR(ReadPipeline(root, &config));
+  ORPOSE_RETURN_IF_ERROR(root.GetInRange("threads", 0, kMaxThreads, &config.threads));
+  if (request.threads >= 0) config.threads = request.threads;
+  if (config.threads == 0) config.threads = std::max(1u, std::thread::hardware_concurrency());
+  ORPOSE_RETURN_IF_ERROR(ReadSequenceWindows(root, &config));
   config.output_dir =
       !request.output_dir.empty()
           ? request.output_dir
@@ -93,6 +115,11 @@ absl::StatusOr<ExperimentConfig> LoadExperimentConfig(const ExperimentRequest& r
   for (const std::string& assignment : request.overrides) {
     ORPOSE_RETURN_IF_ERROR(ApplyOverride(assignment, &document));
   }
+  return ReadExperimentConfigDocument(request, document);
+}
+
+absl::StatusOr<ExperimentConfig> ReadExperimentConfigDocument(const ExperimentRequest& request,
+                                                              YAML::Node document) {
   ORPOSE_ASSIGN_OR_RETURN(const ConfigNode root,
                           ConfigNode::FromYaml(document, request.config_path, ""));
   ORPOSE_ASSIGN_OR_RETURN(ExperimentConfig config, ReadExperimentConfig(root, request));

@@ -7,6 +7,7 @@
 
 #include "absl/status/statusor.h"
 #include "fusion/fusion.h"
+#include "io/config.h"
 #include "solvers/registry.h"
 #include "yaml-cpp/yaml.h"
 
@@ -19,6 +20,8 @@ struct ExperimentRequest {
   std::vector<std::string> overrides;  // "a.b[1].c=value", applied in order
   std::string dataset_path;            // replaces `dataset:` when set
   std::string output_dir;              // replaces `outputs.dir` when set
+  int threads = -1;                    // replaces `threads:` when >= 0; 0: every core
+  int shard_index = 0, shard_count = 1;  // --shard K/N: shard_index = K - 1
 };
 
 // An experiment config (schema in README.md, "Experiment configs"), read strictly, with the
@@ -31,6 +34,12 @@ struct ExperimentConfig {
   std::string bone_lengths = "dataset";  // "dataset" or a bone-lengths YAML file
   FusionOptions fusion;
   std::vector<SolverStage> stages;  // frame stages first, then sequence stages
+  // The stages' config mappings, so that each worker thread builds its own solvers.
+  std::vector<ConfigNode> stage_configs;
+  int threads = 0;  // worker threads (`threads:`, default 0: every core), resolved to >= 1
+  // Sequence stages solve clips longer than `sequence.window` frames in windows of that
+  // length overlapping by `sequence.overlap` frames (0: whole clips).
+  int sequence_window = 0, sequence_overlap = 0;
   std::string output_dir;
   YAML::Node document;  // the config after the overrides (written as config.resolved.yaml)
 };
@@ -38,6 +47,11 @@ struct ExperimentConfig {
 // Loads the request's config file, applies the overrides and reads it; errors name the file,
 // the line and the key path.
 absl::StatusOr<ExperimentConfig> LoadExperimentConfig(const ExperimentRequest& request);
+
+// Reads a config document whose overrides are already applied (e.g. a config.resolved.yaml),
+// with the request's flags; messages name request.config_path.
+absl::StatusOr<ExperimentConfig> ReadExperimentConfigDocument(const ExperimentRequest& request,
+                                                              YAML::Node document);
 
 }  // namespace orpose
 

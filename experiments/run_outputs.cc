@@ -45,6 +45,7 @@ std::string MetricsJson(const ExperimentResult& result) {
     pckh[std::string(kPckhThresholdNames[t])] = GroupTableJson(result.pckh[t]);
   }
   Json times = Json::object();
+  times["read"] = Number(result.read_time_ms_per_frame);
   times["fusion"] = Number(result.fusion_time_ms_per_frame);
   // A stage type may appear twice in a pipeline; its time key then gets "#2", "#3", ...
   std::map<std::string, int> seen;
@@ -61,6 +62,8 @@ std::string MetricsJson(const ExperimentResult& result) {
   json["pa_mpjpe_mm"] = GroupTableJson(last.pa_mpjpe_mm);
   json["pckh"] = pckh;
   json["time_ms_per_frame"] = times;
+  json["threads"] = result.threads;
+  json["wall_time_s"] = Number(result.wall_time_s);
   return json.dump(2) + "\n";
 }
 
@@ -143,14 +146,17 @@ std::string MetricsMarkdown(const ExperimentResult& result, const std::string& c
   for (std::size_t t = 0; t < kPckhThresholdNames.size(); ++t) {
     md += MarkdownRow(absl::StrCat("@", std::string(kPckhThresholdNames[t])), result.pckh[t]);
   }
-  absl::StrAppend(&md, "\n## Time (ms per frame)\n\n| stage | ms | failed frames |\n|---|---|---|\n",
+  absl::StrAppend(&md, "\n## Time (CPU ms per frame)\n\n| stage | ms | failed frames |\n|---|---|---|\n",
+                  absl::StrFormat("| read | %.2f | 0 |\n", result.read_time_ms_per_frame),
                   absl::StrFormat("| fusion (%s) | %.2f | 0 |\n", fusion_name,
                                   result.fusion_time_ms_per_frame));
   for (const StageFigures& stage : result.stages) {
     absl::StrAppend(&md, absl::StrFormat("| %s | %.2f | %d |\n", stage.name,
                                          stage.time_ms_per_frame, stage.failed_frames));
   }
-  absl::StrAppend(&md, absl::StrFormat("| total | %.2f | |\n", result.total_time_ms_per_frame));
+  absl::StrAppend(&md, absl::StrFormat("| total | %.2f | |\n", result.total_time_ms_per_frame),
+                  absl::StrFormat("\nWall time %.1f s with %d threads.\n", result.wall_time_s,
+                                  result.threads));
   return md;
 }
 
@@ -202,8 +208,11 @@ ExperimentResult SummarizeRun(const ExperimentRequest& request, const Experiment
   ExperimentResult result;
   result.output_dir = config.output_dir;
   result.frames = static_cast<long>(num_frames);
+  result.read_time_ms_per_frame = outputs.read_ms / frames;
   result.fusion_time_ms_per_frame = outputs.fusion_ms / frames;
-  result.total_time_ms_per_frame = result.fusion_time_ms_per_frame;
+  result.total_time_ms_per_frame = result.read_time_ms_per_frame + result.fusion_time_ms_per_frame;
+  result.threads = outputs.threads;
+  result.wall_time_s = outputs.wall_time_s;
   for (std::size_t s = 0; s < num_stages; ++s) {
     PoseErrorAccumulator errors(skeleton);
     for (std::size_t f = 0; f < num_frames; ++f) {

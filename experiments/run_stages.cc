@@ -1,21 +1,45 @@
 #include "experiments/run_stages.h"
 
+#include <time.h>
+
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <mutex>
+#include <thread>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/status_macros.h"
+#include "fusion/fusion.h"
 
 namespace orpose {
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double MillisecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
 }
+
+// CPU time of the calling thread (ms): a per-frame cost that other threads do not inflate.
+double ThreadCpuMs() {
+  timespec now{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+  return static_cast<double>(now.tv_sec) * 1e3 + static_cast<double>(now.tv_nsec) * 1e-6;
+}
+
+// What one solve leaves for its stage's log; logs are reduced in frame order afterwards.
+struct SolveRecord {
+  bool ok = false;
+  SolveSummary summary;
+  std::string failure;
+  double cpu_ms = 0.0;
+};
 
 void RecordSummary(const SolveSummary& summary, StageLog* log) {
   ++log->solves;
@@ -28,75 +52,342 @@ void RecordSummary(const SolveSummary& summary, StageLog* log) {
   if (!summary.termination.empty()) ++log->terminations[summary.termination];
 }
 
-void RecordFailure(const absl::Status& status, long frames, StageLog* log) {
+void RecordFailure(const std::string& message, long frames, StageLog* log) {
   log->failed_frames += frames;
-  if (log->first_failures.size() < 5) log->first_failures.emplace_back(status.message());
+  if (log->first_failures.size() < 5) log->first_failures.push_back(message);
 }
 
-// One frame through the frame stages; `f` is its index in the run.
-void SolveFrame(const ExperimentConfig& config, const RunContext& context, const Frame& frame,
-                std::size_t f, StageOutputs* outputs) {
+// "frames 120/2000, 35.2 frames/s, ETA 54 s" every few seconds.
+class ProgressLine {
+ public:
+  ProgressLine(std::ostream& out, std::string what, std::size_t total)
+      : out_(out), what_(std::move(what)), total_(total) {}
+  void Update(std::size_t done) {
+    if (SecondsSince(last_) < 2.0 || done == 0) return;
+    last_ = Clock::now();
+    const double rate = static_cast<double>(done) / SecondsSince(start_);
+    out_ << absl::StrFormat("orpose run: %s %d/%d, %.1f/s, ETA %.0f s\n", what_, done, total_,
+                            rate, static_cast<double>(total_ - done) / rate);
+    out_.flush();
+  }
+
+ private:
+  std::ostream& out_;
+  const std::string what_;
+  const std::size_t total_;
+  const Clock::time_point start_ = Clock::now();
+  Clock::time_point last_ = Clock::now();
+};
+
+// Waits for `threads` while printing progress of `done` out of `total`.
+void JoinWithProgress(std::vector<std::thread>* threads, const std::atomic<std::size_t>& done,
+                      std::size_t total, ProgressLine* line) {
+  while (done.load() < total) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    line->Update(done.load());
+  }
+  for (std::thread& thread : *threads) thread.join();
+}
+
+// A bounded first-in first-out queue of frames from the reader to the workers.
+class FrameQueue {
+ public:
+  explicit FrameQueue(std::size_t capacity) : capacity_(capacity) {}
+  void Push(std::size_t index, Frame frame) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    not_full_.wait(lock, [&] { return items_.size() < capacity_; });
+    items_.emplace_back(index, std::move(frame));
+    not_empty_.notify_one();
+  }
+  // False once the queue is closed and empty.
+  bool Pop(std::size_t* index, Frame* frame) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    not_empty_.wait(lock, [&] { return !items_.empty() || closed_; });
+    if (items_.empty()) return false;
+    *index = items_.front().first;
+    *frame = std::move(items_.front().second);
+    items_.pop_front();
+    not_full_.notify_one();
+    return true;
+  }
+  void Close() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    closed_ = true;
+    not_empty_.notify_all();
+  }
+
+ private:
+  const std::size_t capacity_;
+  std::mutex mutex_;
+  std::condition_variable not_full_, not_empty_;
+  std::deque<std::pair<std::size_t, Frame>> items_;
+  bool closed_ = false;
+};
+
+// One worker's own fuser and frame solvers (null for sequence stages).
+struct FrameWorker {
+  HeatmapFuser fuser;
+  std::vector<std::unique_ptr<PoseSolver>> solvers;
+  PckhCounts pckh;
+};
+
+absl::StatusOr<FrameWorker> MakeFrameWorker(const ExperimentConfig& config) {
+  FrameWorker worker{HeatmapFuser(config.fusion), {}, {}};
+  for (std::size_t s = 0; s < config.stages.size(); ++s) {
+    if (config.stages[s].frame_solver == nullptr) break;
+    ORPOSE_ASSIGN_OR_RETURN(SolverStage stage, CreateSolverStage(config.stage_configs[s]));
+    worker.solvers.push_back(std::move(stage.frame_solver));
+  }
+  return worker;
+}
+
+struct FrameResult {
+  absl::Status fusion_status;
+  double fusion_ms = 0.0;
+  std::vector<SolveRecord> records;  // per frame stage
+  std::vector<char> answered;        // per frame stage
+};
+
+// One frame through the 2D stage and the frame stages; `f` is its index in the run.
+void ProcessFrame(const ExperimentConfig& config, const RunContext& context, std::size_t f,
+                  Frame* frame, FrameWorker* worker, FrameResult* result,
+                  FrameObservations* observations, StageOutputs* outputs) {
+  const double fusion_start = ThreadCpuMs();
+  if (config.fusion.type != FusionOptions::Type::kNone) {
+    result->fusion_status =
+        worker->fuser.Fuse(context.skeleton, context.cameras, context.bone_lengths_mm,
+                           frame->imu_directions, &frame->heatmaps);
+    if (!result->fusion_status.ok()) return;
+  }
+  result->fusion_ms = ThreadCpuMs() - fusion_start;
+  if (frame->ground_truth.has_value()) {
+    worker->pckh.Add(CountPckh(frame->heatmaps, context.cameras, *frame->ground_truth));
+  }
+  if (observations != nullptr) *observations = ExtractObservations(*frame);
+  const std::size_t num_stages = worker->solvers.size();
+  result->records.resize(num_stages);
+  result->answered.assign(num_stages, 0);
   const PoseEstimate* previous = nullptr;
-  for (std::size_t s = 0; s < config.stages.size() && config.stages[s].frame_solver != nullptr;
-       ++s) {
-    const PoseProblem problem{context.skeleton, context.cameras, frame, context.bone_lengths_mm,
+  for (std::size_t s = 0; s < num_stages; ++s) {
+    const PoseProblem problem{context.skeleton, context.cameras, *frame, context.bone_lengths_mm,
                               previous};
-    const Clock::time_point start = Clock::now();
-    absl::StatusOr<SolveResult> result = config.stages[s].frame_solver->Solve(problem);
-    outputs->logs[s].time_ms += MillisecondsSince(start);
-    if (result.ok()) {
-      outputs->poses[s][f] = std::move(result->pose);
-      outputs->has_pose[s][f] = true;
-      RecordSummary(result->summary, &outputs->logs[s]);
+    SolveRecord& record = result->records[s];
+    const double start = ThreadCpuMs();
+    absl::StatusOr<SolveResult> solved = worker->solvers[s]->Solve(problem);
+    record.cpu_ms = ThreadCpuMs() - start;
+    record.ok = solved.ok();
+    if (solved.ok()) {
+      outputs->poses[s][f] = std::move(solved->pose);
+      record.summary = std::move(solved->summary);
+      result->answered[s] = 1;
     } else {
-      RecordFailure(result.status(), 1, &outputs->logs[s]);
+      record.failure = std::string(solved.status().message());
       if (previous != nullptr) {  // keep the previous stage's pose
         outputs->poses[s][f] = *previous;
-        outputs->has_pose[s][f] = true;
+        result->answered[s] = 1;
       }
     }
-    previous = outputs->has_pose[s][f] ? &outputs->poses[s][f] : nullptr;
+    previous = result->answered[s] ? &outputs->poses[s][f] : nullptr;
   }
 }
 
-// One clip [begin, end) through sequence stage s.
-void SolveClip(const ExperimentConfig& config, const RunContext& context,
-               const std::vector<FrameObservations>& observations, std::size_t s,
-               std::size_t begin, std::size_t end, StageOutputs* outputs) {
-  StageLog& log = outputs->logs[s];
-  const std::vector<bool>& seeded = outputs->has_pose[s - 1];
-  const long frames = static_cast<long>(end - begin);
-  if (std::find(seeded.begin() + begin, seeded.begin() + end, false) != seeded.begin() + end) {
-    RecordFailure(absl::FailedPreconditionError(
-                      absl::StrCat("sequence '", observations[begin].info.sequence,
-                                   "': the previous stage failed on some of its frames")),
-                  frames, &log);
-    return;
-  }
+// One window [begin, end) of a clip through sequence stage s.
+struct WindowResult {
+  SolveRecord record;
+  std::vector<PoseEstimate> poses;
+};
+
+void SolveWindow(const RunContext& context, const std::vector<FrameObservations>& observations,
+                 const StageOutputs& outputs, std::size_t s, std::size_t begin, std::size_t end,
+                 SequenceSolver* solver, WindowResult* result) {
   const std::vector<FrameObservations> clip(observations.begin() + begin,
                                             observations.begin() + end);
-  const std::vector<PoseEstimate> initial(outputs->poses[s - 1].begin() + begin,
-                                          outputs->poses[s - 1].begin() + end);
+  const std::vector<PoseEstimate> initial(outputs.poses[s - 1].begin() + begin,
+                                          outputs.poses[s - 1].begin() + end);
   const SequenceProblem problem{context.skeleton, context.cameras, context.bone_lengths_mm, clip,
                                 initial};
-  const Clock::time_point start = Clock::now();
-  absl::StatusOr<std::vector<SolveResult>> results =
-      config.stages[s].sequence_solver->SolveSequence(problem);
-  log.time_ms += MillisecondsSince(start);
+  const double start = ThreadCpuMs();
+  absl::StatusOr<std::vector<SolveResult>> results = solver->SolveSequence(problem);
+  result->record.cpu_ms = ThreadCpuMs() - start;
   if (!results.ok() || results->size() != clip.size()) {
-    RecordFailure(results.ok() ? absl::InternalError("wrong number of poses returned")
-                               : results.status(),
-                  frames, &log);
+    result->record.failure =
+        results.ok() ? "wrong number of poses returned" : std::string(results.status().message());
     return;
   }
-  for (std::size_t f = begin; f < end; ++f) {
-    outputs->poses[s][f] = std::move((*results)[f - begin].pose);
-    outputs->has_pose[s][f] = true;
+  result->record.ok = true;
+  if (!results->empty()) result->record.summary = results->front().summary;
+  for (SolveResult& solved : *results) result->poses.push_back(std::move(solved.pose));
+}
+
+// The clips of the run: [begin, end) of consecutive frames of one sequence.
+std::vector<std::pair<std::size_t, std::size_t>> Clips(
+    const std::vector<FrameObservations>& observations) {
+  std::vector<std::pair<std::size_t, std::size_t>> clips;
+  for (std::size_t begin = 0, end = 0; begin < observations.size(); begin = end) {
+    end = begin + 1;
+    while (end < observations.size() &&
+           observations[end].info.sequence == observations[begin].info.sequence) {
+      ++end;
+    }
+    clips.emplace_back(begin, end);
   }
-  if (!results->empty()) RecordSummary(results->front().summary, &log);
+  return clips;
+}
+
+// Sequence stage s over every clip, the windows shared out among `threads` workers.
+absl::Status RunSequenceStage(const ExperimentConfig& config, const RunContext& context,
+                              const std::vector<FrameObservations>& observations, std::size_t s,
+                              StageOutputs* outputs, std::ostream& progress) {
+  StageLog& log = outputs->logs[s];
+  const std::vector<bool>& seeded = outputs->has_pose[s - 1];
+  struct Task {
+    std::size_t clip;
+    SequenceWindow window;  // frames relative to the clip's start
+  };
+  const std::vector<std::pair<std::size_t, std::size_t>> clips = Clips(observations);
+  std::vector<Task> tasks;
+  std::vector<bool> clip_seeded(clips.size());
+  for (std::size_t c = 0; c < clips.size(); ++c) {
+    const auto [begin, end] = clips[c];
+    clip_seeded[c] =
+        std::find(seeded.begin() + begin, seeded.begin() + end, false) == seeded.begin() + end;
+    if (!clip_seeded[c]) continue;
+    for (const SequenceWindow& window :
+         SequenceWindows(end - begin, config.sequence_window, config.sequence_overlap)) {
+      tasks.push_back({c, window});
+    }
+  }
+  const int threads = std::max(1, std::min<int>(config.threads, tasks.size()));
+  std::vector<std::unique_ptr<SequenceSolver>> solvers;
+  for (int t = 0; t < threads; ++t) {
+    ORPOSE_ASSIGN_OR_RETURN(SolverStage stage, CreateSolverStage(config.stage_configs[s]));
+    solvers.push_back(std::move(stage.sequence_solver));
+  }
+  std::vector<WindowResult> results(tasks.size());
+  std::atomic<std::size_t> next{0}, done{0};
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) {
+    pool.emplace_back([&, solver = solvers[t].get()] {
+      for (std::size_t i = next++; i < tasks.size(); i = next++) {
+        const std::size_t offset = clips[tasks[i].clip].first;
+        SolveWindow(context, observations, *outputs, s, offset + tasks[i].window.begin,
+                    offset + tasks[i].window.end, solver, &results[i]);
+        ++done;
+      }
+    });
+  }
+  ProgressLine line(progress, absl::StrCat(config.stages[s].type, " windows"), tasks.size());
+  JoinWithProgress(&pool, done, tasks.size(), &line);
+
+  // In clip order: a clip with a failed window keeps the previous stage's poses.
+  std::size_t i = 0;
+  for (std::size_t c = 0; c < clips.size(); ++c) {
+    const auto [begin, end] = clips[c];
+    const long frames = static_cast<long>(end - begin);
+    if (!clip_seeded[c]) {
+      RecordFailure(absl::StrCat("sequence '", observations[begin].info.sequence,
+                                 "': the previous stage failed on some of its frames"),
+                    frames, &log);
+    }
+    std::size_t first = i;
+    bool ok = clip_seeded[c];
+    for (; i < tasks.size() && tasks[i].clip == c; ++i) {
+      log.time_ms += results[i].record.cpu_ms;
+      ok = ok && results[i].record.ok;
+    }
+    if (clip_seeded[c] && !ok) {
+      for (std::size_t k = first; k < i; ++k) {
+        if (!results[k].record.ok) {
+          RecordFailure(results[k].record.failure, frames, &log);
+          break;
+        }
+      }
+    }
+    for (std::size_t k = first; ok && k < i; ++k) {
+      RecordSummary(results[k].record.summary, &log);
+      const SequenceWindow& window = tasks[k].window;
+      for (std::size_t f = window.keep_begin; f < window.keep_end; ++f) {
+        outputs->poses[s][begin + f] = std::move(results[k].poses[f - window.begin]);
+        outputs->has_pose[s][begin + f] = true;
+      }
+    }
+    if (!ok) {
+      for (std::size_t f = begin; f < end; ++f) {
+        outputs->poses[s][f] = outputs->poses[s - 1][f];
+        outputs->has_pose[s][f] = outputs->has_pose[s - 1][f];
+      }
+    }
+  }
+  return absl::OkStatus();
 }
 
 }  // namespace
+
+void PckhCounts::Add(const PckhCounts& other) {
+  if (counted.empty()) {
+    *this = other;
+    return;
+  }
+  for (std::size_t j = 0; j < other.counted.size() && j < counted.size(); ++j) {
+    counted[j] += other.counted[j];
+    for (std::size_t t = 0; t < detected.size(); ++t) detected[t][j] += other.detected[t][j];
+  }
+}
+
+PckhCounts CountPckh(const HeatmapStack& heatmaps, const std::vector<Camera>& cameras,
+                     const Eigen::Matrix3Xd& truth) {
+  PckhCounts counts;
+  counts.counted.assign(heatmaps.joints(), 0);
+  for (std::vector<long>& detected : counts.detected) detected.assign(heatmaps.joints(), 0);
+  const double width = heatmaps.width();
+  for (int v = 0; v < heatmaps.views(); ++v) {
+    for (int j = 0; j < heatmaps.joints(); ++j) {
+      const std::optional<Eigen::Vector2d> pixel = cameras[v].Project(truth.col(j));
+      if (!pixel || !cameras[v].IsInImage(*pixel)) continue;
+      const Eigen::Vector2d truth_in_heatmap = heatmaps.ImageToHeatmap(v, *pixel);
+      // Normalised by the crop's side: the heatmap width stands for 2000 mm, 300 mm = 0.15.
+      const double error = (FindPeak(heatmaps, v, j).pixel_in_heatmap - truth_in_heatmap).norm() /
+                           width;
+      ++counts.counted[j];
+      for (std::size_t t = 0; t < kPckhThresholds.size(); ++t) {
+        if (error <= kPckhThresholds[t] * 0.15) ++counts.detected[t][j];
+      }
+    }
+  }
+  return counts;
+}
+
+std::array<GroupTable, 3> PckhTables(const Skeleton& skeleton, const PckhCounts& counts) {
+  std::array<GroupTable, 3> tables;
+  for (std::size_t t = 0; t < tables.size(); ++t) {
+    GroupMean mean(skeleton);  // sums of 0 and 100 are exact, so the order of adding is free
+    for (std::size_t j = 0; j < counts.counted.size(); ++j) {
+      for (long k = 0; k < counts.counted[j]; ++k) {
+        mean.Add(static_cast<int>(j), k < counts.detected[t][j] ? 100.0 : 0.0);
+      }
+    }
+    tables[t] = mean.Table();
+  }
+  return tables;
+}
+
+std::vector<SequenceWindow> SequenceWindows(std::size_t length, int window, int overlap) {
+  const std::size_t w = static_cast<std::size_t>(std::max(window, 0));
+  if (w == 0 || length <= w) return {{0, length, 0, length}};
+  const std::size_t step = w - static_cast<std::size_t>(overlap);
+  std::vector<SequenceWindow> windows;
+  for (std::size_t begin = 0;; begin += step) {
+    begin = std::min(begin, length - w);
+    windows.push_back({begin, begin + w, begin, begin + w});
+    if (begin + w == length) break;
+  }
+  for (std::size_t k = 1; k < windows.size(); ++k) {
+    const std::size_t middle = (windows[k].begin + windows[k - 1].end) / 2;
+    windows[k - 1].keep_end = middle;
+    windows[k].keep_begin = middle;
+  }
+  return windows;
+}
 
 absl::StatusOr<StageOutputs> RunFrameStages(const ExperimentConfig& config,
                                             const RunContext& context, DatasetReader* reader,
@@ -112,60 +403,79 @@ absl::StatusOr<StageOutputs> RunFrameStages(const ExperimentConfig& config,
   outputs.poses.assign(num_stages, std::vector<PoseEstimate>(num_frames));
   outputs.has_pose.assign(num_stages, std::vector<bool>(num_frames, false));
   outputs.logs.resize(num_stages);
-  PckhAccumulator pckh(context.skeleton);
-  HeatmapFuser fuser(config.fusion);  // keeps its buffers and per-view geometry across frames
+  outputs.threads = std::max(1, config.threads);
   const bool has_sequence_stage = config.stages.back().sequence_solver != nullptr;
-  const Clock::time_point run_start = Clock::now();
-  Clock::time_point last_progress = run_start;
-  for (std::size_t f = 0; f < num_frames; ++f) {
-    ORPOSE_ASSIGN_OR_RETURN(Frame frame, reader->ReadFrame(outputs.rows[f]));
-    const Clock::time_point fusion_start = Clock::now();
-    if (config.fusion.type != FusionOptions::Type::kNone) {
-      ORPOSE_RETURN_IF_ERROR(fuser.Fuse(context.skeleton, context.cameras,
-                                        context.bone_lengths_mm, frame.imu_directions,
-                                        &frame.heatmaps));
+  if (has_sequence_stage) observations->assign(num_frames, FrameObservations{});
+
+  std::vector<FrameWorker> workers;
+  for (int t = 0; t < outputs.threads; ++t) {
+    ORPOSE_ASSIGN_OR_RETURN(FrameWorker worker, MakeFrameWorker(config));
+    workers.push_back(std::move(worker));
+  }
+  std::vector<FrameResult> results(num_frames);
+  FrameQueue queue(2 * workers.size());  // bounds the frames in memory
+  std::atomic<std::size_t> done{0};
+  std::vector<std::thread> pool;
+  for (FrameWorker& worker : workers) {
+    pool.emplace_back([&, worker = &worker] {
+      std::size_t f = 0;
+      Frame frame;
+      while (queue.Pop(&f, &frame)) {
+        ProcessFrame(config, context, f, &frame, worker, &results[f],
+                     has_sequence_stage ? &(*observations)[f] : nullptr, &outputs);
+        ++done;
+      }
+    });
+  }
+  // The reader runs ahead of the workers by the queue's capacity; HDF5 stays on this thread.
+  ProgressLine line(progress, "frames", num_frames);
+  absl::Status read_status;
+  std::size_t read = 0;
+  for (; read < num_frames; ++read) {
+    const double start = ThreadCpuMs();
+    absl::StatusOr<Frame> frame = reader->ReadFrame(outputs.rows[read]);
+    outputs.read_ms += ThreadCpuMs() - start;
+    if (!frame.ok()) {
+      read_status = frame.status();
+      break;
     }
-    outputs.fusion_ms += MillisecondsSince(fusion_start);
-    if (frame.ground_truth.has_value()) {
-      pckh.Add(frame.heatmaps, context.cameras, *frame.ground_truth);
-    }
-    outputs.truths[f] = frame.ground_truth;
-    outputs.infos[f] = frame.info;
-    if (has_sequence_stage) observations->push_back(ExtractObservations(frame));
-    SolveFrame(config, context, frame, f, &outputs);
-    if (MillisecondsSince(last_progress) > 2000.0) {
-      last_progress = Clock::now();
-      progress << absl::StrFormat("orpose run: frame %d/%d, %.1f s\n", f + 1, num_frames,
-                                  MillisecondsSince(run_start) / 1000.0);
-      progress.flush();
+    outputs.infos[read] = frame->info;
+    outputs.truths[read] = frame->ground_truth;
+    queue.Push(read, *std::move(frame));
+    line.Update(done.load());
+  }
+  queue.Close();
+  JoinWithProgress(&pool, done, read, &line);
+  ORPOSE_RETURN_IF_ERROR(read_status);
+
+  for (std::size_t f = 0; f < num_frames; ++f) {  // in frame order, whatever the threads did
+    const FrameResult& result = results[f];
+    ORPOSE_RETURN_IF_ERROR(result.fusion_status);
+    outputs.fusion_ms += result.fusion_ms;
+    for (std::size_t s = 0; s < result.records.size(); ++s) {
+      const SolveRecord& record = result.records[s];
+      outputs.logs[s].time_ms += record.cpu_ms;
+      if (record.ok) {
+        RecordSummary(record.summary, &outputs.logs[s]);
+      } else {
+        RecordFailure(record.failure, 1, &outputs.logs[s]);
+      }
+      outputs.has_pose[s][f] = result.answered[s] != 0;
     }
   }
-  for (std::size_t t = 0; t < kPckhThresholds.size(); ++t) outputs.pckh[t] = pckh.Table(t);
+  for (const FrameWorker& worker : workers) outputs.pckh_counts.Add(worker.pckh);
+  outputs.pckh = PckhTables(context.skeleton, outputs.pckh_counts);
   return outputs;
 }
 
-void RunSequenceStages(const ExperimentConfig& config, const RunContext& context,
-                       const std::vector<FrameObservations>& observations,
-                       StageOutputs* outputs) {
-  const std::size_t num_frames = outputs->rows.size();
+absl::Status RunSequenceStages(const ExperimentConfig& config, const RunContext& context,
+                               const std::vector<FrameObservations>& observations,
+                               StageOutputs* outputs, std::ostream& progress) {
   for (std::size_t s = 0; s < config.stages.size(); ++s) {
     if (config.stages[s].sequence_solver == nullptr) continue;
-    std::size_t begin = 0;
-    while (begin < num_frames) {
-      std::size_t end = begin + 1;
-      while (end < num_frames && observations[end].info.sequence == observations[begin].info.sequence) {
-        ++end;
-      }
-      SolveClip(config, context, observations, s, begin, end, outputs);
-      if (!outputs->has_pose[s][begin]) {  // the clip failed: keep the previous stage's poses
-        for (std::size_t f = begin; f < end; ++f) {
-          outputs->poses[s][f] = outputs->poses[s - 1][f];
-          outputs->has_pose[s][f] = outputs->has_pose[s - 1][f];
-        }
-      }
-      begin = end;
-    }
+    ORPOSE_RETURN_IF_ERROR(RunSequenceStage(config, context, observations, s, outputs, progress));
   }
+  return absl::OkStatus();
 }
 
 }  // namespace orpose

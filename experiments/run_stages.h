@@ -32,6 +32,19 @@ struct StageLog {
   std::vector<std::string> first_failures;  // a few messages, in frame order
 };
 
+// PCKh as counts per joint (core/metrics.h defines PCKh): `counted[j]` views where joint j's
+// truth is in the image, `detected[t][j]` of those within threshold t. Integer counts add up
+// the same in any order, so threads and shards can each keep their own.
+struct PckhCounts {
+  std::vector<long> counted;
+  std::array<std::vector<long>, 3> detected;
+  void Add(const PckhCounts& other);
+};
+PckhCounts CountPckh(const HeatmapStack& heatmaps, const std::vector<Camera>& cameras,
+                     const Eigen::Matrix3Xd& truth);
+// The tables PckhAccumulator gives for the same samples.
+std::array<GroupTable, 3> PckhTables(const Skeleton& skeleton, const PckhCounts& counts);
+
 // What the 2D stage and the pipeline produced for the selected frames.
 struct StageOutputs {
   std::vector<int64_t> rows;                    // the dataset rows read, in order
@@ -40,8 +53,12 @@ struct StageOutputs {
   std::vector<std::vector<PoseEstimate>> poses;  // [stage][frame]
   std::vector<std::vector<bool>> has_pose;       // [stage][frame]; false: no answer (NaN)
   std::vector<StageLog> logs;                    // per stage
-  double fusion_ms = 0.0;                        // summed over the run
-  std::array<GroupTable, 3> pckh{};              // of the heatmaps entering the solvers
+  double fusion_ms = 0.0;                        // CPU, summed over the run
+  double read_ms = 0.0;                          // CPU of reading the frames, summed
+  PckhCounts pckh_counts;                        // of the heatmaps entering the solvers
+  std::array<GroupTable, 3> pckh{};              // the same as tables
+  int threads = 1;                               // worker threads
+  double wall_time_s = 0.0;                      // the run, from the config read to the end
 };
 
 // What every stage of a run shares.
@@ -51,10 +68,14 @@ struct RunContext {
   const std::vector<double>& bone_lengths_mm;
 };
 
-// Reads the frames `rows` one by one, fuses their heatmaps (config.fusion) and runs the frame
-// stages, each seeded by the one before; a stage that fails keeps the previous stage's pose.
-// Sequence stages get their observations in `observations` (filled only when the pipeline
-// has one). `progress` gets a line every few seconds.
+// Reads the frames `rows` in order on the calling thread (the only one touching HDF5),
+// while config.threads workers, each with its own fuser and solvers built from
+// config.stage_configs, fuse the heatmaps (config.fusion) and run the frame stages, each
+// seeded by the one before; a stage that fails keeps the previous stage's pose. At most
+// 2 frames per worker are in memory at once. Every result is the same for any thread count.
+// Times are CPU times of the thread doing the work. Sequence stages get their observations
+// in `observations` (filled only when the pipeline has one). `progress` gets a line every
+// few seconds with frames done, frames/s and an ETA.
 absl::StatusOr<StageOutputs> RunFrameStages(const ExperimentConfig& config,
                                             const RunContext& context, DatasetReader* reader,
                                             std::vector<int64_t> rows,
@@ -62,9 +83,21 @@ absl::StatusOr<StageOutputs> RunFrameStages(const ExperimentConfig& config,
                                             std::ostream& progress);
 
 // Runs the sequence stages, each clip (consecutive frames of one sequence) in one problem,
-// seeded by the stage before; a clip the stage cannot answer keeps the previous poses.
-void RunSequenceStages(const ExperimentConfig& config, const RunContext& context,
-                       const std::vector<FrameObservations>& observations, StageOutputs* outputs);
+// seeded by the stage before, clips in parallel on config.threads workers; a clip the stage
+// cannot answer keeps the previous poses. With config.sequence_window = W > 0, a clip longer
+// than W is solved in windows of W frames, each starting W - overlap after the one before
+// (the last one ends at the clip's end); a frame takes its pose from the window in which it
+// lies farthest from an edge, so the overlaps are split at their middle.
+absl::Status RunSequenceStages(const ExperimentConfig& config, const RunContext& context,
+                               const std::vector<FrameObservations>& observations,
+                               StageOutputs* outputs, std::ostream& progress);
+
+// The [begin, end) windows that cover a clip of `length` frames (one when window is 0 or
+// not shorter than the clip), and for each the [keep_begin, keep_end) frames it answers.
+struct SequenceWindow {
+  std::size_t begin, end, keep_begin, keep_end;
+};
+std::vector<SequenceWindow> SequenceWindows(std::size_t length, int window, int overlap);
 
 }  // namespace orpose
 

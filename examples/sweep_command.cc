@@ -1,0 +1,57 @@
+// `orpose sweep`: the cross product of grids over configs, and one comparison table.
+
+#include <iostream>
+
+#include "examples/commands.h"
+#include "experiments/slurm.h"
+#include "experiments/sweep.h"
+
+DECLARE_int32(threads);
+DECLARE_string(emit);
+DECLARE_int32(shards);
+DEFINE_int32(slurm_cpus, 2, "with --emit slurm: CPUs per task (also each run's --threads)");
+DEFINE_string(slurm_time, "1:00:00", "with --emit slurm: the time limit of each task");
+DEFINE_string(slurm_mem, "", "with --emit slurm: the memory of each task (default: the cluster's)");
+DEFINE_string(slurm_partition, "", "with --emit slurm: the partition (default: the cluster's)");
+
+namespace orpose {
+
+SlurmOptions SlurmOptionsFromFlags() {
+  SlurmOptions options;
+  options.shards = FLAGS_shards;
+  options.cpus_per_task = FLAGS_slurm_cpus;
+  options.time = FLAGS_slurm_time;
+  options.memory = FLAGS_slurm_mem;
+  options.partition = FLAGS_slurm_partition;
+  return options;
+}
+
+int RunSweepCommand(const CommandContext& context) {
+  if (!context.positional.empty()) {
+    return ReportError("sweep", absl::InvalidArgumentError(
+                                    "unexpected argument '" + context.positional.front() + "'"));
+  }
+  SweepRequest request;
+  request.configs = context.configs;
+  request.grids = context.grids;
+  request.overrides = context.overrides;
+  request.dataset_path = FLAGS_data;
+  request.output_dir = FLAGS_out;
+  request.threads = FLAGS_threads;
+  if (FLAGS_emit == "slurm") {
+    absl::StatusOr<std::string> script = EmitSlurmSweep(request, SlurmOptionsFromFlags());
+    if (!script.ok()) return ReportError("sweep", script.status());
+    std::cout << "Submit with: sbatch " << *script << "\n";
+    return kExitOk;
+  }
+  if (!FLAGS_emit.empty()) {
+    return ReportError("sweep", absl::InvalidArgumentError("--emit: expected 'slurm', got '" +
+                                                          FLAGS_emit + "'"));
+  }
+  const absl::Status status = RunSweep(request, std::cerr);
+  if (!status.ok()) return ReportError("sweep", status);
+  std::cout << "Comparison in " << request.output_dir << "/sweep.md and sweep.csv\n";
+  return kExitOk;
+}
+
+}  // namespace orpose
