@@ -48,7 +48,13 @@ constexpr char kDistortionCoefficients[] = "/cameras/distortion_coefficients";
 constexpr double kUnitTolerance = 1e-4;
 // Rows per chunk of the small per-frame datasets.
 constexpr hsize_t kRowsPerChunk = 256;
-constexpr unsigned kDeflateLevel = 4;
+// The heatmaps: one frame per chunk, deflate level 2 without the shuffle filter, chosen by
+// measurement on tc_like (README, "Reading datasets"): level 4 with shuffle (the old default)
+// gave 119 KB/frame and 3.4 CPU ms/frame to read; this gives 121 KB and 2.0 ms. Every dataset
+// carries the Fletcher32 checksum, which HDF5 verifies on every read.
+constexpr unsigned kDeflateLevel = 2;
+// Heatmap chunks spanning more frames than this make each frame's read decompress them all.
+constexpr hsize_t kMaxFramesPerHeatmapChunk = 4;
 
 // ---------------------------------------------------------------------------------------
 // HDF5 plumbing (the shared helpers are in io/hdf5_util.h).
@@ -222,7 +228,7 @@ absl::StatusOr<int64_t> ReadIntAttribute(hid_t object, const std::string& path,
 // ----- Writing.
 
 // A dataset of shape [0, row_dims...] growing along its first axis, chunked by
-// `rows_per_chunk` rows; `compress` adds the shuffle and deflate filters.
+// `rows_per_chunk` rows, with the Fletcher32 checksum; `compress` adds the deflate filter.
 absl::StatusOr<Handle> CreateGrowing(hid_t file, const std::string& field, hid_t file_type,
                                      const std::vector<hsize_t>& row_dims, hsize_t rows_per_chunk,
                                      bool compress, const std::string& path) {
@@ -240,9 +246,11 @@ absl::StatusOr<Handle> CreateGrowing(hid_t file, const std::string& field, hid_t
       H5Pset_chunk(properties.get(), static_cast<int>(chunk.size()), chunk.data()) < 0) {
     return Hdf5Failure(path, field, "setting up the chunked layout");
   }
-  if (compress && (H5Pset_shuffle(properties.get()) < 0 ||
-                   H5Pset_deflate(properties.get(), kDeflateLevel) < 0)) {
+  if (compress && H5Pset_deflate(properties.get(), kDeflateLevel) < 0) {
     return Hdf5Failure(path, field, "setting up compression");
+  }
+  if (H5Pset_fletcher32(properties.get()) < 0) {
+    return Hdf5Failure(path, field, "setting up the checksum");
   }
   Handle dataset(H5Dcreate2(file, field.c_str(), file_type, space.get(), H5P_DEFAULT,
                             properties.get(), H5P_DEFAULT),
@@ -587,6 +595,28 @@ absl::Status Hdf5DatasetReader::ReadLabels(const char* id_field, const char* tab
   return absl::OkStatus();
 }
 
+// Frames are streamed one by one: a chunk of many frames would be decompressed whole for
+// each of them (120 frames in one chunk: 67 s of CPU instead of 0.7 s), so refuse it.
+absl::Status CheckHeatmapChunks(hid_t dataset, const std::string& path) {
+  Handle properties(H5Dget_create_plist(dataset), H5Pclose);
+  if (!properties.valid()) return Hdf5Failure(path, kHeatmaps, "reading the creation properties");
+  if (H5Pget_layout(properties.get()) != H5D_CHUNKED) return absl::OkStatus();
+  hsize_t chunk[5] = {0, 0, 0, 0, 0};
+  if (H5Pget_chunk(properties.get(), 5, chunk) != 5) {
+    return Hdf5Failure(path, kHeatmaps, "reading the chunk shape");
+  }
+  if (chunk[0] > kMaxFramesPerHeatmapChunk) {
+    return Invalid(path, kHeatmaps,
+                   absl::StrCat("chunks of ", chunk[0], " frames: each frame read would "
+                                "decompress all of them; expected at most ",
+                                kMaxFramesPerHeatmapChunk,
+                                " frames per chunk (rewrite it, e.g. h5repack -l "
+                                "/frames/heatmaps:CHUNK=1x",
+                                chunk[1], "x", chunk[2], "x", chunk[3], "x", chunk[4], ")"));
+  }
+  return absl::OkStatus();
+}
+
 absl::Status Hdf5DatasetReader::OpenFrames() {
   const hid_t file = file_.get();
   const int64_t views = header_.cameras.size();
@@ -609,6 +639,7 @@ absl::Status Hdf5DatasetReader::OpenFrames() {
                      ShapeString(heatmaps_.dims), "): expected 1 to ", kMaxSide,
                      " pixels a side and at most ", kMaxFrameBytes >> 20, " MiB a frame"));
   }
+  ORPOSE_RETURN_IF_ERROR(CheckHeatmapChunks(heatmaps_.handle.get(), path_));
   num_frames_ = heatmaps_.dims[0];
   header_.heatmap_height = static_cast<int>(heatmaps_.dims[3]);
   header_.heatmap_width = static_cast<int>(heatmaps_.dims[4]);
@@ -740,8 +771,8 @@ absl::StatusOr<std::unique_ptr<DatasetWriter>> Hdf5DatasetWriter::Create(
     const std::string& path, const DatasetHeader& header) {
   ScopedHdf5Silence silence;
   ORPOSE_RETURN_IF_ERROR(ValidateHeader(header, path));
-  if (H5Zfilter_avail(H5Z_FILTER_DEFLATE) <= 0 || H5Zfilter_avail(H5Z_FILTER_SHUFFLE) <= 0) {
-    return absl::FailedPreconditionError("this HDF5 library lacks the deflate/shuffle filters");
+  if (H5Zfilter_avail(H5Z_FILTER_DEFLATE) <= 0 || H5Zfilter_avail(H5Z_FILTER_FLETCHER32) <= 0) {
+    return absl::FailedPreconditionError("this HDF5 library lacks the deflate/fletcher32 filters");
   }
   std::unique_ptr<Hdf5DatasetWriter> writer(new Hdf5DatasetWriter(path, header));
   writer->file_ = Handle(

@@ -302,8 +302,8 @@ TEST(DatasetTest, ReadsAnyFrameFirstAndMetadataAlone) {
   EXPECT_THAT(out_of_range.message(), HasSubstr(path));
 }
 
-// The heatmaps are stored one frame per chunk with shuffle + deflate, which is what lets a
-// reader decompress one frame without touching the others.
+// The heatmaps are stored one frame per chunk with deflate and the Fletcher32 checksum, which
+// is what lets a reader decompress one frame without touching the others.
 TEST(DatasetTest, HeatmapsAreChunkedPerFrameAndCompressed) {
   const std::string path = TempPath("layout.h5");
   WriteTestFile(path);
@@ -327,7 +327,7 @@ TEST(DatasetTest, HeatmapsAreChunkedPerFrameAndCompressed) {
     unsigned values[8];
     filters.push_back(H5Pget_filter2(properties, i, &flags, &count, values, 0, nullptr, nullptr));
   }
-  EXPECT_THAT(filters, ::testing::ElementsAre(H5Z_FILTER_SHUFFLE, H5Z_FILTER_DEFLATE));
+  EXPECT_THAT(filters, ::testing::ElementsAre(H5Z_FILTER_DEFLATE, H5Z_FILTER_FLETCHER32));
   H5Pclose(properties);
   H5Dclose(dataset);
   H5Fclose(file);

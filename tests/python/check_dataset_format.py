@@ -173,9 +173,10 @@ def check_dataset(path, pattern, projections):
         F, H, W = heatmaps.shape[0], heatmaps.shape[3], heatmaps.shape[4]
         check(heatmaps.chunks == (1, V, J, H, W),
               f"/frames/heatmaps: chunks {heatmaps.chunks}, documented one frame per chunk")
-        check(heatmaps.compression == "gzip" and heatmaps.shuffle,
+        check(heatmaps.compression == "gzip" and not heatmaps.shuffle and heatmaps.fletcher32,
               f"/frames/heatmaps: compression {heatmaps.compression}, shuffle "
-              f"{heatmaps.shuffle}; documented gzip (deflate) with shuffle")
+              f"{heatmaps.shuffle}, fletcher32 {heatmaps.fletcher32}; documented gzip (deflate) "
+              "without shuffle, with the Fletcher32 checksum")
         affines = expect_dataset(f, "/frames/heatmap_from_image", "float64", (F, V, 2, 3))
         imu = expect_dataset(f, "/frames/imu_directions", "float64", (F, B, 3))
         truth = None
