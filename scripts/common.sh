@@ -13,6 +13,7 @@ ORPOSE_PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libhwy-dev nlohmann-json3-dev
   python3-numpy python3-matplotlib python3-h5py
+  slurm-wlm munge
 )
 
 orpose_install_dependencies() {
