@@ -5,4 +5,4 @@ orpose_install_dependencies
 orpose_build
 cd "$BUILD_DIR"
 ctest --output-on-failure -j"$JOBS" "$@"
-"$ORPOSE_ROOT/scripts/test_slurm.sh"
+BUILD_DIR="$BUILD_DIR" "$ORPOSE_ROOT/scripts/test_slurm.sh"
