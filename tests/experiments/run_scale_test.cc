@@ -13,6 +13,7 @@
 #include "experiments/run_output_check.h"
 #include "experiments/run_stages.h"
 #include "experiments/shards.h"
+#include "experiments/sweep.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "io/dataset.h"
@@ -332,6 +333,40 @@ TEST_F(RunScaleTest, WindowedSequenceSolveMatchesTheWholeClip) {
   EXPECT_LT(worst, 2.5);
   const nlohmann::json summary = ReadJson(*dir_ / "clips.windowed/solver_summary.json");
   EXPECT_EQ(summary["stages"][1]["solves"], 4);  // two windows per clip
+}
+
+// A 2 × 2 grid: four runs in odometer order, one comparison row each; a second sweep skips
+// the complete runs and re-runs the one whose outputs were damaged.
+TEST_F(RunScaleTest, SweepRunsTheGridAndSkipsCompleteRuns) {
+  SweepRequest request;
+  request.configs = {(*dir_ / "frames.yaml").string()};
+  request.grids = {"pipeline[1].bins=[6, 8]", "fusion.type=[none, orn_cross_view]"};
+  request.overrides = {"pipeline=[{type: triangulate}, {type: orpsm, recursive_levels: 2}]"};
+  request.output_dir = (*dir_ / "sweep").string();
+  request.threads = 2;
+  absl::StatusOr<std::vector<SweepRun>> runs = ExpandSweep(request);
+  ASSERT_TRUE(runs.ok()) << runs.status();
+  ASSERT_EQ(runs->size(), 4u);
+  EXPECT_EQ(runs->at(1).label, "frames pipeline[1].bins=6 fusion.type=orn_cross_view");
+  EXPECT_EQ(runs->at(2).overrides.back(), "fusion.type=none");
+  std::ostringstream progress;
+  ASSERT_TRUE(RunSweep(request, progress).ok());
+  const std::string csv = ReadFile(*dir_ / "sweep/sweep.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 5);
+  EXPECT_THAT(ReadFile(*dir_ / "sweep/sweep.md"), HasSubstr("| frames pipeline[1].bins=8 fusion.type=none |"));
+  for (const SweepRun& run : *runs) EXPECT_TRUE(RunIsUpToDate(run, ""));
+
+  fs::remove(fs::path(runs->at(3).output_dir) / "metrics.md");
+  std::ostringstream again;
+  ASSERT_TRUE(RunSweep(request, again).ok());
+  EXPECT_THAT(again.str(), HasSubstr("run 1/4 frames pipeline[1].bins=6 fusion.type=none: up to date"));
+  EXPECT_THAT(again.str(), ::testing::Not(HasSubstr("run 4/4 frames pipeline[1].bins=8 fusion.type=orn_cross_view: up to date")));
+  EXPECT_TRUE(IsCompleteRunOutput(runs->at(3).output_dir));
+
+  request.overrides.push_back("bone_lengths=dataset");  // same config text, new --set list
+  EXPECT_TRUE(RunIsUpToDate(ExpandSweep(request)->front(), ""));
+  request.grids = {"pipeline[1].bins=8"};
+  EXPECT_THAT(ExpandSweep(request).status().message(), HasSubstr("--grid pipeline[1].bins=8"));
 }
 
 }  // namespace
