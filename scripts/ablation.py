@@ -1,15 +1,15 @@
 #!/usr/bin/env python3
 """The paper's ablation (Tables 1 and 2 of Zhang et al., CVPR 2020) on our simulated data.
 
-Runs `orpose run` with the configs/experiments/ablation_*.yaml configs on the Total
-Capture-like dataset (made with `orpose synth` when absent), reads each run's metrics.json and
-solver_summary.json and writes the two tables, ours beside the paper's, as Markdown to
-results/ablation.md (and prints them).
+Runs the paper's rows (RUNS below: the configs/experiments/ablation_*.yaml configs) as one
+`orpose sweep` on the Total Capture-like dataset (made with `orpose synth` when absent), reads
+each run's metrics.json and solver_summary.json and writes the two tables, ours beside the
+paper's, as Markdown to results/ablation.md (and prints them). The sweep skips runs whose
+outputs are complete and match their config, so a second call only rebuilds the tables.
 
   scripts/ablation.py                       # every frame
   scripts/ablation.py --frames-step 10      # every 10th frame (quicker)
-  scripts/ablation.py --reuse               # reuse runs whose metrics.json exists
-  scripts/ablation.py --set fusion.stride=2 # extra overrides for the ORN runs
+  scripts/ablation.py --set fusion.stride=2 # extra overrides (the SN rows have no fusion)
 
 Standard library only; run with Debian's python3 (PYTHON=${PYTHON:-/usr/bin/python3}).
 """
@@ -114,10 +114,10 @@ def main():
     parser.add_argument("--results", default="results/ablation",
                         help="directory of the runs (one sub-directory each)")
     parser.add_argument("--out", default="results/ablation.md")
-    parser.add_argument("--reuse", action="store_true",
-                        help="reuse a run whose metrics.json already exists")
+    parser.add_argument("--threads", type=int, default=0, help="per run; 0: every core")
     parser.add_argument("--set", action="append", default=[], dest="orn_overrides",
-                        help="extra --set for the ORN runs, e.g. fusion.stride=2")
+                        help="extra --set for every run, e.g. fusion.stride=2 (fusion options "
+                             "do nothing in the SN rows, whose fusion is none)")
     args = parser.parse_args()
     if args.frames_step < 1:
         fail(f"--frames-step: expected an integer >= 1, found {args.frames_step}")
@@ -130,23 +130,23 @@ def main():
         os.makedirs(os.path.dirname(data), exist_ok=True)
         run([orpose, "synth", "--config", args.sim_config, "--out", args.data])
 
+    command = [orpose, "sweep"]
+    for config, _ in RUNS.values():
+        command += ["--config", config]
+    command += ["--set", f"dataset={args.data}",
+                "--set", f"frames.step={args.frames_step}",
+                "--set", f"frames.count={args.frames_count}",
+                "--out", args.results, "--threads", str(args.threads)]
+    for override in args.orn_overrides:
+        command += ["--set", override]
+    started = time.time()
+    run(command)
+    print(f"  sweep: {time.time() - started:.0f} s", flush=True)
     metrics, summaries = {}, {}
-    for name, (config, uses_orn) in RUNS.items():
-        out_dir = os.path.join(args.results, name)
-        metrics_path = os.path.join(ROOT, out_dir, "metrics.json")
-        if not (args.reuse and os.path.exists(metrics_path)):
-            command = [orpose, "run", "--config", config,
-                       "--set", f"dataset={args.data}",
-                       "--set", f"frames.step={args.frames_step}",
-                       "--set", f"frames.count={args.frames_count}",
-                       "--set", f"outputs.dir={out_dir}"]
-            if uses_orn:
-                for override in args.orn_overrides:
-                    command += ["--set", override]
-            started = time.time()
-            run(command)
-            print(f"  {name}: {time.time() - started:.0f} s", flush=True)
-        metrics[name] = read_json(metrics_path)
+    for name, (config, _) in RUNS.items():
+        # orpose sweep writes each config's run (no grid) into <results>/<config name>/base.
+        out_dir = os.path.join(args.results, os.path.splitext(os.path.basename(config))[0], "base")
+        metrics[name] = read_json(os.path.join(ROOT, out_dir, "metrics.json"))
         summaries[name] = read_json(os.path.join(ROOT, out_dir, "solver_summary.json"))
 
     def stage_mpjpe(run_name, stage):
@@ -172,7 +172,7 @@ def main():
                  "the real Total Capture (ResNet-50 SimpleNet heatmaps, trained ORN).")
     if args.orn_overrides:
         lines.append("")
-        lines.append("ORN runs with overrides: " + ", ".join(f"`{o}`" for o in args.orn_overrides))
+        lines.append("Runs with overrides: " + ", ".join(f"`{o}`" for o in args.orn_overrides))
     lines.append("")
     lines.append("## Table 1: 2D PCKh@t (%) of the heatmaps entering the solvers")
     lines.append("")
@@ -210,7 +210,7 @@ def main():
     for name in RUNS:
         times = metrics[name].get("time_ms_per_frame", {})
         stages = ", ".join(f"{k} {v:.1f}" for k, v in times.items()
-                           if k not in ("fusion", "total") and v is not None)
+                           if k not in ("read", "fusion", "total") and v is not None)
         lines.append(markdown_row([name, fmt(times.get("fusion")), stages, fmt(times.get("total"))]))
     text = "\n".join(lines) + "\n"
 
