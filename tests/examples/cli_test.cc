@@ -121,15 +121,15 @@ TEST_F(CliTest, RunWritesEveryOutputWithTheDocumentedKeys) {
   EXPECT_EQ(json["frames"], 6);
   EXPECT_EQ(json["pipeline"], nlohmann::ordered_json::array({"triangulate"}));
   for (const char* key : {"frames", "pipeline", "mpjpe_mm", "pa_mpjpe_mm", "pckh",
-                          "time_ms_per_frame"}) {
+                          "time_ms_per_frame", "threads", "wall_time_s"}) {
     EXPECT_TRUE(json.contains(key)) << key;
   }
-  EXPECT_EQ(json.size(), 6u);
+  EXPECT_EQ(json.size(), 8u);
   for (const char* threshold : {"1/2", "1/6", "1/12"}) {
     EXPECT_TRUE(json["pckh"].contains(threshold)) << threshold;
     EXPECT_TRUE(json["pckh"][threshold].contains("Mean (Six)")) << threshold;
   }
-  for (const char* key : {"fusion", "triangulate", "total"}) {
+  for (const char* key : {"read", "fusion", "triangulate", "total"}) {
     EXPECT_TRUE(json["time_ms_per_frame"][key].is_number()) << key;
   }
   // The nine groups in the paper's order.
