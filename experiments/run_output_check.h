@@ -4,6 +4,8 @@
 #include <string>
 
 #include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "nlohmann/json.hpp"
 
 namespace orpose {
 
@@ -18,6 +20,10 @@ absl::Status CheckCompleteRunOutput(const std::string& dir);
 inline bool IsCompleteRunOutput(const std::string& dir) {
   return CheckCompleteRunOutput(dir).ok();
 }
+
+// A whole text file, and one parsed as JSON; errors name the file.
+absl::StatusOr<std::string> ReadTextFile(const std::string& path);
+absl::StatusOr<nlohmann::ordered_json> ReadJsonFile(const std::string& path);
 
 }  // namespace orpose
 

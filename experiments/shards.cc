@@ -2,9 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
 #include <map>
-#include <sstream>
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
@@ -25,23 +23,6 @@ namespace {
 using Json = nlohmann::ordered_json;
 constexpr char kShardFile[] = "shard.json";
 constexpr char kShardFormat[] = "orpose shard";
-
-absl::StatusOr<std::string> ReadText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open"));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-absl::StatusOr<Json> ReadJson(const std::string& path) {
-  ORPOSE_ASSIGN_OR_RETURN(const std::string text, ReadText(path));
-  try {
-    return Json::parse(text);
-  } catch (const Json::exception& e) {
-    return absl::DataLossError(absl::StrCat(path, ": invalid JSON: ", e.what()));
-  }
-}
 
 Json LogJson(const StageLog& log) {
   Json terminations = Json::object();
@@ -88,11 +69,11 @@ absl::StatusOr<Shard> ReadShard(const std::string& dir) {
   }
   Shard shard;
   shard.dir = dir;
-  ORPOSE_ASSIGN_OR_RETURN(shard.record, ReadJson(record_path));
+  ORPOSE_ASSIGN_OR_RETURN(shard.record, ReadJsonFile(record_path));
   ORPOSE_ASSIGN_OR_RETURN(shard.resolved_config,
-                          ReadText((std::filesystem::path(dir) / "config.resolved.yaml").string()));
+                          ReadTextFile((std::filesystem::path(dir) / "config.resolved.yaml").string()));
   const std::string summary_path = (std::filesystem::path(dir) / "solver_summary.json").string();
-  ORPOSE_ASSIGN_OR_RETURN(const Json summary, ReadJson(summary_path));
+  ORPOSE_ASSIGN_OR_RETURN(const Json summary, ReadJsonFile(summary_path));
   try {
     if (shard.record.at("format").get<std::string>() != kShardFormat) {
       return absl::DataLossError(absl::StrCat(record_path, ": format: expected '", kShardFormat, "'"));

@@ -1,8 +1,6 @@
 #include "experiments/sweep.h"
 
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -19,7 +17,7 @@
 namespace orpose {
 namespace {
 
-using Json = nlohmann::json;
+using Json = nlohmann::ordered_json;
 
 struct Grid {
   std::string key;
@@ -59,23 +57,6 @@ std::string DirectoryName(const std::vector<std::string>& assignments) {
   return name;
 }
 
-absl::StatusOr<std::string> ReadText(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open"));
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-absl::StatusOr<Json> ReadJson(const std::string& path) {
-  ORPOSE_ASSIGN_OR_RETURN(const std::string text, ReadText(path));
-  try {
-    return Json::parse(text);
-  } catch (const Json::exception& e) {
-    return absl::DataLossError(absl::StrCat(path, ": invalid JSON: ", e.what()));
-  }
-}
-
 // A figure of a JSON table, "–" when null.
 std::string Cell(const Json& value, const char* format = "%.1f") {
   return value.is_number() ? absl::StrFormat(format, value.get<double>()) : "–";
@@ -85,8 +66,8 @@ std::string Cell(const Json& value, const char* format = "%.1f") {
 absl::StatusOr<std::vector<std::string>> ComparisonRow(const SweepRun& run) {
   ORPOSE_RETURN_IF_ERROR(CheckCompleteRunOutput(run.output_dir));
   const std::filesystem::path dir(run.output_dir);
-  ORPOSE_ASSIGN_OR_RETURN(const Json metrics, ReadJson((dir / "metrics.json").string()));
-  ORPOSE_ASSIGN_OR_RETURN(const Json summary, ReadJson((dir / "solver_summary.json").string()));
+  ORPOSE_ASSIGN_OR_RETURN(const Json metrics, ReadJsonFile((dir / "metrics.json").string()));
+  ORPOSE_ASSIGN_OR_RETURN(const Json summary, ReadJsonFile((dir / "solver_summary.json").string()));
   std::vector<std::string> row = {run.label, absl::StrJoin(run.overrides, " ")};
   try {
     for (std::string_view group : kGroupColumns) {
