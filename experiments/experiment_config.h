@@ -38,8 +38,9 @@ struct ExperimentConfig {
   std::vector<ConfigNode> stage_configs;
   int threads = 0;  // worker threads (`threads:`, default 0: every core), resolved to >= 1
   // Sequence stages solve clips longer than `sequence.window` frames in windows of that
-  // length overlapping by `sequence.overlap` frames (0: whole clips).
-  int sequence_window = 0, sequence_overlap = 0;
+  // length overlapping by `sequence.overlap` frames (window 0: whole clips). The default
+  // bounds a sequence solver's memory (~120 KB a frame) to about 120 MB per worker.
+  int sequence_window = 1000, sequence_overlap = 100;
   std::string output_dir;
   YAML::Node document;  // the config after the overrides (written as config.resolved.yaml)
 };

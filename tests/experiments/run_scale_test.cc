@@ -333,6 +333,13 @@ TEST_F(RunScaleTest, WindowedSequenceSolveMatchesTheWholeClip) {
   EXPECT_LT(worst, 2.5);
   const nlohmann::json summary = ReadJson(*dir_ / "clips.windowed/solver_summary.json");
   EXPECT_EQ(summary["stages"][1]["solves"], 4);  // two windows per clip
+
+  ExperimentRequest bad = Request("sequence.yaml", "clips.bad", 1);
+  bad.overrides = {"sequence={window: 150}"};  // the default overlap, 100, is too long
+  std::ostringstream progress;
+  const absl::Status status = RunExperiment(bad, progress).status();
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(status.message(), HasSubstr("sequence.overlap"));
 }
 
 // A 2 × 2 grid: four runs in odometer order, one comparison row each; a second sweep skips
