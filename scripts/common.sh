@@ -14,6 +14,7 @@ ORPOSE_PACKAGES=(
   libhwy-dev nlohmann-json3-dev
   python3-numpy python3-matplotlib python3-h5py
   pybind11-dev python3-dev python3-pytest
+  slurm-wlm munge
 )
 
 orpose_install_dependencies() {
