@@ -8,6 +8,7 @@
 #include "Eigen/Core"
 #include "core/heatmap.h"
 #include "core/imu.h"
+#include "core/keypoints.h"
 
 namespace orpose {
 
@@ -24,6 +25,12 @@ struct Frame {
   int64_t index = 0;  // row in the dataset
   FrameInfo info;
   HeatmapStack heatmaps;                         // V × J × H × W with the crop affines
+  // V views of 3 × J (u, v, confidence) keypoints (core/keypoints.h); empty when the dataset
+  // has none.
+  Keypoints keypoints;
+  // True when `heatmaps` were rendered from `keypoints` (a keypoint-only dataset) rather than
+  // read from a detector.
+  bool heatmaps_from_keypoints = false;
   ImuDirections imu_directions;                  // 3 × B, unit, NaN = missing
   std::optional<Eigen::Matrix3Xd> ground_truth;  // 3 × J, mm, world frame
 };

@@ -24,6 +24,7 @@ namespace {
 constexpr char kFormatName[] = "orpose-dataset";
 constexpr char kHeatmaps[] = "/frames/heatmaps";
 constexpr char kAffines[] = "/frames/heatmap_from_image";
+constexpr char kKeypoints[] = "/frames/keypoints";
 constexpr char kImu[] = "/frames/imu_directions";
 constexpr char kGroundTruth[] = "/frames/ground_truth_mm";
 constexpr char kSequenceId[] = "/frames/sequence_id";
@@ -219,7 +220,35 @@ absl::StatusOr<int64_t> ReadIntAttribute(hid_t object, const std::string& path,
   return value;
 }
 
+absl::StatusOr<double> ReadFloatAttribute(hid_t object, const std::string& path,
+                                          const std::string& field, const char* name) {
+  const std::string where = absl::StrCat(field, " (attribute ", name, ")");
+  ORPOSE_ASSIGN_OR_RETURN(Handle attribute, OpenAttribute(object, path, field, name));
+  Handle type(H5Aget_type(attribute.get()), H5Tclose);
+  Handle space(H5Aget_space(attribute.get()), H5Sclose);
+  if (H5Tget_class(type.get()) != H5T_FLOAT || H5Sget_simple_extent_npoints(space.get()) != 1) {
+    return Invalid(path, where, "expected a scalar float");
+  }
+  double value = 0.0;
+  if (H5Aread(attribute.get(), H5T_NATIVE_DOUBLE, &value) < 0) {
+    return Hdf5Failure(path, where, "reading");
+  }
+  return value;
+}
+
 // ----- Writing.
+
+// A scalar float64 attribute `name` of `object`.
+absl::Status WriteDoubleAttribute(hid_t object, const char* name, double value,
+                                  const std::string& path) {
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle attribute(
+      H5Acreate2(object, name, H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  if (!attribute.valid() || H5Awrite(attribute.get(), H5T_NATIVE_DOUBLE, &value) < 0) {
+    return Hdf5Failure(path, absl::StrCat("attribute ", name), "writing");
+  }
+  return absl::OkStatus();
+}
 
 // A dataset of shape [0, row_dims...] growing along its first axis, chunked by
 // `rows_per_chunk` rows; `compress` adds the shuffle and deflate filters.
@@ -303,7 +332,14 @@ absl::Status ValidateHeader(const DatasetHeader& header, const std::string& path
       return Invalid(path, absl::StrCat("/cameras (camera ", v, ")"), status.message());
     }
   }
-  if (header.heatmap_height <= 0 || header.heatmap_width <= 0) {
+  if (!header.has_heatmaps && !header.has_keypoints) {
+    return Invalid(path, kHeatmaps, "the dataset has neither heatmaps nor /frames/keypoints");
+  }
+  if (header.fps.has_value() && !(*header.fps > 0.0 && std::isfinite(*header.fps))) {
+    return Invalid(path, "/ (attribute fps)",
+                   absl::StrCat("expected a positive frame rate, found ", *header.fps));
+  }
+  if (header.has_heatmaps && (header.heatmap_height <= 0 || header.heatmap_width <= 0)) {
     return Invalid(path, kHeatmaps,
                    absl::StrCat("heatmap size must be positive, found ", header.heatmap_height, "×",
                                 header.heatmap_width));
@@ -388,6 +424,39 @@ absl::Status ValidateFrameValues(const DatasetHeader& header, const Frame& frame
   return absl::OkStatus();
 }
 
+// V views of 3 × J keypoints: u, v both finite or both NaN (not detected); a detected
+// keypoint's confidence finite and >= 0.
+absl::Status ValidateKeypoints(const DatasetHeader& header, const Keypoints& keypoints,
+                               int64_t row, const std::string& path) {
+  const size_t views = header.cameras.size();
+  const int joints = header.joint_names.size();
+  if (keypoints.size() != views) {
+    return Invalid(path, FrameField(kKeypoints, row),
+                   absl::StrCat("expected ", views, " views, found ", keypoints.size()));
+  }
+  for (size_t v = 0; v < views; ++v) {
+    if (keypoints[v].cols() != joints) {
+      return Invalid(path, FrameField(kKeypoints, row),
+                     absl::StrCat("view ", v, ": expected ", joints, " joints, found ",
+                                  keypoints[v].cols()));
+    }
+    for (int j = 0; j < joints; ++j) {
+      const Eigen::Vector3d k = keypoints[v].col(j);
+      const bool missing = std::isnan(k.x()) && std::isnan(k.y());
+      if (missing) continue;
+      if (!std::isfinite(k.x()) || !std::isfinite(k.y()) || !std::isfinite(k.z()) ||
+          k.z() < 0.0) {
+        return Invalid(path, FrameField(kKeypoints, row),
+                       absl::StrCat("view ", v, ", joint ", j, " '", header.joint_names[j],
+                                    "': expected finite (u, v) with a confidence >= 0, or "
+                                    "u = v = NaN (not detected); found (",
+                                    k.x(), ", ", k.y(), ", ", k.z(), ")"));
+      }
+    }
+  }
+  return absl::OkStatus();
+}
+
 // ---------------------------------------------------------------------------------------
 // Reader.
 
@@ -399,6 +468,7 @@ class Hdf5DatasetReader : public DatasetReader {
     ScopedHdf5Silence silence;
     heatmaps_.handle.Reset();
     affines_.handle.Reset();
+    keypoints_.handle.Reset();
     imu_.handle.Reset();
     ground_truth_.handle.Reset();
     file_.Reset();
@@ -415,6 +485,8 @@ class Hdf5DatasetReader : public DatasetReader {
   absl::Status ReadHeader();
   absl::Status ReadCameras();
   absl::Status OpenFrames();
+  absl::Status OpenKeypointFrames();
+  absl::Status OpenOtherFrames(const std::string& note);
   absl::Status ReadLabels(const char* id_field, const char* table_field,
                           std::vector<std::string>* table, std::vector<int32_t>* ids);
   absl::StatusOr<Frame> Read(int64_t index, bool with_heatmaps);
@@ -424,6 +496,7 @@ class Hdf5DatasetReader : public DatasetReader {
   DatasetHeader header_;
   int64_t num_frames_ = 0;
   OpenedDataset heatmaps_, affines_, imu_, ground_truth_;
+  OpenedDataset keypoints_;
   std::vector<std::string> sequences_, subjects_, actions_;
   std::vector<int32_t> sequence_ids_, subject_ids_, action_ids_;
   std::vector<int64_t> frame_in_sequence_;
@@ -473,6 +546,9 @@ absl::Status Hdf5DatasetReader::ReadHeader() {
   if (H5Aexists(file, "generator_config") > 0) {
     ORPOSE_ASSIGN_OR_RETURN(header_.generator_config,
                             ReadStringAttribute(file, path_, "/", "generator_config"));
+  }
+  if (H5Aexists(file, "fps") > 0) {
+    ORPOSE_ASSIGN_OR_RETURN(header_.fps, ReadFloatAttribute(file, path_, "/", "fps"));
   }
   H5Eclear2(H5E_DEFAULT);
   if (!LinkExists(file, "/skeleton")) return Invalid(path_, "/skeleton", "missing group");
@@ -592,6 +668,9 @@ absl::Status Hdf5DatasetReader::OpenFrames() {
   const int64_t views = header_.cameras.size();
   const int64_t joints = header_.joint_names.size();
   const int64_t limbs = header_.imu_limb_names.size();
+  header_.has_heatmaps = LinkExists(file, kHeatmaps) || !LinkExists(file, kKeypoints);
+  header_.has_keypoints = LinkExists(file, kKeypoints);
+  if (!header_.has_heatmaps) return OpenKeypointFrames();
   ORPOSE_ASSIGN_OR_RETURN(
       heatmaps_,
       OpenChecked(
@@ -616,6 +695,32 @@ absl::Status Hdf5DatasetReader::OpenFrames() {
   ORPOSE_ASSIGN_OR_RETURN(affines_,
                           OpenChecked(file, path_, kAffines, H5T_FLOAT,
                                       {{num_frames_, "F"}, {views, "V"}, {2, ""}, {3, ""}}, note));
+  if (header_.has_keypoints) {
+    ORPOSE_ASSIGN_OR_RETURN(
+        keypoints_, OpenChecked(file, path_, kKeypoints, H5T_FLOAT,
+                                {{num_frames_, "F"}, {views, "V"}, {joints, "J"}, {3, ""}}, note));
+  }
+  return OpenOtherFrames(note);
+}
+
+absl::Status Hdf5DatasetReader::OpenKeypointFrames() {
+  const int64_t views = header_.cameras.size();
+  const int64_t joints = header_.joint_names.size();
+  ORPOSE_ASSIGN_OR_RETURN(
+      keypoints_,
+      OpenChecked(file_.get(), path_, kKeypoints, H5T_FLOAT,
+                  {{Dim::kAny, "F"}, {views, "V"}, {joints, "J"}, {3, ""}},
+                  absl::StrCat(" (", views, " cameras in ", kCameraNames, ", ", joints,
+                               " joints in ", kJointNames, ")")));
+  num_frames_ = keypoints_.dims[0];
+  header_.heatmap_height = header_.heatmap_width = KeypointRendering().size;
+  return OpenOtherFrames(absl::StrCat(" (F = ", num_frames_, " frames in ", kKeypoints, ")"));
+}
+
+absl::Status Hdf5DatasetReader::OpenOtherFrames(const std::string& note) {
+  const hid_t file = file_.get();
+  const int64_t joints = header_.joint_names.size();
+  const int64_t limbs = header_.imu_limb_names.size();
   ORPOSE_ASSIGN_OR_RETURN(
       imu_, OpenChecked(file, path_, kImu, H5T_FLOAT, {{num_frames_, "F"}, {limbs, "B"}, {3, ""}},
                         absl::StrCat(note, " (", limbs, " IMU limbs in ", kImuLimbNames, ")")));
@@ -662,7 +767,22 @@ absl::StatusOr<Frame> Hdf5DatasetReader::Read(int64_t index, bool with_heatmaps)
   frame.info.frame_in_sequence = frame_in_sequence_[index];
   const int views = header_.cameras.size();
   const int joints = header_.joint_names.size();
-  if (with_heatmaps) {
+  if (header_.has_keypoints) {
+    std::vector<double> values(static_cast<size_t>(views) * joints * 3);
+    ORPOSE_RETURN_IF_ERROR(ReadRows(keypoints_, index, 1, H5T_NATIVE_DOUBLE, values.data(), path_,
+                                    FrameField(kKeypoints, index)));
+    // Row-major [V][J][3]: each view's block is the column-major storage of a 3 × J matrix.
+    for (int v = 0; v < views; ++v) {
+      frame.keypoints.push_back(Eigen::Map<const Eigen::Matrix3Xd>(&values[v * joints * 3], 3,
+                                                                    joints));
+    }
+    ORPOSE_RETURN_IF_ERROR(ValidateKeypoints(header_, frame.keypoints, index, path_));
+    if (with_heatmaps && !header_.has_heatmaps) {
+      frame.heatmaps = RenderKeypointHeatmaps(frame.keypoints, header_.cameras);
+      frame.heatmaps_from_keypoints = true;
+    }
+  }
+  if (with_heatmaps && header_.has_heatmaps) {
     frame.heatmaps = HeatmapStack(views, joints, header_.heatmap_height, header_.heatmap_width);
     ORPOSE_RETURN_IF_ERROR(ReadRows(heatmaps_, index, 1, H5T_NATIVE_FLOAT,
                                     frame.heatmaps.values().data(), path_,
@@ -688,7 +808,8 @@ absl::StatusOr<Frame> Hdf5DatasetReader::Read(int64_t index, bool with_heatmaps)
                                     path_, FrameField(kGroundTruth, index)));
     frame.ground_truth = std::move(ground_truth);
   }
-  ORPOSE_RETURN_IF_ERROR(ValidateFrameValues(header_, frame, index, with_heatmaps, path_));
+  ORPOSE_RETURN_IF_ERROR(ValidateFrameValues(header_, frame, index,
+                                             with_heatmaps && header_.has_heatmaps, path_));
   return frame;
 }
 
@@ -717,8 +838,8 @@ class Hdf5DatasetWriter : public DatasetWriter {
   absl::Status CreateFrameDatasets();
   absl::Status CheckFrameShape(const Frame& frame) const;
   herr_t CloseHandles() {
-    for (Handle* dataset : {&heatmaps_, &affines_, &imu_, &ground_truth_, &sequence_ids_,
-                            &subject_ids_, &action_ids_, &frame_in_sequence_}) {
+    for (Handle* dataset : {&heatmaps_, &affines_, &keypoints_, &imu_, &ground_truth_,
+                            &sequence_ids_, &subject_ids_, &action_ids_, &frame_in_sequence_}) {
       dataset->Reset();
     }
     return file_.Reset();
@@ -728,6 +849,7 @@ class Hdf5DatasetWriter : public DatasetWriter {
   DatasetHeader header_;
   Handle file_;
   Handle heatmaps_, affines_, imu_, ground_truth_;
+  Handle keypoints_;
   Handle sequence_ids_, subject_ids_, action_ids_, frame_in_sequence_;
   LabelTable sequences_, subjects_, actions_;
   std::string last_sequence_;
@@ -764,6 +886,9 @@ absl::Status Hdf5DatasetWriter::WriteHeader() {
   ORPOSE_RETURN_IF_ERROR(hdf5::WriteStringAttribute(file, "generator_config",
                                                     header_.generator_config, path_,
                                                     "attribute generator_config"));
+  if (header_.fps.has_value()) {
+    ORPOSE_RETURN_IF_ERROR(WriteDoubleAttribute(file, "fps", *header_.fps, path_));
+  }
   for (const char* group : {"/skeleton", "/cameras", "/frames", "/labels"}) {
     ORPOSE_RETURN_IF_ERROR(CreateGroup(file, group, path_));
   }
@@ -817,10 +942,17 @@ absl::Status Hdf5DatasetWriter::CreateFrameDatasets() {
   const hsize_t views = header_.cameras.size(), joints = header_.joint_names.size();
   const hsize_t limbs = header_.imu_limb_names.size();
   const hsize_t height = header_.heatmap_height, width = header_.heatmap_width;
-  ORPOSE_ASSIGN_OR_RETURN(heatmaps_, CreateGrowing(file, kHeatmaps, H5T_IEEE_F32LE,
-                                                   {views, joints, height, width}, 1, true, path_));
-  ORPOSE_ASSIGN_OR_RETURN(affines_, CreateGrowing(file, kAffines, H5T_IEEE_F64LE, {views, 2, 3},
-                                                  kRowsPerChunk, false, path_));
+  if (header_.has_heatmaps) {
+    ORPOSE_ASSIGN_OR_RETURN(heatmaps_, CreateGrowing(file, kHeatmaps, H5T_IEEE_F32LE,
+                                                     {views, joints, height, width}, 1, true, path_));
+    ORPOSE_ASSIGN_OR_RETURN(affines_, CreateGrowing(file, kAffines, H5T_IEEE_F64LE, {views, 2, 3},
+                                                    kRowsPerChunk, false, path_));
+  }
+  if (header_.has_keypoints) {
+    ORPOSE_ASSIGN_OR_RETURN(keypoints_, CreateGrowing(file, kKeypoints, H5T_IEEE_F64LE,
+                                                      {views, joints, 3}, kRowsPerChunk, false,
+                                                      path_));
+  }
   ORPOSE_ASSIGN_OR_RETURN(
       imu_, CreateGrowing(file, kImu, H5T_IEEE_F64LE, {limbs, 3}, kRowsPerChunk, false, path_));
   if (header_.has_ground_truth) {
@@ -841,8 +973,14 @@ absl::Status Hdf5DatasetWriter::CreateFrameDatasets() {
 absl::Status Hdf5DatasetWriter::CheckFrameShape(const Frame& frame) const {
   const HeatmapStack& heatmaps = frame.heatmaps;
   const int views = header_.cameras.size(), joints = header_.joint_names.size();
-  if (heatmaps.views() != views || heatmaps.joints() != joints ||
-      heatmaps.height() != header_.heatmap_height || heatmaps.width() != header_.heatmap_width) {
+  if (header_.has_keypoints) {
+    ORPOSE_RETURN_IF_ERROR(ValidateKeypoints(header_, frame.keypoints, rows_, path_));
+  } else if (!frame.keypoints.empty()) {
+    return Invalid(path_, FrameField(kKeypoints, rows_),
+                   "the frame has keypoints but the header says has_keypoints = false");
+  }
+  if (header_.has_heatmaps && (heatmaps.views() != views || heatmaps.joints() != joints ||
+      heatmaps.height() != header_.heatmap_height || heatmaps.width() != header_.heatmap_width)) {
     return Invalid(path_, FrameField(kHeatmaps, rows_),
                    absl::StrCat("expected heatmaps of shape [", views, ",", joints, ",",
                                 header_.heatmap_height, ",", header_.heatmap_width,
@@ -883,12 +1021,16 @@ absl::Status Hdf5DatasetWriter::Append(const Frame& frame) {
                                 "' resumes after another one; the frames of a sequence must be "
                                 "consecutive"));
   }
-  ORPOSE_RETURN_IF_ERROR(ValidateFrameValues(header_, frame, rows_, true, path_));
+  ORPOSE_RETURN_IF_ERROR(ValidateFrameValues(header_, frame, rows_, header_.has_heatmaps, path_));
 
   const hsize_t views = header_.cameras.size(), joints = header_.joint_names.size();
   const hsize_t limbs = header_.imu_limb_names.size();
-  std::vector<double> affines;
-  for (int v = 0; v < static_cast<int>(views); ++v) {
+  std::vector<double> affines, keypoints;
+  for (int v = 0; header_.has_keypoints && v < static_cast<int>(views); ++v) {
+    keypoints.insert(keypoints.end(), frame.keypoints[v].data(),
+                     frame.keypoints[v].data() + frame.keypoints[v].size());
+  }
+  for (int v = 0; header_.has_heatmaps && v < static_cast<int>(views); ++v) {
     const Affine2d& affine = frame.heatmaps.heatmap_from_image(v);
     for (int r = 0; r < 2; ++r) {
       for (int c = 0; c < 3; ++c) affines.push_back(affine(r, c));
@@ -900,14 +1042,20 @@ absl::Status Hdf5DatasetWriter::Append(const Frame& frame) {
   const int32_t action = actions_.Id(frame.info.action);
   const int64_t frame_in_sequence = frame.info.frame_in_sequence;
   const hsize_t row = rows_;
-  absl::Status status =
-      AppendRow(heatmaps_.get(), row,
-                {views, joints, static_cast<hsize_t>(header_.heatmap_height),
-                 static_cast<hsize_t>(header_.heatmap_width)},
-                H5T_NATIVE_FLOAT, frame.heatmaps.values().data(), path_, kHeatmaps);
-  if (status.ok()) {
+  absl::Status status = absl::OkStatus();
+  if (header_.has_heatmaps) {
+    status = AppendRow(heatmaps_.get(), row,
+                       {views, joints, static_cast<hsize_t>(header_.heatmap_height),
+                        static_cast<hsize_t>(header_.heatmap_width)},
+                       H5T_NATIVE_FLOAT, frame.heatmaps.values().data(), path_, kHeatmaps);
+  }
+  if (status.ok() && header_.has_heatmaps) {
     status = AppendRow(affines_.get(), row, {views, 2, 3}, H5T_NATIVE_DOUBLE, affines.data(), path_,
                        kAffines);
+  }
+  if (status.ok() && header_.has_keypoints) {
+    status = AppendRow(keypoints_.get(), row, {views, joints, 3}, H5T_NATIVE_DOUBLE,
+                       keypoints.data(), path_, kKeypoints);
   }
   if (status.ok()) {
     status = AppendRow(imu_.get(), row, {limbs, 3}, H5T_NATIVE_DOUBLE, frame.imu_directions.data(),
@@ -1004,7 +1152,7 @@ absl::Status CheckHeaderMatchesSkeleton(const DatasetHeader& header, const Skele
   }
   std::vector<std::string> limbs;
   for (int b = 0; b < skeleton.num_imu_limbs(); ++b) limbs.push_back(ImuLimbName(skeleton, b));
-  if (header.imu_limb_names != limbs) {
+  if (!header.imu_limb_names.empty() && header.imu_limb_names != limbs) {
     return Invalid(path, kImuLimbNames,
                    absl::StrCat("expected the IMU limbs of '", skeleton.name, "' [",
                                 absl::StrJoin(limbs, ", "), "], found [",

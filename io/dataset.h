@@ -22,6 +22,13 @@ struct DatasetHeader {
   std::vector<Camera> cameras;
   int heatmap_height = 0, heatmap_width = 0;
   bool has_ground_truth = false;
+  // Which 2D evidence the file holds: /frames/heatmaps (with their crop affines),
+  // /frames/keypoints, or both. A keypoint-only file reads with heatmaps rendered from the
+  // keypoints (core/keypoints.h, default KeypointRendering); heatmap_height/width are then
+  // the rendering's size.
+  bool has_heatmaps = true;
+  bool has_keypoints = false;
+  std::optional<double> fps;  // frames per second (root attribute `fps`), when known
   // Mean bone lengths (bone order of the skeleton) from the generator's training frames.
   std::optional<std::vector<double>> bone_length_template_mm;
   std::string generator_config;  // resolved YAML of whatever made the file; may be empty
@@ -45,7 +52,8 @@ class DatasetReader {
 };
 
 // Checks that a dataset was made for `skeleton`: same preset name, same joint names in the
-// same order, IMU limb names "parent-child" in the skeleton's IMU limb order, and a bone
+// same order, IMU limb names "parent-child" in the skeleton's IMU limb order or none at all
+// (B = 0: a capture without IMUs), and a bone
 // length template (when present) with one length per bone. `path` is used in messages.
 absl::Status CheckHeaderMatchesSkeleton(const DatasetHeader& header, const Skeleton& skeleton,
                                         const std::string& path);

@@ -40,8 +40,9 @@ absl::Status ValidateProblem(const PoseProblem& problem) {
     return absl::InvalidArgumentError("ceres_refine: the initial pose has non-finite coordinates");
   }
   const HeatmapStack& heatmaps = problem.frame.heatmaps;
-  if (heatmaps.views() != static_cast<int>(problem.cameras.size()) ||
-      heatmaps.joints() != num_joints) {
+  if (!(heatmaps.empty() && !problem.frame.keypoints.empty()) &&
+      (heatmaps.views() != static_cast<int>(problem.cameras.size()) ||
+       heatmaps.joints() != num_joints)) {
     return absl::InvalidArgumentError(absl::StrFormat(
         "ceres_refine: frame %d has heatmaps of %d views × %d joints; expected %d cameras × %d "
         "joints",
@@ -88,9 +89,16 @@ CeresRefineOptions::CeresRefineOptions() {
 
 absl::StatusOr<CeresRefineOptions> CeresRefineOptions::FromConfig(const ConfigNode& node) {
   CeresRefineOptions options;
-  std::string data_term = "heatmap";
-  ORPOSE_RETURN_IF_ERROR(node.GetEnum("data_term", {"heatmap", "keypoint"}, &data_term));
-  options.data_term = data_term == "heatmap" ? DataTerm::kHeatmap : DataTerm::kKeypoint;
+  std::string data_term = "auto";
+  ORPOSE_RETURN_IF_ERROR(node.GetEnum("data_term", {"auto", "heatmap", "keypoint"}, &data_term));
+  options.data_term = data_term == "auto"      ? DataTerm::kAuto
+                      : data_term == "heatmap" ? DataTerm::kHeatmap
+                                               : DataTerm::kKeypoint;
+  std::string observations = "auto";
+  ORPOSE_RETURN_IF_ERROR(node.GetEnum(
+      "observations", {std::begin(kObservationSourceNames), std::end(kObservationSourceNames)},
+      &observations));
+  ORPOSE_ASSIGN_OR_RETURN(options.observations, ParseObservationSource(observations));
   ORPOSE_RETURN_IF_ERROR(ReadTermOptions(node, "heatmap", "sigma", &options.heatmap,
                                          [&options](const ConfigNode& term) {
                                            return ReadHeatmapExtras(term, &options);
@@ -113,7 +121,22 @@ absl::StatusOr<SolveResult> CeresRefineSolver::Solve(const PoseProblem& problem)
   const Skeleton& skeleton = problem.skeleton;
   const HeatmapStack& heatmaps = problem.frame.heatmaps;
   const int num_joints = skeleton.num_joints();
-  const int num_views = heatmaps.views();
+  const int num_views = static_cast<int>(problem.cameras.size());
+  ORPOSE_ASSIGN_OR_RETURN(
+      const bool use_keypoints,
+      UseKeypoints(options_.observations, problem.frame,
+                   absl::StrCat("ceres_refine: frame ", problem.frame.index)));
+  const bool keypoint_term =
+      options_.data_term == CeresRefineOptions::DataTerm::kKeypoint ||
+      (options_.data_term == CeresRefineOptions::DataTerm::kAuto && use_keypoints);
+  if (!keypoint_term && heatmaps.empty()) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "ceres_refine: frame ", problem.frame.index,
+        ": data_term: heatmap, but the frame has no heatmaps; use data_term: keypoint"));
+  }
+  const std::vector<std::vector<HeatmapPeak>> keypoint_peaks =
+      use_keypoints ? KeypointPeaks(problem.frame.keypoints)
+                    : std::vector<std::vector<HeatmapPeak>>();
 
   Eigen::Matrix3Xd joints = problem.initial->joints;  // the parameter blocks, column j = X_j
   LossPool losses;
@@ -128,7 +151,7 @@ absl::StatusOr<SolveResult> CeresRefineSolver::Solve(const PoseProblem& problem)
     const Camera& camera = problem.cameras[v];
     for (int j = 0; j < num_joints; ++j) {
       double* joint = joints.col(j).data();
-      if (options_.data_term == CeresRefineOptions::DataTerm::kHeatmap) {
+      if (!keypoint_term) {
         if (options_.heatmap.weight == 0.0) continue;
         if (num_interpolators == interpolators_.size()) {
           interpolators_.push_back(std::make_unique<HeatmapInterpolator>(
@@ -148,7 +171,7 @@ absl::StatusOr<SolveResult> CeresRefineSolver::Solve(const PoseProblem& problem)
         ceres_problem.AddResidualBlock(cost, losses.Get(options_.heatmap.loss, weight), joint);
       } else {
         if (options_.keypoint.weight == 0.0) continue;
-        const HeatmapPeak peak = FindPeak(heatmaps, v, j);
+        const HeatmapPeak peak = use_keypoints ? keypoint_peaks[v][j] : FindPeak(heatmaps, v, j);
         if (!(peak.value > 0.0) || peak.value < options_.min_confidence) continue;
         if (!camera.Project(problem.initial->joints.col(j)).has_value()) continue;
         ceres_problem.AddResidualBlock(
@@ -197,6 +220,11 @@ absl::StatusOr<SolveResult> CeresRefineSolver::Solve(const PoseProblem& problem)
   for (int j = 0; j < num_joints; ++j) {
     double sum = 0.0;
     for (int v = 0; v < num_views; ++v) {
+      if (heatmaps.empty()) {
+        const Eigen::Vector3d keypoint = problem.frame.keypoints[v].col(j);
+        if (IsDetected(keypoint)) sum += keypoint.z();
+        continue;
+      }
       const std::optional<Eigen::Vector2d> pixel = problem.cameras[v].Project(joints.col(j));
       if (pixel.has_value()) sum += heatmaps.SampleImage(v, j, *pixel);
     }

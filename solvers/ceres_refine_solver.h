@@ -24,10 +24,16 @@ namespace orpose {
 // IMU-orientation term (factors/imu_orientation_factor.h). One 3-vector parameter block per
 // joint. Missing IMU readings (NaN) and maps whose maximum is below min_confidence drop
 // their terms. The output confidence of a joint is the mean over views of its heatmap
-// (bilinear) at the refined projection, 0 behind a camera: the PSM unary's meaning.
+// (bilinear) at the refined projection, 0 behind a camera: the PSM unary's meaning (a frame
+// without heatmaps: the mean keypoint confidence over views).
 struct CeresRefineOptions {
-  enum class DataTerm { kHeatmap, kKeypoint };
-  DataTerm data_term = DataTerm::kHeatmap;  // `data_term: heatmap | keypoint`; default heatmap
+  // `data_term: auto | heatmap | keypoint`; default auto: the keypoint term when the frame's
+  // observations (below) are its keypoints, the heatmap term otherwise.
+  enum class DataTerm { kAuto, kHeatmap, kKeypoint };
+  DataTerm data_term = DataTerm::kAuto;
+  // `observations: auto | keypoints | heatmap_peaks` (solvers/pose_solver.h): the 2D points
+  // of the keypoint term; default auto.
+  ObservationSource observations = ObservationSource::kAuto;
   // heatmap: {weight, sigma, floor, outside, loss, loss_scale}; sigma divides the
   // (dimensionless) residual, default 1; floor: the heatmap factor's floor, default 1e-3;
   // outside: zero | extrapolate (factors/heatmap_factor.h), default zero.

@@ -51,11 +51,33 @@ class PoseSolver {
   virtual absl::StatusOr<SolveResult> Solve(const PoseProblem& problem) = 0;
 };
 
+// Which 2D evidence a stage reads (its `observations: auto | keypoints | heatmap_peaks`):
+// the frame's keypoints, or the maxima of its heatmaps. `auto` (the default) means keypoints
+// when the frame has keypoints and no detector heatmaps (none, or heatmaps rendered from the
+// keypoints), heatmap peaks otherwise.
+enum class ObservationSource { kAuto, kKeypoints, kHeatmapPeaks };
+absl::StatusOr<ObservationSource> ParseObservationSource(const std::string& name);
+inline constexpr const char* kObservationSourceNames[] = {"auto", "keypoints", "heatmap_peaks"};
+
+// Whether `source` means the keypoints for a frame with (or without) keypoints and with (or
+// without) detector heatmaps; FailedPrecondition naming `where` when keypoints are asked of
+// a frame that has none.
+absl::StatusOr<bool> UseKeypoints(ObservationSource source, bool has_keypoints,
+                                  bool has_detector_heatmaps, const std::string& where);
+absl::StatusOr<bool> UseKeypoints(ObservationSource source, const Frame& frame,
+                                  const std::string& where);
+
+// Keypoints as [view][joint] peaks: pixel_in_image = (u, v), value = the confidence, 0 for
+// an undetected keypoint (pixel_in_heatmap is left NaN: there is no map).
+std::vector<std::vector<HeatmapPeak>> KeypointPeaks(const Keypoints& keypoints);
+
 // Compact per-frame evidence for solvers that take a whole clip at once.
 struct FrameObservations {
   FrameInfo info;
-  std::vector<std::vector<HeatmapPeak>> peaks;  // [view][joint]
-  ImuDirections imu_directions;                 // 3 × B
+  std::vector<std::vector<HeatmapPeak>> peaks;           // [view][joint] heatmap maxima
+  std::vector<std::vector<HeatmapPeak>> keypoint_peaks;  // KeypointPeaks(); empty when none
+  bool heatmaps_from_keypoints = false;  // the frame's heatmaps were rendered from keypoints
+  ImuDirections imu_directions;          // 3 × B
 };
 FrameObservations ExtractObservations(const Frame& frame);
 

@@ -22,7 +22,26 @@ namespace {
 
 constexpr double kRadiansPerDegree = 3.14159265358979323846 / 180.0;
 
-absl::Status ValidateSequence(const SequenceProblem& problem) {
+using PeakTable = std::vector<std::vector<HeatmapPeak>>;  // [view][joint]
+
+// Per frame the peaks `source` selects: the heatmap maxima or the keypoints.
+absl::StatusOr<std::vector<const PeakTable*>> SelectPeaks(const SequenceProblem& problem,
+                                                          ObservationSource source) {
+  std::vector<const PeakTable*> selected;
+  for (size_t t = 0; t < problem.frames.size(); ++t) {
+    const FrameObservations& frame = problem.frames[t];
+    ORPOSE_ASSIGN_OR_RETURN(
+        const bool use_keypoints,
+        UseKeypoints(source, !frame.keypoint_peaks.empty(),
+                     !frame.peaks.empty() && !frame.heatmaps_from_keypoints,
+                     absl::StrCat("sequence_refine: frame ", t)));
+    selected.push_back(use_keypoints ? &frame.keypoint_peaks : &frame.peaks);
+  }
+  return selected;
+}
+
+absl::Status ValidateSequence(const SequenceProblem& problem,
+                              const std::vector<const PeakTable*>& peaks) {
   const Skeleton& skeleton = problem.skeleton;
   const int num_joints = skeleton.num_joints();
   const int num_views = static_cast<int>(problem.cameras.size());
@@ -46,8 +65,8 @@ absl::Status ValidateSequence(const SequenceProblem& problem) {
           t, seed.cols(), skeleton.name, num_joints));
     }
     const FrameObservations& frame = problem.frames[t];
-    bool peaks_ok = static_cast<int>(frame.peaks.size()) == num_views;
-    for (const auto& view_peaks : frame.peaks) {
+    bool peaks_ok = static_cast<int>(peaks[t]->size()) == num_views;
+    for (const auto& view_peaks : *peaks[t]) {
       peaks_ok = peaks_ok && static_cast<int>(view_peaks.size()) == num_joints;
     }
     if (!peaks_ok) {
@@ -87,6 +106,11 @@ SequenceRefineOptions::SequenceRefineOptions() {
 absl::StatusOr<SequenceRefineOptions> SequenceRefineOptions::FromConfig(const ConfigNode& node) {
   SequenceRefineOptions options;
   ORPOSE_RETURN_IF_ERROR(ReadTermOptions(node, "keypoint", "sigma_px", &options.keypoint));
+  std::string observations = "auto";
+  ORPOSE_RETURN_IF_ERROR(node.GetEnum(
+      "observations", {std::begin(kObservationSourceNames), std::end(kObservationSourceNames)},
+      &observations));
+  ORPOSE_ASSIGN_OR_RETURN(options.observations, ParseObservationSource(observations));
   ORPOSE_RETURN_IF_ERROR(node.GetInRange("min_confidence", 0.0, 1e12, &options.min_confidence));
   ORPOSE_RETURN_IF_ERROR(ReadTermOptions(node, "limb_length", "sigma_mm", &options.limb_length));
   options.imu_orientation.sigma /= kRadiansPerDegree;
@@ -117,7 +141,9 @@ absl::StatusOr<SequenceRefineOptions> SequenceRefineOptions::FromConfig(const Co
 absl::StatusOr<std::vector<SolveResult>> SequenceRefineSolver::SolveSequence(
     const SequenceProblem& problem) {
   const auto start = std::chrono::steady_clock::now();
-  ORPOSE_RETURN_IF_ERROR(ValidateSequence(problem));
+  ORPOSE_ASSIGN_OR_RETURN(const std::vector<const PeakTable*> peaks,
+                          SelectPeaks(problem, options_.observations));
+  ORPOSE_RETURN_IF_ERROR(ValidateSequence(problem, peaks));
   imu_offsets_.clear();
   const Skeleton& skeleton = problem.skeleton;
   const int num_joints = skeleton.num_joints();
@@ -157,7 +183,7 @@ absl::StatusOr<std::vector<SolveResult>> SequenceRefineSolver::SolveSequence(
       for (int v = 0; v < num_views; ++v) {
         const Camera& camera = problem.cameras[v];
         for (int j = 0; j < num_joints; ++j) {
-          const HeatmapPeak& peak = frame.peaks[v][j];
+          const HeatmapPeak& peak = (*peaks[t])[v][j];
           if (!(peak.value > 0.0) || peak.value < options_.min_confidence ||
               !peak.pixel_in_image.allFinite()) {
             continue;
@@ -245,7 +271,7 @@ absl::StatusOr<std::vector<SolveResult>> SequenceRefineSolver::SolveSequence(
     for (int j = 0; j < num_joints; ++j) {
       double sum = 0.0;
       for (int v = 0; v < num_views; ++v) {
-        const HeatmapPeak& peak = problem.frames[t].peaks[v][j];
+        const HeatmapPeak& peak = (*peaks[t])[v][j];
         const std::optional<Eigen::Vector2d> pixel = problem.cameras[v].Project(poses[t].col(j));
         if (!pixel.has_value() || !(peak.value > 0.0)) continue;
         const double error = (*pixel - peak.pixel_in_image).norm();

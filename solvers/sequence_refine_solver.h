@@ -34,6 +34,9 @@ namespace orpose {
 struct SequenceRefineOptions {
   // keypoint: {weight, sigma_px, loss, loss_scale}; default sigma 4 px, huber at 2 σ.
   TermOptions keypoint{1.0, 4.0, {LossOptions::Type::kHuber, 2.0}};
+  // `observations: auto | keypoints | heatmap_peaks` (solvers/pose_solver.h): the 2D points of
+  // the keypoint term, the frames' keypoints or their heatmap peaks; default auto.
+  ObservationSource observations = ObservationSource::kAuto;
   double min_confidence = 0.0;  // a peak below this drops its term; default 0
   // limb_length: {weight, sigma_mm, loss, loss_scale}; default σ 20 mm.
   TermOptions limb_length{1.0, 20.0, {}};

@@ -17,6 +17,9 @@ namespace orpose {
 //   min_peak_value: 0.0       # views whose peak is at most this are left out
 //   peak_refinement: quarter_pixel   # or gaussian: sub-pixel peak (core/heatmap.h FindPeak);
 //                                    # quarter_pixel is what SimpleBaseline-style evaluators use
+//   observations: auto   # keypoints | heatmap_peaks (solvers/pose_solver.h ObservationSource):
+//                        # with keypoints each view's detected keypoint is used, weighted by its
+//                        # confidence (min_peak_value then bounds the confidence)
 absl::StatusOr<std::unique_ptr<PoseSolver>> CreateTriangulateSolver(const ConfigNode& options);
 
 }  // namespace orpose
