@@ -28,6 +28,7 @@ find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(tomlplusplus REQUIRED)  # Debian libtomlplusplus-dev: calibration TOML (io/)
 
 # Includes are rooted at the project root: #include "core/camera.h".
 set(ORPOSE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
