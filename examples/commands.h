@@ -34,6 +34,8 @@ int RunRunCommand(const CommandContext& context);     // examples/run_command.cc
 int RunInfoCommand(const CommandContext& context);    // examples/info_command.cc
 int RunSynthCommand(const CommandContext& context);   // examples/synth_command.cc
 int RunFigureCommand(const CommandContext& context);  // examples/figure_command.cc
+int RunImportCommand(const CommandContext& context);  // examples/import_command.cc
+int RunExportCommand(const CommandContext& context);  // examples/export_command.cc
 
 }  // namespace orpose
 

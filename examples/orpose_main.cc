@@ -57,6 +57,17 @@ const std::vector<Command>& Commands() {
       {"figure", &RunFigureCommand,
        "orpose figure --data D --out F.png [--frame N] [--view V] [--joint J] [--set fusion.key=value]...\n"
        "  Draws one frame's heatmaps before and after ORN fusion (the paper's Fig. 4)."},
+      {"import", &RunImportCommand,
+       "orpose import --calib C [--calib_format toml] [--units m] --keypoints K1 --keypoints K2 ...\n"
+       "              [--keypoint_format openpose_body25] --skeleton S [--ground_truth gt.csv]\n"
+       "              [--bone_lengths B.yaml] [--fps 30] --out D.h5\n"
+       "  Builds a keypoint-only dataset (no IMUs) from a calibration and one keypoint folder\n"
+       "  or .npy file per camera (docs/own_data.md)."},
+      {"export", &RunExportCommand,
+       "orpose export --run DIR --format trc|csv|json [--stage NAME] [--export_fps F] --out FILE\n"
+       "orpose export --data D.h5 --format openpose --out DIR\n"
+       "  Writes a run's poses as TRC (OpenSim), CSV or JSON; or a dataset's 2D keypoints as\n"
+       "  OpenPose JSON folders with an anipose calibration TOML and a ground-truth CSV."},
   };
   return kCommands;
 }

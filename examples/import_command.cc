@@ -1,0 +1,272 @@
+// `orpose import`: a keypoint-only dataset (io/dataset.h) from a researcher's own files —
+// a calibration (io/calibration.h), one keypoint folder or file per camera
+// (io/keypoint_import.h) and optionally a ground-truth table. docs/own_data.md walks through it.
+
+#include <algorithm>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
+#include "core/status_macros.h"
+#include "examples/commands.h"
+#include "gflags/gflags.h"
+#include "io/calibration.h"
+#include "io/dataset.h"
+#include "io/keypoint_import.h"
+#include "io/skeleton_io.h"
+#include "solvers/triangulation.h"
+
+DEFINE_string(calib, "", "import: calibration file(s), comma-separated or repeated");
+DEFINE_string(calib_format, "toml", "import: toml | easymocap | opencv | totalcapture | h36m");
+DEFINE_string(units, "", "import: units of the calibration's translations: m | cm | mm (default: the format's)");
+DEFINE_string(h36m_subject, "S1", "import: the Human3.6M subject whose cameras to read");
+DEFINE_string(keypoints, "",
+              "import: one keypoint folder (JSON) or .npy file per camera, comma-separated or "
+              "repeated, in the calibration's camera order (or named after the cameras)");
+DEFINE_string(keypoint_format, "openpose_body25",
+              "import: openpose_body25 | openpose_coco18 | coco17 | halpe26 | npy");
+DEFINE_string(skeleton, "", "import: the skeleton preset of the dataset (configs/skeletons/)");
+DEFINE_string(ground_truth, "", "import: optional ground-truth CSV (frame,<joint>_x,...; mm)");
+DEFINE_string(bone_lengths, "",
+              "import: a bone-length file (YAML); default: estimated from the triangulated "
+              "keypoints (median per bone)");
+DEFINE_double(fps, 0.0, "import: frames per second of the capture (written to the dataset)");
+DEFINE_string(sequence, "capture", "import: the sequence (clip) name of the frames");
+
+namespace orpose {
+namespace {
+
+// Every value of a flag given once or more (gflags keeps only the last), comma-split.
+std::vector<std::string> RepeatedFlag(const std::string& name, const std::string& last) {
+  std::vector<std::string> values;
+  const std::vector<std::string>& argv = gflags::GetArgvs();
+  for (size_t i = 0; i < argv.size(); ++i) {
+    std::string value;
+    if ((argv[i] == "--" + name || argv[i] == "-" + name) && i + 1 < argv.size()) {
+      value = argv[++i];
+    } else if (absl::StartsWith(argv[i], "--" + name + "=")) {
+      value = argv[i].substr(name.size() + 3);
+    } else {
+      continue;
+    }
+    for (absl::string_view part : absl::StrSplit(value, ',', absl::SkipEmpty())) {
+      values.emplace_back(part);
+    }
+  }
+  if (values.empty() && !last.empty()) values = absl::StrSplit(last, ',', absl::SkipEmpty());
+  return values;
+}
+
+absl::StatusOr<double> UnitScale(const std::string& units) {
+  if (units.empty()) return 0.0;
+  if (units == "m") return 1000.0;
+  if (units == "cm") return 10.0;
+  if (units == "mm") return 1.0;
+  return absl::InvalidArgumentError(
+      absl::StrCat("--units: expected m, cm or mm, found '", units, "'"));
+}
+
+// Sources in camera order: by name when every camera's name is in exactly one source's file
+// name, else in the order given. Prints how it matched.
+absl::StatusOr<std::vector<std::string>> MatchSources(const std::vector<Camera>& cameras,
+                                                      const std::vector<std::string>& sources) {
+  if (sources.size() != cameras.size()) {
+    return absl::InvalidArgumentError(absl::StrCat("--keypoints: ", sources.size(),
+                                                   " sources for the ", cameras.size(),
+                                                   " cameras of the calibration"));
+  }
+  std::vector<std::string> matched;
+  for (const Camera& camera : cameras) {
+    std::vector<std::string> hits;
+    for (const std::string& source : sources) {
+      if (absl::StrContains(std::filesystem::path(source).filename().string(), camera.name)) {
+        hits.push_back(source);
+      }
+    }
+    if (hits.size() != 1) break;
+    matched.push_back(hits[0]);
+  }
+  std::vector<std::string> unique = matched;
+  std::sort(unique.begin(), unique.end());
+  const bool by_name = matched.size() == cameras.size() &&
+                       std::unique(unique.begin(), unique.end()) == unique.end();
+  std::cout << "orpose import: keypoints matched to cameras "
+            << (by_name ? "by name" : "in the order given") << ":\n";
+  const std::vector<std::string>& result = by_name ? matched : sources;
+  for (size_t v = 0; v < cameras.size(); ++v) {
+    std::cout << "  " << cameras[v].name << " <- " << result[v] << "\n";
+  }
+  return result;
+}
+
+// Median length per bone over the frames where both ends triangulate (robust DLT of the
+// keypoints); NotFound naming a bone that never does.
+absl::StatusOr<std::vector<double>> EstimateBoneLengths(const Skeleton& skeleton,
+                                                        const std::vector<Camera>& cameras,
+                                                        const std::vector<Keypoints>& frames,
+                                                        int* complete_frames) {
+  std::vector<std::vector<double>> lengths(skeleton.num_bones());
+  *complete_frames = 0;
+  for (const Keypoints& frame : frames) {
+    std::vector<std::optional<Eigen::Vector3d>> joints(skeleton.num_joints());
+    int triangulated = 0;
+    for (int j = 0; j < skeleton.num_joints(); ++j) {
+      std::vector<Observation2D> observations;
+      for (size_t v = 0; v < cameras.size(); ++v) {
+        const Eigen::Vector3d k = frame[v].col(j);
+        if (IsDetected(k)) observations.push_back({static_cast<int>(v), k.head<2>(), k.z()});
+      }
+      const absl::StatusOr<TriangulatedPoint> point = TriangulateRobust(cameras, observations, {});
+      if (point.ok()) {
+        joints[j] = point->point_in_world;
+        ++triangulated;
+      }
+    }
+    if (triangulated == skeleton.num_joints()) ++*complete_frames;
+    for (int b = 0; b < skeleton.num_bones(); ++b) {
+      const Bone& bone = skeleton.bones[b];
+      if (joints[bone.parent] && joints[bone.child]) {
+        lengths[b].push_back((*joints[bone.child] - *joints[bone.parent]).norm());
+      }
+    }
+  }
+  std::vector<double> medians;
+  for (int b = 0; b < skeleton.num_bones(); ++b) {
+    std::vector<double>& values = lengths[b];
+    if (values.empty()) {
+      return absl::NotFoundError(absl::StrCat(
+          "cannot estimate the length of bone ", skeleton.joint_names[skeleton.bones[b].parent],
+          "-", skeleton.joint_names[skeleton.bones[b].child],
+          ": its joints never triangulate; give --bone_lengths FILE"));
+    }
+    std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+    medians.push_back(values[values.size() / 2]);
+  }
+  return medians;
+}
+
+absl::Status Import() {
+  if (FLAGS_out.empty()) return absl::InvalidArgumentError("--out is required");
+  if (FLAGS_skeleton.empty()) return absl::InvalidArgumentError("--skeleton is required");
+  ORPOSE_ASSIGN_OR_RETURN(const Skeleton skeleton, LoadSkeletonPreset(FLAGS_skeleton));
+  ORPOSE_ASSIGN_OR_RETURN(const CalibrationFormat calib_format,
+                          ParseCalibrationFormat(FLAGS_calib_format));
+  CalibrationImportOptions calib_options;
+  ORPOSE_ASSIGN_OR_RETURN(calib_options.scale_to_mm, UnitScale(FLAGS_units));
+  calib_options.h36m_subject = FLAGS_h36m_subject;
+  const std::vector<std::string> calib_paths = RepeatedFlag("calib", FLAGS_calib);
+  ORPOSE_ASSIGN_OR_RETURN(const std::vector<Camera> cameras,
+                          ImportCalibration(calib_format, calib_paths, calib_options));
+  const std::string calib_where = absl::StrJoin(calib_paths, ", ");
+  ORPOSE_RETURN_IF_ERROR(CheckRig(cameras, calib_where));
+
+  ORPOSE_ASSIGN_OR_RETURN(const KeypointFormat format,
+                          FindKeypointFormat(FLAGS_keypoint_format, &skeleton));
+  ORPOSE_ASSIGN_OR_RETURN(const std::vector<std::vector<int>> map,
+                          KeypointJointMap(format, skeleton));
+  ORPOSE_ASSIGN_OR_RETURN(const std::vector<std::string> sources,
+                          MatchSources(cameras, RepeatedFlag("keypoints", FLAGS_keypoints)));
+  std::vector<std::vector<Eigen::Matrix3Xd>> per_view;
+  for (const std::string& source : sources) {
+    const int count = static_cast<int>(format.keypoints.size());
+    ORPOSE_ASSIGN_OR_RETURN(std::vector<Eigen::Matrix3Xd> frames,
+                            format.json ? ReadOpenPoseFolder(source, count)
+                                        : ReadKeypointsNpy(source, count));
+    if (!per_view.empty() && frames.size() != per_view[0].size()) {
+      return absl::InvalidArgumentError(absl::StrCat(source, ": ", frames.size(),
+                                                     " frames, but ", sources[0], " has ",
+                                                     per_view[0].size()));
+    }
+    per_view.push_back(std::move(frames));
+  }
+  const size_t num_frames = per_view[0].size();
+  std::vector<Keypoints> frames(num_frames);
+  for (size_t f = 0; f < num_frames; ++f) {
+    for (size_t v = 0; v < cameras.size(); ++v) {
+      frames[f].push_back(MapKeypoints(per_view[v][f], map));
+    }
+  }
+  ORPOSE_RETURN_IF_ERROR(CheckCamerasAgainstKeypoints(
+      cameras, std::vector<Keypoints>(frames.begin(), frames.begin() + std::min<size_t>(num_frames, 200)),
+      absl::StrCat(calib_where, " against --keypoints")));
+
+  DatasetHeader header;
+  header.skeleton_name = skeleton.name;
+  header.joint_names = skeleton.joint_names;
+  header.cameras = cameras;
+  header.has_heatmaps = false;
+  header.has_keypoints = true;
+  if (FLAGS_fps > 0.0) header.fps = FLAGS_fps;
+  int complete_frames = 0;
+  ORPOSE_ASSIGN_OR_RETURN(std::vector<double> estimated,
+                          EstimateBoneLengths(skeleton, cameras, frames, &complete_frames));
+  if (complete_frames == 0) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "no frame of ", num_frames, " has every joint of '", skeleton.name,
+        "' seen by two cameras that agree: every frame would fail in triangulate; check the "
+        "keypoint format, the camera order and the calibration"));
+  }
+  if (!FLAGS_bone_lengths.empty()) {
+    ORPOSE_ASSIGN_OR_RETURN(header.bone_length_template_mm,
+                            LoadBoneLengthsFile(skeleton, FLAGS_bone_lengths));
+  } else {
+    header.bone_length_template_mm = estimated;
+  }
+  std::vector<std::optional<Eigen::Matrix3Xd>> truth;
+  if (!FLAGS_ground_truth.empty()) {
+    ORPOSE_ASSIGN_OR_RETURN(truth, ReadGroundTruthCsv(FLAGS_ground_truth, skeleton));
+    header.has_ground_truth = true;
+  }
+  header.generator_config = absl::StrCat(
+      "orpose import --calib ", calib_where, " --calib_format ", FLAGS_calib_format,
+      " --keypoints ", absl::StrJoin(sources, ","), " --keypoint_format ", FLAGS_keypoint_format,
+      " --skeleton ", FLAGS_skeleton, "\n");
+  ORPOSE_ASSIGN_OR_RETURN(std::unique_ptr<DatasetWriter> writer,
+                          DatasetWriter::Create(FLAGS_out, header));
+  for (size_t f = 0; f < num_frames; ++f) {
+    Frame frame;
+    frame.index = static_cast<int64_t>(f);
+    frame.info = {FLAGS_sequence, "", "", static_cast<int64_t>(f)};
+    frame.keypoints = frames[f];
+    frame.imu_directions.resize(3, 0);
+    if (header.has_ground_truth) {
+      if (f >= truth.size() || !truth[f].has_value()) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            FLAGS_ground_truth, ": frame ", f, " has no complete ground truth (every frame of the "
+                                "capture needs one; cut the keypoints to the frames it covers)"));
+      }
+      frame.ground_truth = truth[f];
+    }
+    ORPOSE_RETURN_IF_ERROR(writer->Append(frame));
+  }
+  ORPOSE_RETURN_IF_ERROR(writer->Close());
+  std::cout << absl::StrFormat(
+      "orpose import: wrote %s: %d frames, %d cameras, skeleton %s, no IMUs, %s, bone lengths "
+      "%s (%d frames with every joint triangulated)\n",
+      FLAGS_out, num_frames, cameras.size(), skeleton.name,
+      header.has_ground_truth ? "ground truth" : "no ground truth",
+      FLAGS_bone_lengths.empty() ? "estimated from the keypoints" : FLAGS_bone_lengths,
+      complete_frames);
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+int RunImportCommand(const CommandContext& context) {
+  if (!context.positional.empty()) {
+    return ReportError("import", absl::InvalidArgumentError(absl::StrCat(
+                                     "unexpected argument '", context.positional[0], "'")));
+  }
+  const absl::Status status = Import();
+  if (!status.ok()) return ReportError("import", status);
+  return kExitOk;
+}
+
+}  // namespace orpose

@@ -1,0 +1,63 @@
+#ifndef ORPOSE_IO_KEYPOINT_IMPORT_H_
+#define ORPOSE_IO_KEYPOINT_IMPORT_H_
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "Eigen/Core"
+#include "absl/status/statusor.h"
+#include "core/skeleton.h"
+
+namespace orpose {
+
+// 2D keypoint files of one camera, read into per-frame 3 × K matrices (u, v, confidence) in
+// the format's own keypoint order, with "not detected" as u = v = NaN. docs/own_data.md
+// gives the layouts and the joint maps.
+
+// The keypoint layouts `orpose import --keypoint_format` accepts.
+struct KeypointFormat {
+  std::string name;                     // e.g. "openpose_body25"
+  std::vector<std::string> keypoints;   // keypoint names in the format's order
+  bool json = true;                     // OpenPose-style JSON folders; false: .npy files
+};
+// openpose_body25, openpose_coco18, coco17, halpe26 (JSON: OpenPose, or MMPose / RTMPose as
+// Pose2Sim writes it), npy_<skeleton> (a .npy array [F, J, 3] in a skeleton's joint order).
+absl::StatusOr<KeypointFormat> FindKeypointFormat(const std::string& name,
+                                                  const Skeleton* skeleton);
+inline constexpr char kKeypointFormatNames[] =
+    "openpose_body25, openpose_coco18, coco17, halpe26, npy";
+
+// A folder of OpenPose JSON files (one per frame, `*.json` in name order) of one camera:
+// each file's `people[p].pose_keypoints_2d` is [u0, v0, c0, u1, ...] with `num_keypoints`
+// triples; (0, 0, 0) or c = 0 is "not detected". With several people the one with the
+// largest summed confidence is taken; a file without people is a frame with no detection.
+absl::StatusOr<std::vector<Eigen::Matrix3Xd>> ReadOpenPoseFolder(const std::string& folder,
+                                                                 int num_keypoints);
+
+// A numpy .npy file holding float32 or float64 [F, K, 3] (C order): frames of (u, v, c);
+// NaN (or c = 0 with u = v = 0) is "not detected".
+absl::StatusOr<std::vector<Eigen::Matrix3Xd>> ReadKeypointsNpy(const std::string& path,
+                                                               int num_keypoints);
+
+// How each skeleton joint is made from a format's keypoints: the mean of the listed
+// keypoints (all must be detected; the confidence is their minimum). A joint whose name is a
+// keypoint's takes it; otherwise: root, midhip, hip ← midhip | hip | mean(lhip, rhip);
+// neck ← neck | mean(lsho, rsho); belly ← mean(<root>, <neck>). NotFound naming the joint
+// when a joint has no source.
+absl::StatusOr<std::vector<std::vector<int>>> KeypointJointMap(const KeypointFormat& format,
+                                                               const Skeleton& skeleton);
+// Applies the map to one frame (3 × K → 3 × J).
+Eigen::Matrix3Xd MapKeypoints(const Eigen::Matrix3Xd& keypoints,
+                              const std::vector<std::vector<int>>& map);
+
+// Ground truth: a CSV (or TSV) table with a header `frame,<joint>_x,<joint>_y,<joint>_z,...`
+// naming the skeleton's joints (any order, every joint present), in mm; an empty cell (or
+// NaN) makes that frame's ground truth missing. Returns one entry per frame number
+// 0..max_frame (std::nullopt where absent or incomplete). Errors name the file and line.
+absl::StatusOr<std::vector<std::optional<Eigen::Matrix3Xd>>> ReadGroundTruthCsv(
+    const std::string& path, const Skeleton& skeleton);
+
+}  // namespace orpose
+
+#endif  // ORPOSE_IO_KEYPOINT_IMPORT_H_

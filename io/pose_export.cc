@@ -1,0 +1,141 @@
+#include "io/pose_export.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "nlohmann/json.hpp"
+
+namespace orpose {
+namespace {
+
+// Writes through `fill` into `<path>.tmp`, then renames it to `path`.
+absl::Status WriteAtomically(const std::string& path,
+                             const std::function<void(std::ofstream&)>& fill) {
+  const std::string temp = absl::StrCat(path, ".tmp");
+  {
+    std::ofstream out(temp);
+    if (!out) return absl::InvalidArgumentError(absl::StrCat(path, ": cannot create ", temp));
+    fill(out);
+    if (!out.flush()) {
+      std::remove(temp.c_str());
+      return absl::InvalidArgumentError(absl::StrCat(path, ": cannot write ", temp));
+    }
+  }
+  if (std::rename(temp.c_str(), path.c_str()) != 0) {
+    std::remove(temp.c_str());
+    return absl::InvalidArgumentError(absl::StrCat(path, ": cannot rename ", temp, " to it"));
+  }
+  return absl::OkStatus();
+}
+
+std::string Cell(double value) {
+  return std::isfinite(value) ? absl::StrFormat("%.3f", value) : std::string();
+}
+
+absl::Status CheckTrack(const PoseTrack& track, const std::string& path) {
+  if (track.frames.size() != track.poses.size()) {
+    return absl::InvalidArgumentError(absl::StrCat(path, ": ", track.frames.size(),
+                                                   " frame numbers for ", track.poses.size(),
+                                                   " poses"));
+  }
+  for (const Eigen::Matrix3Xd& pose : track.poses) {
+    if (pose.cols() != static_cast<int>(track.joint_names.size())) {
+      return absl::InvalidArgumentError(absl::StrCat(path, ": a pose has ", pose.cols(),
+                                                     " joints, expected ",
+                                                     track.joint_names.size()));
+    }
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::Status WriteTrc(const PoseTrack& track, double fps, const std::string& path) {
+  if (!(fps > 0.0)) {
+    return absl::InvalidArgumentError(absl::StrCat(path, ": TRC needs a frame rate > 0"));
+  }
+  if (absl::Status status = CheckTrack(track, path); !status.ok()) return status;
+  const size_t joints = track.joint_names.size();
+  return WriteAtomically(path, [&](std::ofstream& out) {
+    const std::string name = path.substr(path.find_last_of('/') + 1);
+    out << "PathFileType\t4\t(X/Y/Z)\t" << name << "\n";
+    out << "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\t"
+           "OrigDataStartFrame\tOrigNumFrames\n";
+    out << absl::StrFormat("%.2f\t%.2f\t%d\t%d\tmm\t%.2f\t1\t%d\n", fps, fps, track.poses.size(),
+                           joints, fps, track.poses.size());
+    out << "Frame#\tTime";
+    for (const std::string& joint : track.joint_names) out << "\t" << joint << "\t\t";
+    out << "\n\t";
+    for (size_t j = 0; j < joints; ++j) {
+      out << absl::StrFormat("\tX%d\tY%d\tZ%d", j + 1, j + 1, j + 1);
+    }
+    out << "\n\n";
+    for (size_t f = 0; f < track.poses.size(); ++f) {
+      out << f + 1 << "\t" << absl::StrFormat("%.5f", track.frames[f] / fps);
+      for (size_t j = 0; j < joints; ++j) {
+        const Eigen::Vector3d p = track.poses[f].col(j);
+        out << "\t" << Cell(p.x()) << "\t" << Cell(p.z()) << "\t" << Cell(-p.y());
+      }
+      out << "\n";
+    }
+  });
+}
+
+absl::Status WritePoseCsv(const PoseTrack& track, const std::string& path) {
+  if (absl::Status status = CheckTrack(track, path); !status.ok()) return status;
+  return WriteAtomically(path, [&](std::ofstream& out) {
+    out << "frame";
+    for (const std::string& joint : track.joint_names) {
+      out << "," << joint << "_x," << joint << "_y," << joint << "_z";
+    }
+    out << "\n";
+    for (size_t f = 0; f < track.poses.size(); ++f) {
+      out << track.frames[f];
+      for (int j = 0; j < track.poses[f].cols(); ++j) {
+        for (int a = 0; a < 3; ++a) out << "," << Cell(track.poses[f](a, j));
+      }
+      out << "\n";
+    }
+  });
+}
+
+absl::Status WritePoseJson(const PoseTrack& track, double fps, const std::string& path) {
+  if (absl::Status status = CheckTrack(track, path); !status.ok()) return status;
+  nlohmann::json document;
+  document["units"] = "mm";
+  document["up"] = "z";
+  document["fps"] = fps > 0.0 ? nlohmann::json(fps) : nlohmann::json(nullptr);
+  document["joint_names"] = track.joint_names;
+  nlohmann::json frames = nlohmann::json::array();
+  for (size_t f = 0; f < track.poses.size(); ++f) {
+    nlohmann::json joints = nlohmann::json::array();
+    for (int j = 0; j < track.poses[f].cols(); ++j) {
+      const Eigen::Vector3d p = track.poses[f].col(j);
+      joints.push_back(p.allFinite() ? nlohmann::json({p.x(), p.y(), p.z()})
+                                     : nlohmann::json(nullptr));
+    }
+    frames.push_back({{"frame", track.frames[f]}, {"joints", joints}});
+  }
+  document["frames"] = frames;
+  return WriteAtomically(path, [&](std::ofstream& out) { out << document.dump() << "\n"; });
+}
+
+absl::Status WriteOpenPoseFrame(const Eigen::Matrix3Xd& keypoints, const std::string& path) {
+  nlohmann::json values = nlohmann::json::array();
+  for (int k = 0; k < keypoints.cols(); ++k) {
+    const bool detected = std::isfinite(keypoints(0, k)) && std::isfinite(keypoints(1, k));
+    values.push_back(detected ? keypoints(0, k) : 0.0);
+    values.push_back(detected ? keypoints(1, k) : 0.0);
+    values.push_back(detected ? keypoints(2, k) : 0.0);
+  }
+  nlohmann::json document = {
+      {"version", 1.3},
+      {"people", {{{"person_id", {-1}}, {"pose_keypoints_2d", values}}}}};
+  return WriteAtomically(path, [&](std::ofstream& out) { out << document.dump() << "\n"; });
+}
+
+}  // namespace orpose
