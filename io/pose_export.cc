@@ -78,6 +78,10 @@ absl::Status WriteTrc(const PoseTrack& track, double fps, const std::string& pat
       out << f + 1 << "\t" << absl::StrFormat("%.5f", track.frames[f] / fps);
       for (size_t j = 0; j < joints; ++j) {
         const Eigen::Vector3d p = track.poses[f].col(j);
+        if (!p.allFinite()) {
+          out << "\t\t\t";
+          continue;
+        }
         out << "\t" << Cell(p.x()) << "\t" << Cell(p.z()) << "\t" << Cell(-p.y());
       }
       out << "\n";

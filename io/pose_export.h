@@ -23,8 +23,8 @@ struct PoseTrack {
 // TRC (OpenSim's marker file, as Pose2Sim writes it): tab-separated, header lines
 // PathFileType / DataRate ... / values (rate `fps`, units mm), the marker row and the
 // X1 Y1 Z1 ... row, then `Frame# Time x y z ...` with Frame# from 1 and Time = frame / fps.
-// Coordinates are turned to OpenSim's Y-up frame: (x, y, z)_trc = (x, z, −y); a missing
-// value is an empty cell.
+// Coordinates are turned to OpenSim's Y-up frame: (x, y, z)_trc = (x, z, −y); a marker with
+// a missing coordinate is three empty cells.
 absl::Status WriteTrc(const PoseTrack& track, double fps, const std::string& path);
 // CSV: `frame,<joint>_x,<joint>_y,<joint>_z,...` in mm, orpose's frame (the ground-truth
 // layout `orpose import --ground_truth` reads); a missing value is an empty cell.
