@@ -13,6 +13,7 @@
 #include "absl/strings/str_join.h"
 #include "core/status_macros.h"
 #include "io/config.h"
+#include "io/pose_export.h"
 #include "io/predictions.h"
 #include "nlohmann/json.hpp"
 
@@ -239,6 +240,7 @@ absl::Status WriteRunOutputs(const ExperimentRequest& request, const ExperimentC
   const std::filesystem::path dir(config.output_dir);
   ORPOSE_RETURN_IF_ERROR(
       WritePredictions((dir / "predictions.h5").string(), config, skeleton, outputs));
+  ORPOSE_RETURN_IF_ERROR(WriteErrorsCsv((dir / "predictions.h5").string(), (dir / "errors.csv").string()));
   ORPOSE_RETURN_IF_ERROR(
       WriteTextFileAtomically((dir / "metrics.json").string(), MetricsJson(result)));
   ORPOSE_RETURN_IF_ERROR(

@@ -7,6 +7,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/status_macros.h"
+#include "io/predictions.h"
 #include "nlohmann/json.hpp"
 
 namespace orpose {
@@ -140,6 +142,40 @@ absl::Status WriteOpenPoseFrame(const Eigen::Matrix3Xd& keypoints, const std::st
       {"version", 1.3},
       {"people", {{{"person_id", {-1}}, {"pose_keypoints_2d", values}}}}};
   return WriteAtomically(path, [&](std::ofstream& out) { out << document.dump() << "\n"; });
+}
+
+absl::Status WriteErrorsCsv(const std::string& predictions_path, const std::string& errors_path) {
+  ORPOSE_ASSIGN_OR_RETURN(const Predictions predictions, ReadPredictionsFile(predictions_path));
+  if (!predictions.ground_truth_mm.has_value()) return absl::OkStatus();
+  const size_t joints = predictions.joint_names.size();
+  return WriteAtomically(errors_path, [&](std::ofstream& out) {
+    out << "stage,row,dataset_frame,sequence,frame_in_sequence,mean_mm";
+    for (const std::string& joint : predictions.joint_names) out << "," << joint << "_mm";
+    out << "\n";
+    for (size_t s = 0; s < predictions.stage_names.size(); ++s) {
+      const std::string& stage = predictions.stage_names[s];
+      Eigen::VectorXd sums = Eigen::VectorXd::Zero(joints), counts = sums;
+      for (int64_t row = 0; row < predictions.num_frames(); ++row) {
+        const Eigen::VectorXd errors =
+            (predictions.joints_mm[s][row] - (*predictions.ground_truth_mm)[row]).colwise().norm();
+        const FrameInfo& info = predictions.frame_info[row];
+        out << stage << "," << row << "," << predictions.frame_index[row] << "," << info.sequence
+            << "," << info.frame_in_sequence << "," << Cell(errors.mean());
+        for (size_t j = 0; j < joints; ++j) {
+          out << "," << Cell(errors[j]);
+          if (std::isfinite(errors[j])) {
+            sums[j] += errors[j];
+            counts[j] += 1.0;
+          }
+        }
+        out << "\n";
+      }
+      const Eigen::VectorXd means = sums.cwiseQuotient(counts);
+      out << stage << ",mean,,,," << Cell(means.mean());
+      for (size_t j = 0; j < joints; ++j) out << "," << Cell(means[j]);
+      out << "\n";
+    }
+  });
 }
 
 }  // namespace orpose

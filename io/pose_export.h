@@ -37,6 +37,15 @@ absl::Status WritePoseJson(const PoseTrack& track, double fps, const std::string
 // undetected keypoint (non-finite u or v) written as 0, 0, 0.
 absl::Status WriteOpenPoseFrame(const Eigen::Matrix3Xd& keypoints, const std::string& path);
 
+// The per-frame and per-joint errors of a run (its predictions file `predictions_path`,
+// io/predictions.h) as CSV at `errors_path`: a header
+//   stage,row,dataset_frame,sequence,frame_in_sequence,mean_mm,<joint>_mm,...
+// then one line per stage and frame with each joint's Euclidean error (mm; empty where the
+// stage failed or the truth is missing) and their mean, then per stage a line with row `mean`
+// holding the per-joint means over frames. Writes nothing (and returns OK) when the run has
+// no ground truth.
+absl::Status WriteErrorsCsv(const std::string& predictions_path, const std::string& errors_path);
+
 }  // namespace orpose
 
 #endif  // ORPOSE_IO_POSE_EXPORT_H_

@@ -102,6 +102,21 @@ TEST_F(OwnDataTest, ImportRunExport) {
   EXPECT_GT(mpjpe, 1.0);
   EXPECT_LT(mpjpe, 30.0);
 
+  // errors.csv: the header, 120 frames and a mean line per stage.
+  std::istringstream errors(ReadFile(Path("results/errors.csv")));
+  std::string header;
+  std::getline(errors, header);
+  EXPECT_THAT(header, HasSubstr("stage,row,dataset_frame,sequence,frame_in_sequence,mean_mm,root_mm"));
+  int error_lines = 0, mean_lines = 0;
+  for (std::string line; std::getline(errors, line); ++error_lines) {
+    if (line.rfind("ceres_refine,mean,", 0) == 0) {
+      ++mean_lines;
+      EXPECT_NEAR(std::stod(line.substr(std::string("ceres_refine,mean,,,,").size())), mpjpe, 0.01);
+    }
+  }
+  EXPECT_EQ(error_lines, 2 * 121);
+  EXPECT_EQ(mean_lines, 1);
+
   const CommandResult trc =
       Orpose("export --run " + Path("results") + " --format trc --out " + Path("my.trc"));
   ASSERT_EQ(trc.exit_code, 0) << trc.output;
