@@ -36,6 +36,7 @@ int RunSynthCommand(const CommandContext& context);   // examples/synth_command.
 int RunFigureCommand(const CommandContext& context);  // examples/figure_command.cc
 int RunImportCommand(const CommandContext& context);  // examples/import_command.cc
 int RunExportCommand(const CommandContext& context);  // examples/export_command.cc
+int RunPlotCommand(const CommandContext& context);    // examples/plot_command.cc
 
 }  // namespace orpose
 

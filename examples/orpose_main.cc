@@ -68,6 +68,10 @@ const std::vector<Command>& Commands() {
        "orpose export --data D.h5 --format openpose --out DIR\n"
        "  Writes a run's poses as TRC (OpenSim), CSV or JSON; or a dataset's 2D keypoints as\n"
        "  OpenPose JSON folders with an anipose calibration TOML and a ground-truth CSV."},
+      {"plot", &RunPlotCommand,
+       "orpose plot --plot_run DIR --out FIGDIR [--plot_frame N]\n"
+       "  PNG figures of a run: per-joint errors per stage, error over time, a frame's 3D\n"
+       "  skeleton against the ground truth (python3 + matplotlib)."},
   };
   return kCommands;
 }

@@ -4,8 +4,6 @@
 // translation = t, x_cam = R X + t in the file's units; fisheye = true is refused.
 
 #include <algorithm>
-#include <cstdio>
-#include <fstream>
 #include <utility>
 
 #include "Eigen/Geometry"
@@ -14,6 +12,7 @@
 #include "absl/strings/str_cat.h"
 #include "core/status_macros.h"
 #include "io/calibration.h"
+#include "io/pose_export.h"
 #include "toml++/toml.h"
 
 namespace orpose {
@@ -149,35 +148,26 @@ absl::Status WriteAniposeToml(const std::vector<Camera>& cameras, const std::str
     return absl::InvalidArgumentError(
         absl::StrCat(path, ": the h36m distortion model has no anipose form"));
   }
-  const std::string temp = absl::StrCat(path, ".tmp");
-  {
-    std::ofstream out(temp);
-    for (size_t i = 0; i < cameras.size(); ++i) {
-      const Camera& c = cameras[i];
-      const Eigen::AngleAxisd angle_axis(c.cam_from_world);
-      const Eigen::Vector3d rvec = angle_axis.angle() * angle_axis.axis();
-      // x_cam = R (X − T) = R X + t with t = −R T.
-      const Eigen::Vector3d t = -c.cam_from_world * c.center_in_world / mm_per_unit;
-      out << absl::StrFormat(
-          "[cam_%d]\nname = \"%s\"\nsize = [%d, %d]\n"
-          "matrix = [[%.17g, 0.0, %.17g], [0.0, %.17g, %.17g], [0.0, 0.0, 1.0]]\n"
-          "distortions = [%.17g, %.17g, %.17g, %.17g, %.17g]\n"
-          "rotation = [%.17g, %.17g, %.17g]\ntranslation = [%.17g, %.17g, %.17g]\n"
-          "fisheye = false\n\n",
-          i, c.name, c.width, c.height, c.fx, c.cx, c.fy, c.cy, c.k1, c.k2, c.p1, c.p2, c.k3,
-          rvec.x(), rvec.y(), rvec.z(), t.x(), t.y(), t.z());
-    }
-    out << "[metadata]\nadjusted = false\nerror = 0.0\n";
-    if (!out.flush()) {
-      std::remove(temp.c_str());
-      return absl::InvalidArgumentError(absl::StrCat(path, ": cannot write ", temp));
-    }
+  std::string text;
+  for (size_t i = 0; i < cameras.size(); ++i) {
+    const Camera& c = cameras[i];
+    const Eigen::AngleAxisd angle_axis(c.cam_from_world);
+    const Eigen::Vector3d rvec = angle_axis.angle() * angle_axis.axis();
+    // x_cam = R (X − T) = R X + t with t = −R T.
+    const Eigen::Vector3d t = -c.cam_from_world * c.center_in_world / mm_per_unit;
+    absl::StrAppend(
+        &text,
+        absl::StrFormat(
+            "[cam_%d]\nname = \"%s\"\nsize = [%d, %d]\n"
+            "matrix = [[%.17g, 0.0, %.17g], [0.0, %.17g, %.17g], [0.0, 0.0, 1.0]]\n"
+            "distortions = [%.17g, %.17g, %.17g, %.17g, %.17g]\n"
+            "rotation = [%.17g, %.17g, %.17g]\ntranslation = [%.17g, %.17g, %.17g]\n"
+            "fisheye = false\n\n",
+            i, c.name, c.width, c.height, c.fx, c.cx, c.fy, c.cy, c.k1, c.k2, c.p1, c.p2, c.k3,
+            rvec.x(), rvec.y(), rvec.z(), t.x(), t.y(), t.z()));
   }
-  if (std::rename(temp.c_str(), path.c_str()) != 0) {
-    std::remove(temp.c_str());
-    return absl::InvalidArgumentError(absl::StrCat(path, ": cannot rename ", temp, " to it"));
-  }
-  return absl::OkStatus();
+  absl::StrAppend(&text, "[metadata]\nadjusted = false\nerror = 0.0\n");
+  return WriteTextFile(path, text);
 }
 
 }  // namespace orpose

@@ -56,6 +56,10 @@ absl::Status CheckTrack(const PoseTrack& track, const std::string& path) {
 
 }  // namespace
 
+absl::Status WriteTextFile(const std::string& path, const std::string& text) {
+  return WriteAtomically(path, [&text](std::ofstream& out) { out << text; });
+}
+
 absl::Status WriteTrc(const PoseTrack& track, double fps, const std::string& path) {
   if (!(fps > 0.0)) {
     return absl::InvalidArgumentError(absl::StrCat(path, ": TRC needs a frame rate > 0"));

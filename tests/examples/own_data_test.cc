@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -132,6 +133,15 @@ TEST_F(OwnDataTest, ImportRunExport) {
   int rows = 0;
   while (std::getline(lines, line)) rows += !line.empty() && line[0] != '\t';
   EXPECT_EQ(rows, 120);
+
+  if (std::system("/usr/bin/python3 -c 'import h5py, matplotlib, yaml' 2>/dev/null") == 0) {
+    const CommandResult plot =
+        Orpose("plot --plot_run " + Path("results") + " --plot_frame 10 --out " + Path("figures"));
+    ASSERT_EQ(plot.exit_code, 0) << plot.output;
+    for (const char* figure : {"errors_per_joint.png", "error_over_time.png", "skeleton_frame10.png"}) {
+      EXPECT_GT(fs::file_size(Path("figures/") + figure), 10000u) << figure;
+    }
+  }
 
   const CommandResult bad_stage = Orpose("export --run " + Path("results") +
                                          " --format csv --stage psm --out " + Path("x.csv"));

@@ -1,0 +1,107 @@
+#!/usr/bin/python3
+"""Figures of one `orpose run` (called by `orpose plot`; Debian's python3 + h5py + matplotlib).
+
+  plot_run.py RUN_DIR OUT_DIR FRAME CONFIG_DIR
+
+writes into OUT_DIR:
+  errors_per_joint.png  mean error per joint, one bar per pipeline stage (needs ground truth)
+  error_over_time.png   per stage the mean joint error of every frame (needs ground truth)
+  skeleton_frame<N>.png the last stage's pose of row N against the ground truth, in 3D
+"""
+import os
+import sys
+
+import h5py
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+import yaml
+
+
+def strings(dataset):
+    return [s.decode() if isinstance(s, bytes) else s for s in dataset[()]]
+
+
+def parents_of(config_dir, joint_names):
+    """The parent indices of the preset in CONFIG_DIR/skeletons with these joints."""
+    folder = os.path.join(config_dir, "skeletons")
+    for file in sorted(os.listdir(folder)):
+        with open(os.path.join(folder, file)) as stream:
+            skeleton = yaml.safe_load(stream)
+        parent = {j["name"]: j.get("parent") for j in skeleton["joints"]}
+        if list(parent) == joint_names:
+            return skeleton["name"], [joint_names.index(parent[n]) if parent[n] else -1
+                                      for n in joint_names]
+    sys.exit(f"plot_run.py: no skeleton in {folder} has the joints {joint_names}")
+
+
+def main():
+    run_dir, out_dir, frame, config_dir = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4]
+    os.makedirs(out_dir, exist_ok=True)
+    with h5py.File(os.path.join(run_dir, "predictions.h5"), "r") as f:
+        joints = f["/joints_mm"][()]  # [S, F, J, 3]
+        stages = strings(f["/stage_names"])
+        names = strings(f["/joint_names"])
+        truth = f["/ground_truth_mm"][()] if "/ground_truth_mm" in f else None
+    if not 0 <= frame < joints.shape[1]:
+        sys.exit(f"plot_run.py: --frame {frame} outside [0, {joints.shape[1]})")
+    written = []
+    if truth is not None:
+        errors = np.linalg.norm(joints - truth[None], axis=3)  # [S, F, J]
+        per_joint = np.nanmean(errors, axis=1)
+        width = 0.8 / len(stages)
+        fig, ax = plt.subplots(figsize=(max(8, 0.6 * len(names)), 4))
+        for s, stage in enumerate(stages):
+            ax.bar(np.arange(len(names)) + (s - (len(stages) - 1) / 2) * width, per_joint[s],
+                   width, label=f"{stage} ({np.nanmean(errors[s]):.1f} mm)")
+        ax.set_xticks(np.arange(len(names)), names, rotation=45)
+        ax.set_ylabel("mean joint error (mm)")
+        ax.set_title("Error per joint and stage")
+        ax.legend()
+        fig.tight_layout()
+        written.append(os.path.join(out_dir, "errors_per_joint.png"))
+        fig.savefig(written[-1], dpi=100)
+        plt.close(fig)
+
+        fig, ax = plt.subplots(figsize=(9, 4))
+        for s, stage in enumerate(stages):
+            ax.plot(np.nanmean(errors[s], axis=1), label=stage, linewidth=1)
+        ax.set_xlabel("row (frame of the run)")
+        ax.set_ylabel("mean joint error (mm)")
+        ax.set_title("Error over time")
+        ax.legend()
+        fig.tight_layout()
+        written.append(os.path.join(out_dir, "error_over_time.png"))
+        fig.savefig(written[-1], dpi=100)
+        plt.close(fig)
+
+    skeleton, parents = parents_of(config_dir, names)
+    fig = plt.figure(figsize=(6, 6))
+    ax = fig.add_subplot(projection="3d")
+    poses = [(joints[-1, frame], f"{stages[-1]}", "tab:blue", "-")]
+    if truth is not None:
+        poses.append((truth[frame], "ground truth", "tab:red", "--"))
+    for pose, label, color, style in poses:
+        for j, p in enumerate(parents):
+            if p >= 0:
+                ax.plot(*zip(pose[p], pose[j]), style, color=color,
+                        label=label if j == 1 else None)
+        ax.scatter(*pose.T, color=color, s=8)
+    center = np.nanmean(poses[0][0], axis=0)
+    for set_lim, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), center):
+        set_lim(c - 1000, c + 1000)
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    ax.set_zlabel("z (mm)")
+    ax.set_title(f"{skeleton}, row {frame}")
+    ax.legend()
+    written.append(os.path.join(out_dir, f"skeleton_frame{frame}.png"))
+    fig.savefig(written[-1], dpi=100)
+    plt.close(fig)
+    for path in written:
+        print(f"orpose plot: wrote {path}")
+
+
+if __name__ == "__main__":
+    main()
