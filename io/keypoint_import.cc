@@ -105,6 +105,10 @@ absl::StatusOr<std::vector<Eigen::Matrix3Xd>> ReadOpenPoseFolder(const std::stri
     double best = -1.0;
     const nlohmann::json& people = document["people"];
     for (size_t p = 0; p < people.size(); ++p) {
+      if (!people[p].is_object()) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(file, ": people[", p, "]: expected an object"));
+      }
       const nlohmann::json& values = people[p].value("pose_keypoints_2d", nlohmann::json());
       if (!values.is_array() || values.size() != static_cast<size_t>(3 * num_keypoints)) {
         return absl::InvalidArgumentError(
@@ -188,6 +192,13 @@ absl::StatusOr<std::vector<Eigen::Matrix3Xd>> ReadKeypointsNpy(const std::string
         ")"));
   }
   const size_t count = static_cast<size_t>(shape[0]) * num_keypoints * 3;
+  const uintmax_t expected = 8 + length_bytes + header_length + count * (f8 ? 8 : 4);
+  if (std::filesystem::file_size(path) != expected) {
+    return absl::InvalidArgumentError(absl::StrCat(path, ": expected ", expected,
+                                                   " bytes for shape (", shape[0], ", ",
+                                                   num_keypoints, ", 3), found ",
+                                                   std::filesystem::file_size(path)));
+  }
   std::vector<double> values(count);
   if (f8) {
     in.read(reinterpret_cast<char*>(values.data()), count * sizeof(double));

@@ -113,6 +113,13 @@ TEST(NpyKeypointsTest, ReadsFloat64AndFloat32) {
   frames = ReadKeypointsNpy((dir / "b.npy").string(), 4);
   ASSERT_TRUE(frames.ok()) << frames.status();
   EXPECT_NEAR((*frames)[1](0, 3), 103.0, 1e-4);
+  std::vector<double> truncated(values.begin(), values.end() - 3);
+  WriteNpy(dir / "c.npy", truncated, 2, 4);  // the header promises 2 frames, the data is short
+  EXPECT_THAT(ReadKeypointsNpy((dir / "c.npy").string(), 4).status().message(),
+              HasSubstr("bytes for shape (2, 4, 3)"));
+  std::ofstream(dir / "d.npy") << "not numpy";
+  EXPECT_THAT(ReadKeypointsNpy((dir / "d.npy").string(), 4).status().message(),
+              HasSubstr("not a .npy file"));
   const absl::Status shape = ReadKeypointsNpy((dir / "a.npy").string(), 5).status();
   EXPECT_THAT(shape.message(), HasSubstr("shape: expected (F, 5, 3), found (2, 4, 3)"));
 }
