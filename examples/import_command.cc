@@ -33,7 +33,8 @@ DEFINE_string(keypoints, "",
 DEFINE_string(keypoint_format, "openpose_body25",
               "import: openpose_body25 | openpose_coco18 | coco17 | halpe26 | npy");
 DEFINE_string(skeleton, "", "import: the skeleton preset of the dataset (configs/skeletons/)");
-DEFINE_string(ground_truth, "", "import: optional ground-truth CSV (frame,<joint>_x,...; mm)");
+DEFINE_string(ground_truth, "",
+              "import: optional ground truth: a CSV (frame,<joint>_x,...; mm) or a .trc file");
 DEFINE_string(bone_lengths, "",
               "import: a bone-length file (YAML); default: estimated from the triangulated "
               "keypoints (median per bone)");
@@ -221,7 +222,11 @@ absl::Status Import() {
   }
   std::vector<std::optional<Eigen::Matrix3Xd>> truth;
   if (!FLAGS_ground_truth.empty()) {
-    ORPOSE_ASSIGN_OR_RETURN(truth, ReadGroundTruthCsv(FLAGS_ground_truth, skeleton));
+    if (absl::EndsWithIgnoreCase(FLAGS_ground_truth, ".trc")) {
+      ORPOSE_ASSIGN_OR_RETURN(truth, ReadGroundTruthTrc(FLAGS_ground_truth, skeleton));
+    } else {
+      ORPOSE_ASSIGN_OR_RETURN(truth, ReadGroundTruthCsv(FLAGS_ground_truth, skeleton));
+    }
     header.has_ground_truth = true;
   }
   header.generator_config = absl::StrCat(

@@ -352,4 +352,74 @@ absl::StatusOr<std::vector<std::optional<Eigen::Matrix3Xd>>> ReadGroundTruthCsv(
   return frames;
 }
 
+absl::StatusOr<std::vector<std::optional<Eigen::Matrix3Xd>>> ReadGroundTruthTrc(
+    const std::string& path, const Skeleton& skeleton) {
+  std::ifstream in(path);
+  if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open"));
+  std::vector<std::string> header(5);
+  for (std::string& line : header) {
+    if (!std::getline(in, line)) {
+      return absl::InvalidArgumentError(absl::StrCat(path, ": expected 5 header lines"));
+    }
+    line = std::string(absl::StripTrailingAsciiWhitespace(line));
+  }
+  const std::vector<std::string> keys = absl::StrSplit(header[1], '\t');
+  const std::vector<std::string> values = absl::StrSplit(header[2], '\t');
+  double scale = 0.0;
+  for (size_t i = 0; i < keys.size() && i < values.size(); ++i) {
+    if (keys[i] != "Units") continue;
+    scale = values[i] == "mm" ? 1.0 : values[i] == "cm" ? 10.0 : values[i] == "m" ? 1000.0 : 0.0;
+  }
+  if (scale == 0.0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(path, ":3: Units: expected mm, cm or m (line 2 names the columns)"));
+  }
+  // Line 4: Frame#, Time, then each marker name followed by two empty cells.
+  const std::vector<std::string> names = absl::StrSplit(header[3], '\t');
+  std::vector<int> column(skeleton.num_joints(), -1);
+  for (size_t c = 2; c < names.size(); ++c) {
+    const int joint = skeleton.JointIndex(names[c]);
+    if (joint >= 0) column[joint] = static_cast<int>(c);
+  }
+  for (int j = 0; j < skeleton.num_joints(); ++j) {
+    if (column[j] < 0) {
+      return absl::InvalidArgumentError(absl::StrCat(path, ":4: no marker named '",
+                                                     skeleton.joint_names[j], "' (a joint of '",
+                                                     skeleton.name, "')"));
+    }
+  }
+  std::vector<std::optional<Eigen::Matrix3Xd>> frames;
+  std::string line;
+  for (int number = 6; std::getline(in, line); ++number) {
+    if (absl::StripAsciiWhitespace(line).empty()) continue;
+    const std::vector<std::string> cells =
+        absl::StrSplit(absl::StripTrailingAsciiWhitespace(line), '\t');
+    int64_t frame = 0;
+    if (!absl::SimpleAtoi(cells[0], &frame) || frame < 1 || frame > 10000000) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(path, ":", number, ": Frame#: expected a number >= 1, found '", cells[0], "'"));
+    }
+    Eigen::Matrix3Xd joints(3, skeleton.num_joints());
+    bool complete = true;
+    for (int j = 0; j < skeleton.num_joints(); ++j) {
+      double xyz[3] = {kNaN, kNaN, kNaN};
+      for (int a = 0; a < 3; ++a) {
+        const size_t c = column[j] + a;
+        if (c < cells.size() && !absl::StripAsciiWhitespace(cells[c]).empty() &&
+            !absl::SimpleAtod(absl::StripAsciiWhitespace(cells[c]), &xyz[a])) {
+          return absl::InvalidArgumentError(absl::StrCat(path, ":", number, ": marker '",
+                                                         skeleton.joint_names[j],
+                                                         "': expected a number, found '",
+                                                         cells[c], "'"));
+        }
+      }
+      joints.col(j) = scale * Eigen::Vector3d(xyz[0], -xyz[2], xyz[1]);
+      complete = complete && joints.col(j).allFinite();
+    }
+    if (frames.size() < static_cast<size_t>(frame)) frames.resize(frame);
+    if (complete) frames[frame - 1] = joints;
+  }
+  return frames;
+}
+
 }  // namespace orpose

@@ -58,6 +58,13 @@ Eigen::Matrix3Xd MapKeypoints(const Eigen::Matrix3Xd& keypoints,
 absl::StatusOr<std::vector<std::optional<Eigen::Matrix3Xd>>> ReadGroundTruthCsv(
     const std::string& path, const Skeleton& skeleton);
 
+// Ground truth from a TRC marker file (OpenSim / Pose2Sim, as WriteTrc writes it): markers
+// named after the skeleton's joints (every joint present, others ignored), units from the
+// header (mm, cm or m), Y up: (x, y, z)_trc → (x, −z, y) in orpose's Z-up frame. Frame# f
+// (from 1) is frame f − 1; a marker with an empty cell makes that frame missing.
+absl::StatusOr<std::vector<std::optional<Eigen::Matrix3Xd>>> ReadGroundTruthTrc(
+    const std::string& path, const Skeleton& skeleton);
+
 }  // namespace orpose
 
 #endif  // ORPOSE_IO_KEYPOINT_IMPORT_H_

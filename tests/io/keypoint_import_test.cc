@@ -203,6 +203,20 @@ TEST(PoseExportTest, TrcIsYUpWithRateUnitsAndEmptyMissingCells) {
   EXPECT_EQ(rows[7], "2\t0.03333\t1.000\t3.000\t-2.000\t\t\t");
   EXPECT_FALSE(WriteTrc(track, 0.0, path.string()).ok());
 
+  // Read back as ground truth for a two-joint skeleton: the Z-up frame and frame numbers return.
+  const fs::path skeleton_file = TempDir("trc") / "ab.yaml";
+  std::ofstream(skeleton_file) << "name: ab\njoints:\n  - {name: a, group: other}\n"
+                                  "  - {name: b, parent: a, group: other}\n";
+  absl::StatusOr<Skeleton> ab = LoadSkeletonFile(skeleton_file.string());
+  ASSERT_TRUE(ab.ok()) << ab.status();
+  absl::StatusOr<std::vector<std::optional<Eigen::Matrix3Xd>>> truth =
+      ReadGroundTruthTrc(path.string(), *ab);
+  ASSERT_TRUE(truth.ok()) << truth.status();
+  ASSERT_EQ(truth->size(), 2u);
+  ASSERT_TRUE((*truth)[0].has_value());
+  EXPECT_LT((*(*truth)[0] - pose).norm(), 1e-9);
+  EXPECT_FALSE((*truth)[1].has_value());  // marker b is blank in frame 2
+
   const fs::path json = TempDir("json") / "out.json";
   ASSERT_TRUE(WritePoseJson(track, 30.0, json.string()).ok());
   const nlohmann::json document = nlohmann::json::parse(ReadFile(json));
