@@ -41,6 +41,9 @@ int RunMergeCommand(const CommandContext& context);   // examples/merge_command.
 int RunSweepCommand(const CommandContext& context);   // examples/sweep_command.cc
 // The --shards and --slurm_* flags (examples/sweep_command.cc).
 SlurmOptions SlurmOptionsFromFlags();
+int RunImportCommand(const CommandContext& context);  // examples/import_command.cc
+int RunExportCommand(const CommandContext& context);  // examples/export_command.cc
+int RunPlotCommand(const CommandContext& context);    // examples/plot_command.cc
 
 }  // namespace orpose
 
