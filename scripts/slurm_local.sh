@@ -73,7 +73,11 @@ CONF
 stop() {
   for pid_file in "$DIR/slurmd.pid" "$DIR/slurmctld.pid" "$DIR/munge/munged.pid"; do
     if [ -f "$pid_file" ]; then
-      kill "$(cat "$pid_file")" 2>/dev/null || true
+      local pid
+      pid=$(cat "$pid_file")
+      kill "$pid" 2>/dev/null || true
+      # Wait (up to 10 s) for the daemon to exit, so that its state files are written.
+      for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.2; done
       rm -f "$pid_file"
     fi
   done
