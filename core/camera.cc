@@ -1,5 +1,6 @@
 #include "core/camera.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -66,6 +67,30 @@ absl::Status Camera::Validate() const {
   if (width <= 0 || height <= 0) {
     return absl::InvalidArgumentError(
         absl::StrFormat("%sexpected image size > 0, found %d x %d", who, width, height));
+  }
+  // Values no real camera has (a bit flip, a unit mistake): refused rather than projected.
+  if (fx > kMaxFocalPx || fy > kMaxFocalPx) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "%sexpected fx, fy <= %g pixels, found fx = %g, fy = %g", who, kMaxFocalPx, fx, fy));
+  }
+  if (std::abs(cx - 0.5 * width) > 1.5 * width || std::abs(cy - 0.5 * height) > 1.5 * height) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "%sexpected the principal point within one image size of the %d x %d image, found "
+        "(cx, cy) = (%g, %g)",
+        who, width, height, cx, cy));
+  }
+  if (center_in_world.cwiseAbs().maxCoeff() > kMaxCenterMm) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "%scenter_in_world: expected coordinates within ±%g mm, found (%g, %g, %g)", who,
+        kMaxCenterMm, center_in_world.x(), center_in_world.y(), center_in_world.z()));
+  }
+  const double radial = std::max({std::abs(k1), std::abs(k2), std::abs(k3)});
+  const double tangential = std::max(std::abs(p1), std::abs(p2));
+  if (radial > kMaxRadialCoefficient || tangential > kMaxTangentialCoefficient) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "%sexpected |k1|, |k2|, |k3| <= %g and |p1|, |p2| <= %g, found k = (%g, %g, %g), "
+        "p = (%g, %g)",
+        who, kMaxRadialCoefficient, kMaxTangentialCoefficient, k1, k2, k3, p1, p2));
   }
   return absl::OkStatus();
 }

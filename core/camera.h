@@ -36,7 +36,16 @@ struct Camera {
   Distortion distortion = Distortion::kNone;
   double k1 = 0.0, k2 = 0.0, k3 = 0.0, p1 = 0.0, p2 = 0.0;
 
-  // Finite values, orthonormal rotation with det +1, fx, fy > 0, width, height > 0.
+  // Bounds on values a real camera can have (Validate).
+  static constexpr double kMaxFocalPx = 1e6;
+  static constexpr double kMaxCenterMm = 1e8;  // 100 km
+  static constexpr double kMaxRadialCoefficient = 1e3;
+  static constexpr double kMaxTangentialCoefficient = 10.0;
+
+  // Finite values, orthonormal rotation with det +1, 0 < fx, fy <= kMaxFocalPx,
+  // width, height > 0, the principal point within one image size of the image's centre ± half
+  // (|cx − W/2| <= 1.5 W, same for cy), |center_in_world| <= kMaxCenterMm per axis, distortion
+  // coefficients within kMaxRadialCoefficient / kMaxTangentialCoefficient.
   absl::Status Validate() const;
 
   template <typename T>

@@ -191,8 +191,7 @@ absl::Status RunFigure(const CommandContext& context) {
         absl::StrFormat("--view: expected -1..%d, found %d",
                         header.cameras.size() - 1, FLAGS_view));
   }
-  ORPOSE_ASSIGN_OR_RETURN(const Skeleton skeleton,
-                          LoadSkeletonPreset(header.skeleton_name));
+  ORPOSE_ASSIGN_OR_RETURN(const Skeleton skeleton, LoadDatasetSkeleton(header, FLAGS_data));
   int fixed_joint = -1;
   if (!FLAGS_joint.empty()) {
     fixed_joint = skeleton.JointIndex(FLAGS_joint);

@@ -1,6 +1,7 @@
 // orpose: the command line. `orpose <command> [flags]`; `orpose help <command>` for details.
 
 #include <cstring>
+#include <exception>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -125,47 +126,76 @@ int main(int argc, char** argv) {
     return kExitBadInput;
   }
 
-  // gflags keeps only the last value of a repeated flag, so --set is collected here.
+  // The flags are parsed here rather than by gflags::ParseCommandLineFlags, which exits 1 on
+  // a bad value and reads "--view -1" as the flag "--1": gflags only checks and stores values.
+  // --set is collected here too (gflags would keep only its last value).
   orpose::CommandContext context;
-  std::vector<char*> remaining = {argv[0]};
+  const auto bad_input = [&name](const std::string& message) {
+    std::cerr << "orpose " << name << ": " << message << "\n";
+    return kExitBadInput;
+  };
   for (int i = 2; i < argc; ++i) {
     const std::string arg = argv[i];
-    if (arg == "--set" || arg == "-set") {
-      if (i + 1 >= argc) {
-        std::cerr << "orpose " << name << ": --set needs a value key.path=value\n";
-        return kExitBadInput;
-      }
-      context.overrides.push_back(argv[++i]);
-    } else if (absl::StartsWith(arg, "--set=")) {
-      context.overrides.push_back(arg.substr(6));
-    } else if (arg == "--help" || arg == "-h") {
+    if (arg == "--") {  // the rest is positional
+      for (++i; i < argc; ++i) context.positional.push_back(argv[i]);
+      break;
+    }
+    if (arg.size() < 2 || arg[0] != '-') {  // "-" and "x" are positional
+      context.positional.push_back(arg);
+      continue;
+    }
+    const std::size_t dashes = arg[1] == '-' ? 2 : 1;
+    const std::size_t equals = arg.find('=');
+    const std::string flag = arg.substr(dashes, equals == std::string::npos ? std::string::npos
+                                                                             : equals - dashes);
+    if (flag == "help" || flag == "h") {
       orpose::PrintCommandHelp(*command, std::cout);
       return 0;
-    } else {
-      remaining.push_back(argv[i]);
     }
-  }
-  int remaining_argc = static_cast<int>(remaining.size());
-  char** remaining_argv = remaining.data();
-  gflags::SetUsageMessage("orpose <command> [flags]; orpose --help");
-  // Unknown flags are reported by gflags itself (exit code 1); check them first so that a
-  // misspelled flag is bad input (exit 2).
-  for (int i = 1; i < remaining_argc; ++i) {
-    std::string arg = remaining_argv[i];
-    if (!absl::StartsWith(arg, "-")) continue;
-    arg = arg.substr(arg.find_first_not_of('-'));
-    const std::string flag = arg.substr(0, arg.find('='));
+    if (flag.empty() || flag[0] == '-') {
+      return bad_input("malformed flag '" + arg + "'; run 'orpose help " + name + "'");
+    }
+    const bool has_value = equals != std::string::npos;
+    std::string value = has_value ? arg.substr(equals + 1) : "";
+    if (flag == "set") {
+      if (!has_value) {
+        if (i + 1 >= argc) return bad_input("--set needs a value key.path=value");
+        value = argv[++i];
+      }
+      context.overrides.push_back(value);
+      continue;
+    }
     gflags::CommandLineFlagInfo info;
-    const bool negated = absl::StartsWith(flag, "no") &&
-                         gflags::GetCommandLineFlagInfo(flag.substr(2).c_str(), &info) &&
-                         info.type == "bool";
-    if (!negated && !gflags::GetCommandLineFlagInfo(flag.c_str(), &info)) {
-      std::cerr << "orpose " << name << ": unknown flag '--" << flag << "'; run 'orpose help "
-                << name << "'\n";
-      return kExitBadInput;
+    std::string target = flag;
+    if (!gflags::GetCommandLineFlagInfo(flag.c_str(), &info)) {
+      // --noflag negates a boolean flag.
+      if (!absl::StartsWith(flag, "no") || has_value ||
+          !gflags::GetCommandLineFlagInfo(flag.substr(2).c_str(), &info) || info.type != "bool") {
+        return bad_input("unknown flag '--" + flag + "'; run 'orpose help " + name + "'");
+      }
+      target = flag.substr(2);
+      value = "false";
+    } else if (!has_value) {
+      if (info.type == "bool") {
+        value = "true";
+      } else if (i + 1 < argc) {
+        value = argv[++i];  // may start with '-': "--view -1"
+      } else {
+        return bad_input("--" + flag + " needs a value (" + info.type + ")");
+      }
+    }
+    if (gflags::SetCommandLineOption(target.c_str(), value.c_str()).empty()) {
+      return bad_input("--" + target + ": expected " + (info.type == "bool" ? "true or false"
+                                                                           : "a value of type " +
+                                                                                 info.type) +
+                       ", found '" + value + "'");
     }
   }
-  gflags::ParseCommandLineFlags(&remaining_argc, &remaining_argv, /*remove_flags=*/true);
-  for (int i = 1; i < remaining_argc; ++i) context.positional.push_back(remaining_argv[i]);
-  return command->run(context);
+  // A last guard: an exception escaping a command is an internal failure, not an abort.
+  try {
+    return command->run(context);
+  } catch (const std::exception& e) {
+    std::cerr << "orpose " << name << ": internal error: " << e.what() << "\n";
+    return orpose::kExitFailure;
+  }
 }

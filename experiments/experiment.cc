@@ -60,8 +60,8 @@ absl::StatusOr<ExperimentResult> RunExperiment(const ExperimentRequest& request,
   ORPOSE_ASSIGN_OR_RETURN(std::unique_ptr<DatasetReader> reader,
                           DatasetReader::Open(config.dataset_path));
   const DatasetHeader& header = reader->header();
-  ORPOSE_ASSIGN_OR_RETURN(const Skeleton skeleton, LoadSkeletonPreset(header.skeleton_name));
-  ORPOSE_RETURN_IF_ERROR(CheckHeaderMatchesSkeleton(header, skeleton, config.dataset_path));
+  ORPOSE_ASSIGN_OR_RETURN(const Skeleton skeleton,
+                          LoadDatasetSkeleton(header, config.dataset_path));
   ORPOSE_ASSIGN_OR_RETURN(const std::vector<double> bone_lengths,
                           ReadBoneLengths(request, config, header, skeleton));
   ORPOSE_ASSIGN_OR_RETURN(std::vector<int64_t> rows,

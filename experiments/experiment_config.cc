@@ -46,6 +46,41 @@ absl::Status ReadPipeline(const ConfigNode& root, ExperimentConfig* config) {
   return absl::OkStatus();
 }
 
+// True when `path` is `dir` or lies inside it (after resolving symbolic links and "..").
+bool IsInside(const std::string& path, const std::string& dir) {
+  std::error_code error;
+  const std::filesystem::path file = std::filesystem::weakly_canonical(path, error);
+  if (error) return false;
+  const std::filesystem::path root = std::filesystem::weakly_canonical(dir, error);
+  if (error) return false;
+  auto f = file.begin();
+  for (auto r = root.begin(); r != root.end(); ++r, ++f) {
+    if (r->empty()) continue;  // a trailing separator
+    if (f == file.end() || *f != *r) return false;
+  }
+  return true;
+}
+
+// The output directory is replaced as a whole (WriteRunOutputs), so no input may lie in it.
+absl::Status CheckOutputSparesInputs(const ConfigNode& root, const ExperimentRequest& request,
+                                     const ExperimentConfig& config) {
+  struct Input {
+    std::string what, path;
+  };
+  std::vector<Input> inputs = {{"the config", request.config_path},
+                               {"the dataset", config.dataset_path}};
+  if (config.bone_lengths != "dataset") inputs.push_back({"bone_lengths", config.bone_lengths});
+  for (const Input& input : inputs) {
+    if (IsInside(input.path, config.output_dir)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(root.file(), ": the output directory ", config.output_dir,
+                       " would replace ", input.what, " ", input.path,
+                       " (the results replace the whole directory); choose another --out"));
+    }
+  }
+  return absl::OkStatus();
+}
+
 absl::StatusOr<ExperimentConfig> ReadExperimentConfig(const ConfigNode& root,
                                                       const ExperimentRequest& request) {
   ExperimentConfig config;
@@ -55,8 +90,18 @@ absl::StatusOr<ExperimentConfig> ReadExperimentConfig(const ConfigNode& root,
     ORPOSE_RETURN_IF_ERROR(root.Get("dataset", &config.dataset_path));
     config.dataset_path = request.dataset_path;
   }
+  if (config.dataset_path.empty()) {
+    return request.dataset_path.empty() && root.Has("dataset")
+               ? root.Error("dataset", "expected a dataset file, found an empty path")
+               : root.MissingKey("dataset");
+  }
   ORPOSE_RETURN_IF_ERROR(ReadFrames(root, &config));
   ORPOSE_RETURN_IF_ERROR(root.Get("bone_lengths", &config.bone_lengths));
+  if (config.bone_lengths != "dataset") {
+    const absl::StatusOr<std::string> text =
+        ReadRegularFile(config.bone_lengths, kMaxConfigBytes, "bone-lengths file");
+    if (!text.ok()) return root.Error("bone_lengths", text.status().message());
+  }
   if (root.Has("fusion")) {
     ORPOSE_ASSIGN_OR_RETURN(const ConfigNode fusion, root.Child("fusion"));
     ORPOSE_ASSIGN_OR_RETURN(config.fusion, FusionOptions::FromConfig(fusion));
@@ -74,22 +119,17 @@ absl::StatusOr<ExperimentConfig> ReadExperimentConfig(const ConfigNode& root,
     ORPOSE_RETURN_IF_ERROR(outputs.CheckNoUnknownKeys());
   }
   ORPOSE_RETURN_IF_ERROR(root.CheckNoUnknownKeys());
+  ORPOSE_RETURN_IF_ERROR(CheckOutputSparesInputs(root, request, config));
   return config;
 }
 
 }  // namespace
 
 absl::StatusOr<ExperimentConfig> LoadExperimentConfig(const ExperimentRequest& request) {
-  if (!std::filesystem::exists(request.config_path)) {
-    return absl::NotFoundError(absl::StrCat(request.config_path, ": no such config file"));
-  }
-  YAML::Node document;
-  try {
-    document = YAML::LoadFile(request.config_path);
-  } catch (const YAML::Exception& e) {
-    return absl::InvalidArgumentError(absl::StrCat(request.config_path, ":", e.mark.line + 1,
-                                                   ": invalid YAML: ", e.msg));
-  }
+  ORPOSE_ASSIGN_OR_RETURN(
+      const std::string text,
+      ReadRegularFile(request.config_path, kMaxConfigBytes, "config file"));
+  ORPOSE_ASSIGN_OR_RETURN(YAML::Node document, LoadYamlDocument(text, request.config_path));
   for (const std::string& assignment : request.overrides) {
     ORPOSE_RETURN_IF_ERROR(ApplyOverride(assignment, &document));
   }

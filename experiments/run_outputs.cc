@@ -1,8 +1,13 @@
 #include "experiments/run_outputs.h"
 
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -227,16 +232,24 @@ ExperimentResult SummarizeRun(const ExperimentRequest& request, const Experiment
   return result;
 }
 
-absl::Status WriteRunOutputs(const ExperimentRequest& request, const ExperimentConfig& config,
-                             const Skeleton& skeleton, const StageOutputs& outputs,
-                             const ExperimentResult& result, int64_t frames_in_file) {
-  std::error_code error;
-  std::filesystem::create_directories(config.output_dir, error);
-  if (error) {
-    return absl::PermissionDeniedError(
-        absl::StrCat(config.output_dir, ": cannot create the output directory: ", error.message()));
-  }
-  const std::filesystem::path dir(config.output_dir);
+namespace {
+
+// The files of one result set; WriteRunOutputs replaces these and keeps any other file.
+constexpr const char* kOutputNames[] = {"predictions.h5", "metrics.json", "metrics.md",
+                                        "solver_summary.json", "config.resolved.yaml"};
+
+// An output or a writer's leftover temporary ("<name>.tmp-<pid>").
+bool IsOutputFile(const std::filesystem::path& path) {
+  const std::string name = path.filename().string();
+  bool ours = name.find(".tmp-") != std::string::npos;
+  for (const char* output : kOutputNames) ours = ours || name == output;
+  return ours;
+}
+
+absl::Status WriteOutputFiles(const std::filesystem::path& dir, const ExperimentRequest& request,
+                              const ExperimentConfig& config, const Skeleton& skeleton,
+                              const StageOutputs& outputs, const ExperimentResult& result,
+                              int64_t frames_in_file) {
   ORPOSE_RETURN_IF_ERROR(
       WritePredictions((dir / "predictions.h5").string(), config, skeleton, outputs));
   ORPOSE_RETURN_IF_ERROR(
@@ -248,6 +261,88 @@ absl::Status WriteRunOutputs(const ExperimentRequest& request, const ExperimentC
       SolverSummaryJson(result, outputs.logs, DatasetIdentity(config.dataset_path, frames_in_file))));
   return WriteTextFileAtomically((dir / "config.resolved.yaml").string(),
                                  ResolvedConfigYaml(request, config));
+}
+
+// Removes the outputs (and leftover temporaries) from `dir`, then `dir` itself if empty.
+void RemoveOutputDirectory(const std::filesystem::path& dir) {
+  std::error_code error;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, error)) {
+    if (IsOutputFile(entry.path())) std::filesystem::remove(entry.path(), error);
+  }
+  std::filesystem::remove(dir, error);  // fails, harmlessly, when other files remain
+}
+
+// Puts the complete directory `staged` at `target`: one atomic exchange when `target` exists
+// (renameat2 RENAME_EXCHANGE; else two renames), then moves the earlier directory's files that
+// are not outputs into the new one and removes the rest.
+absl::Status ReplaceDirectory(const std::filesystem::path& staged,
+                              const std::filesystem::path& target) {
+  std::error_code error;
+  if (!std::filesystem::exists(target, error)) {
+    if (std::rename(staged.c_str(), target.c_str()) != 0) {
+      return absl::PermissionDeniedError(absl::StrCat(target.string(), ": cannot rename ",
+                                                      staged.string(), " to it: ",
+                                                      std::strerror(errno)));
+    }
+    return absl::OkStatus();
+  }
+  std::filesystem::path earlier = staged;
+  if (::renameat2(AT_FDCWD, staged.c_str(), AT_FDCWD, target.c_str(), RENAME_EXCHANGE) != 0) {
+    earlier = absl::StrCat(target.string(), ".old-", ::getpid());  // no exchange on this file system
+    if (std::rename(target.c_str(), earlier.c_str()) != 0 ||
+        std::rename(staged.c_str(), target.c_str()) != 0) {
+      const std::string reason = std::strerror(errno);
+      std::rename(earlier.c_str(), target.c_str());
+      return absl::PermissionDeniedError(
+          absl::StrCat(target.string(), ": cannot replace the directory: ", reason));
+    }
+  }
+  for (const auto& entry : std::filesystem::directory_iterator(earlier, error)) {
+    const std::filesystem::path moved = target / entry.path().filename();
+    if (!IsOutputFile(entry.path()) && !std::filesystem::exists(moved, error)) {
+      std::filesystem::rename(entry.path(), moved, error);
+    }
+  }
+  RemoveOutputDirectory(earlier);
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::Status WriteRunOutputs(const ExperimentRequest& request, const ExperimentConfig& config,
+                             const Skeleton& skeleton, const StageOutputs& outputs,
+                             const ExperimentResult& result, int64_t frames_in_file) {
+  // The set is written into "<dir>.partial-<pid>" beside the target and put in place by a
+  // rename: the directory holds the earlier complete set or the new one, never a mix.
+  std::filesystem::path target = std::filesystem::path(config.output_dir).lexically_normal();
+  if (!target.has_filename()) target = target.parent_path();  // a trailing '/'
+  const std::string name = target.filename().string();
+  if (name.empty() || name == "." || name == "..") {
+    return absl::InvalidArgumentError(absl::StrCat(
+        config.output_dir, ": the output directory is replaced as a whole; name a directory "
+                           "(e.g. results/run1), not '", name, "'"));
+  }
+  std::error_code error;
+  if (target.has_parent_path()) std::filesystem::create_directories(target.parent_path(), error);
+  if (error) {
+    return absl::PermissionDeniedError(absl::StrCat(
+        config.output_dir, ": cannot create the parent directory: ", error.message()));
+  }
+  if (std::filesystem::exists(target, error) && !std::filesystem::is_directory(target, error)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(config.output_dir, ": exists and is not a directory"));
+  }
+  const std::filesystem::path staged = absl::StrCat(target.string(), ".partial-", ::getpid());
+  std::filesystem::remove_all(staged, error);
+  if (!std::filesystem::create_directory(staged, error)) {
+    return absl::PermissionDeniedError(absl::StrCat(config.output_dir, ": cannot create ",
+                                                    staged.string(), ": ", error.message()));
+  }
+  absl::Status status = WriteOutputFiles(staged, request, config, skeleton, outputs, result,
+                                         frames_in_file);
+  if (status.ok()) status = ReplaceDirectory(staged, target);
+  if (!status.ok()) RemoveOutputDirectory(staged);
+  return status;
 }
 
 }  // namespace orpose

@@ -16,7 +16,11 @@ ExperimentResult SummarizeRun(const ExperimentRequest& request, const Experiment
                               const Skeleton& skeleton, const StageOutputs& outputs);
 
 // Writes predictions.h5, metrics.json, metrics.md, solver_summary.json and
-// config.resolved.yaml into result.output_dir, each complete or absent. `frames_in_file` is
+// config.resolved.yaml into config.output_dir as one set: all are written into
+// "<dir>.partial-<pid>" beside it, which then replaces the directory by an atomic exchange, so
+// the directory holds a complete earlier set or the complete new one, never a mix; on failure
+// the earlier set is left as it was. Files of the earlier directory that are not outputs are
+// kept. `frames_in_file` is
 // the dataset's frame count (recorded in solver_summary.json).
 absl::Status WriteRunOutputs(const ExperimentRequest& request, const ExperimentConfig& config,
                              const Skeleton& skeleton, const StageOutputs& outputs,

@@ -54,10 +54,13 @@ class HeatmapInterpolator {
   const Affine2d& heatmap_from_image() const { return heatmap_from_image_; }
 
   // The bicubic value at heatmap pixel (x, y); T is double or a ceres::Jet.
+  // Beyond the padding the surface is 0 and flat, so a coordinate is first clamped to just
+  // outside it: same value and derivative, and Ceres' floor-to-int of a huge or NaN coordinate
+  // (a point near a camera's plane, a wild affine) never overflows.
   template <typename T>
   T Sample(const T& x, const T& y) const {
     T value;
-    interpolator_->Evaluate(y, x, &value);
+    interpolator_->Evaluate(ClampToGrid(y, height_), ClampToGrid(x, width_), &value);
     return value;
   }
 
@@ -73,6 +76,15 @@ class HeatmapInterpolator {
 
  private:
   using Grid = ceres::Grid2D<float, 1>;
+
+  // c within [−padding − 2, size + padding + 1]; NaN becomes the low end.
+  template <typename T>
+  T ClampToGrid(const T& c, int size) const {
+    const double low = -padding_ - 2.0, high = size + padding_ + 1.0;
+    if (!(c >= T(low))) return T(low);
+    if (c > T(high)) return T(high);
+    return c;
+  }
 
   // Continues cut blobs into the border (HeatmapOutside::kExtrapolate).
   void Extrapolate();

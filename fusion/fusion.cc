@@ -236,6 +236,10 @@ double LensValidRadius(const Camera& camera) {
   return limit;
 }
 
+// The cost of a fusion is linear in depth_samples (about 0.5 ms per sample per frame on the
+// builtin dataset): 2000, ten times the default, bounds it to about a second per frame.
+constexpr int kMaxDepthSamples = 2000;
+
 absl::StatusOr<FusionOptions> FusionOptions::FromConfig(
     const ConfigNode& node) {
   FusionOptions options;
@@ -256,7 +260,7 @@ absl::StatusOr<FusionOptions> FusionOptions::FromConfig(
   }
   if (node.Has("depth_samples")) {
     ORPOSE_RETURN_IF_ERROR(
-        node.GetInRange("depth_samples", 2, 100000, &options.depth_samples));
+        node.GetInRange("depth_samples", 2, kMaxDepthSamples, &options.depth_samples));
   }
   if (node.Has("depth_range_mm")) {
     std::vector<double> range;
@@ -289,10 +293,10 @@ absl::Status FusionOptions::Validate() const {
     return absl::InvalidArgumentError(absl::StrFormat(
         "fusion.lambda: expected a number in [0, 1], found %g", lambda));
   }
-  if (depth_samples < 2) {
+  if (depth_samples < 2 || depth_samples > kMaxDepthSamples) {
     return absl::InvalidArgumentError(absl::StrFormat(
-        "fusion.depth_samples: expected an integer >= 2, found %d",
-        depth_samples));
+        "fusion.depth_samples: expected an integer in [2, %d], found %d",
+        kMaxDepthSamples, depth_samples));
   }
   if (!(std::isfinite(depth_min_mm) && std::isfinite(depth_max_mm) &&
         depth_min_mm > 0.0 && depth_max_mm > depth_min_mm)) {

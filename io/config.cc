@@ -1,17 +1,25 @@
 #include "io/config.h"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "absl/strings/numbers.h"
+#include "core/status_macros.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "yaml-cpp/depthguard.h"
+#include "yaml-cpp/eventhandler.h"
 
 namespace orpose {
 namespace {
@@ -87,7 +95,171 @@ YAML::Node WithoutMarks(const YAML::Node& node) {
   }
 }
 
+// Levenshtein distance, for "did you mean".
+int EditDistance(absl::string_view a, absl::string_view b) {
+  std::vector<int> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = static_cast<int>(j);
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    int diagonal = row[0];
+    row[0] = static_cast<int>(i);
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const int above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+// A near miss of `word` among `candidates` (at most 2 edits and fewer than half its letters).
+std::string Closest(absl::string_view word, const std::vector<std::string>& candidates) {
+  std::string best;
+  int best_distance = 3;
+  for (const std::string& candidate : candidates) {
+    const int distance = EditDistance(word, candidate);
+    if (distance < best_distance && 2 * distance < static_cast<int>(candidate.size())) {
+      best = candidate;
+      best_distance = distance;
+    }
+  }
+  return best;
+}
+
+// Walks the parser's events once, before any node is built, and records the first of: a
+// second document, a key repeated in one mapping, an alias (whose expansion is unbounded:
+// "alias bombs"), nesting deeper than kMaxYamlDepth. Linear in the text's length.
+class StrictYamlChecker : public YAML::EventHandler {
+ public:
+  const std::string& error() const { return error_; }
+  int error_line() const { return error_line_; }
+
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { OnNode(mark, "~", true); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override {
+    Fail(mark, "aliases (*name) are not accepted in configs; write the value out");
+  }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                const std::string& value) override {
+    OnNode(mark, value, true);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {
+    OnNode(mark, "", false);
+    Push(mark, false);
+  }
+  void OnSequenceEnd() override { levels_.pop_back(); }
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {
+    OnNode(mark, "", false);
+    Push(mark, true);
+  }
+  void OnMapEnd() override { levels_.pop_back(); }
+
+ private:
+  struct Level {
+    bool is_map = false;
+    bool next_is_key = true;
+    std::map<std::string, int> key_lines;  // 1-based
+  };
+
+  void Fail(const YAML::Mark& mark, std::string message) {
+    if (!error_.empty()) return;
+    error_ = std::move(message);
+    error_line_ = mark.line + 1;
+  }
+  void Push(const YAML::Mark& mark, bool is_map) {
+    if (levels_.size() >= static_cast<std::size_t>(kMaxYamlDepth)) {
+      Fail(mark, absl::StrCat("nested deeper than ", kMaxYamlDepth, " levels"));
+    }
+    levels_.push_back(Level{is_map, true, {}});
+  }
+  // A node at the current level: for a mapping, keys and values alternate.
+  void OnNode(const YAML::Mark& mark, const std::string& text, bool scalar) {
+    if (levels_.empty() || !levels_.back().is_map) return;
+    Level& level = levels_.back();
+    const bool is_key = level.next_is_key;
+    level.next_is_key = !level.next_is_key;
+    if (!is_key || !scalar) return;
+    const auto [it, inserted] = level.key_lines.emplace(text, mark.line + 1);
+    if (!inserted) {
+      Fail(mark, absl::StrCat("duplicate key '", text, "' (first at line ", it->second, ")"));
+    }
+  }
+
+  std::vector<Level> levels_;
+  std::string error_;
+  int error_line_ = 0;
+};
+
 }  // namespace
+
+absl::StatusOr<std::string> ReadRegularFile(const std::string& path, std::size_t max_bytes,
+                                            absl::string_view what) {
+  struct stat info {};
+  if (path.empty()) return absl::InvalidArgumentError(absl::StrCat("empty ", what, " path"));
+  if (::stat(path.c_str(), &info) != 0) {
+    const int error = errno;
+    const std::string reason = error == ENOENT ? "no such file" : std::strerror(error);
+    return error == ENOENT || error == ENOTDIR
+               ? absl::NotFoundError(absl::StrCat(path, ": cannot open the ", what, ": ", reason))
+               : absl::InvalidArgumentError(
+                     absl::StrCat(path, ": cannot open the ", what, ": ", reason));
+  }
+  if (!S_ISREG(info.st_mode)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(path, ": the ", what, " is not a regular file",
+                     S_ISDIR(info.st_mode) ? " (a directory)" : ""));
+  }
+  if (static_cast<std::size_t>(info.st_size) > max_bytes) {
+    return absl::InvalidArgumentError(absl::StrCat(path, ": the ", what, " has ", info.st_size,
+                                                   " bytes; at most ", max_bytes,
+                                                   " are accepted"));
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(path, ": cannot open the ", what, ": ", std::strerror(errno)));
+  }
+  std::string text(65536, '\0');
+  std::string result;
+  while (in && result.size() <= max_bytes) {
+    in.read(text.data(), static_cast<std::streamsize>(text.size()));
+    result.append(text.data(), static_cast<std::size_t>(in.gcount()));
+  }
+  if (in.bad()) return absl::DataLossError(absl::StrCat(path, ": read error"));
+  if (result.size() > max_bytes) {  // grew while being read
+    return absl::InvalidArgumentError(
+        absl::StrCat(path, ": the ", what, " has more than ", max_bytes, " bytes"));
+  }
+  return result;
+}
+
+absl::StatusOr<YAML::Node> LoadYamlDocument(const std::string& text,
+                                            const std::string& source_name) {
+  const auto invalid = [&source_name](int line, absl::string_view message) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(source_name, ":", std::max(line, 1), ": invalid YAML: ", message));
+  };
+  try {
+    std::stringstream stream(text);
+    YAML::Parser parser(stream);
+    StrictYamlChecker checker;
+    int documents = 0;
+    while (parser.HandleNextDocument(checker)) {
+      if (!checker.error().empty()) return invalid(checker.error_line(), checker.error());
+      if (++documents > 1) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            source_name, ": a second YAML document ('---'); a config is one document"));
+      }
+    }
+    return YAML::Load(text);
+  } catch (const YAML::DeepRecursion& e) {
+    return invalid(e.mark.line + 1, absl::StrCat("nested deeper than ", kMaxYamlDepth, " levels"));
+  } catch (const YAML::Exception& e) {
+    return invalid(e.mark.line + 1, e.msg);
+  }
+}
 
 std::string ConfigDir() {
   if (const char* dir = std::getenv("ORPOSE_CONFIG_DIR"); dir != nullptr && *dir != '\0') {
@@ -103,22 +275,14 @@ ConfigNode::ConfigNode(YAML::Node node, std::shared_ptr<const std::string> file,
       keys_read_(std::make_shared<std::set<std::string>>()) {}
 
 absl::StatusOr<ConfigNode> ConfigNode::LoadFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open the config file"));
-  std::stringstream text;
-  text << in.rdbuf();
-  return FromString(text.str(), path);
+  ORPOSE_ASSIGN_OR_RETURN(const std::string text,
+                          ReadRegularFile(path, kMaxConfigBytes, "config file"));
+  return FromString(text, path);
 }
 
 absl::StatusOr<ConfigNode> ConfigNode::FromString(const std::string& text,
                                                   const std::string& source_name) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(source_name, ":", e.mark.line + 1, ": invalid YAML: ", e.msg));
-  }
+  ORPOSE_ASSIGN_OR_RETURN(const YAML::Node root, LoadYamlDocument(text, source_name));
   return FromYaml(root, source_name, "");
 }
 
@@ -163,6 +327,18 @@ absl::Status ConfigNode::Error(absl::string_view key, absl::string_view message)
 }
 
 absl::Status ConfigNode::MissingKey(absl::string_view key) const {
+  // A misspelt key is the likelier mistake: name it first.
+  std::vector<std::string> unread;
+  for (const auto& entry : node_) {
+    const std::string present = entry.first.as<std::string>("");
+    if (keys_read_->count(present) == 0) unread.push_back(present);
+  }
+  const std::string near_miss = Closest(key, unread);
+  if (!near_miss.empty()) {
+    return Error(near_miss, absl::StrCat("unknown key '", near_miss, "' — did you mean '", key,
+                                         "'? (the required key '", KeyPath(key),
+                                         "' is missing)"));
+  }
   return Error("", absl::StrCat("missing required key '", KeyPath(key), "'"));
 }
 
@@ -312,11 +488,13 @@ absl::Status ConfigNode::CheckNoUnknownKeys() const {
   for (const auto& entry : node_) {
     const std::string key = entry.first.as<std::string>("");
     if (keys_read_->count(key) == 0) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(Where(entry.first.Mark()), ": ", KeyPath(key), ": unknown key '", key,
-                       "'", keys_read_->empty()
-                                ? std::string()
-                                : absl::StrCat("; known: ", absl::StrJoin(*keys_read_, ", "))));
+      const std::string near_miss =
+          Closest(key, std::vector<std::string>(keys_read_->begin(), keys_read_->end()));
+      return absl::InvalidArgumentError(absl::StrCat(
+          Where(entry.first.Mark()), ": ", KeyPath(key), ": unknown key '", key, "'",
+          near_miss.empty() ? std::string() : absl::StrCat(" — did you mean '", near_miss, "'?"),
+          keys_read_->empty() ? std::string()
+                              : absl::StrCat("; known: ", absl::StrJoin(*keys_read_, ", "))));
     }
   }
   return absl::OkStatus();
@@ -330,13 +508,9 @@ absl::Status ApplyOverride(absl::string_view assignment, YAML::Node* root) {
   }
   const std::string path(assignment.substr(0, equals));
   const std::string text(assignment.substr(equals + 1));
-  YAML::Node value;
-  try {
-    value = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    return absl::InvalidArgumentError(absl::StrCat("--set ", path, ": invalid value '", text,
-                                                   "': ", e.msg));
-  }
+  absl::StatusOr<YAML::Node> parsed = LoadYamlDocument(text, absl::StrCat("--set ", path));
+  if (!parsed.ok()) return parsed.status();
+  YAML::Node value = *parsed;
   value = (!value.IsDefined() || value.IsNull()) ? YAML::Node(text) : WithoutMarks(value);
 
   // Split "a.b[2].c" into steps: a mapping key or a sequence index.
@@ -409,12 +583,17 @@ absl::Status WriteTextFileAtomically(const std::string& path, const std::string&
   const std::string temporary = absl::StrCat(path, ".tmp-", ::getpid());
   {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) return absl::PermissionDeniedError(absl::StrCat(path, ": cannot write"));
+    if (!out) {
+      return absl::PermissionDeniedError(
+          absl::StrCat(path, ": cannot write ", temporary, ": ", std::strerror(errno)));
+    }
     out << text;
     out.flush();
     if (!out) {
+      const std::string reason = std::strerror(errno);
+      out.close();
       std::remove(temporary.c_str());
-      return absl::DataLossError(absl::StrCat(path, ": write failed"));
+      return absl::DataLossError(absl::StrCat(path, ": write failed: ", reason));
     }
   }
   if (std::rename(temporary.c_str(), path.c_str()) != 0) {

@@ -1,6 +1,7 @@
 #ifndef ORPOSE_IO_CONFIG_H_
 #define ORPOSE_IO_CONFIG_H_
 
+#include <cstddef>
 #include <memory>
 #include <set>
 #include <string>
@@ -12,6 +13,21 @@
 #include "yaml-cpp/yaml.h"
 
 namespace orpose {
+
+// Bounds on what a config reader accepts (docs/reliability.md).
+inline constexpr std::size_t kMaxConfigBytes = std::size_t{16} << 20;  // 16 MiB
+inline constexpr int kMaxYamlDepth = 64;                               // nesting levels
+
+// The whole of a regular file of at most `max_bytes`; anything else (missing, a directory, a
+// device, too long a name, too large) is an error naming the file and `what` it was to be.
+absl::StatusOr<std::string> ReadRegularFile(const std::string& path, std::size_t max_bytes,
+                                            absl::string_view what);
+
+// Parses one YAML document strictly: a second document, a repeated key in a mapping, an alias
+// (*name) or nesting deeper than kMaxYamlDepth is an InvalidArgument error
+// "<source_name>:<line>: invalid YAML: ...". No alias means no expansion: linear time and memory.
+absl::StatusOr<YAML::Node> LoadYamlDocument(const std::string& text,
+                                            const std::string& source_name);
 
 // The project's configs/ directory: $ORPOSE_CONFIG_DIR when set, else the source tree's.
 std::string ConfigDir();
@@ -86,7 +102,8 @@ class ConfigNode {
 // mappings must exist up to the last key, which may be new (strictness catches a typo).
 absl::Status ApplyOverride(absl::string_view assignment, YAML::Node* root);
 
-// Writes YAML text to `path` through a temporary file and a rename.
+// Writes `text` (any bytes) to `path` through a temporary file and a rename: the file is
+// complete or absent; on failure the temporary is removed.
 absl::Status WriteTextFileAtomically(const std::string& path, const std::string& text);
 
 }  // namespace orpose

@@ -16,6 +16,7 @@
 #include "absl/strings/string_view.h"
 #include "core/status_macros.h"
 #include "io/hdf5_util.h"
+#include "io/skeleton_io.h"
 
 namespace orpose {
 namespace {
@@ -46,6 +47,11 @@ constexpr char kDistortionCoefficients[] = "/cameras/distortion_coefficients";
 
 // |‖d‖ − 1| allowed for an IMU direction (float32 round-off of a unit vector is ~1e-7).
 constexpr double kUnitTolerance = 1e-4;
+// Bounds on values no real recording has (a flipped exponent bit gives 1e19): refused on read.
+constexpr double kMaxCoordinateMm = 1e6;    // ground truth, per axis (1 km)
+constexpr double kMaxBoneLengthMm = 1e4;    // bone-length template (10 m)
+constexpr double kMaxAffineEntry = 1e6;     // crop affine entries
+constexpr double kMaxHeatmapValue = 1e6;    // |heatmap value|
 // Rows per chunk of the small per-frame datasets.
 constexpr hsize_t kRowsPerChunk = 256;
 constexpr unsigned kDeflateLevel = 4;
@@ -316,10 +322,10 @@ absl::Status ValidateHeader(const DatasetHeader& header, const std::string& path
                                   "] (one length per bone, J − 1), found [", lengths.size(), "]"));
     }
     for (size_t i = 0; i < lengths.size(); ++i) {
-      if (!std::isfinite(lengths[i]) || lengths[i] <= 0.0) {
-        return Invalid(
-            path, kBoneTemplate,
-            absl::StrCat("bone ", i, ": expected a positive length, found ", lengths[i]));
+      if (!std::isfinite(lengths[i]) || lengths[i] <= 0.0 || lengths[i] > kMaxBoneLengthMm) {
+        return Invalid(path, kBoneTemplate,
+                       absl::StrCat("bone ", i, ": expected a length in (0, ", kMaxBoneLengthMm,
+                                    "] mm, found ", lengths[i]));
       }
     }
   }
@@ -338,23 +344,25 @@ absl::Status ValidateFrameValues(const DatasetHeader& header, const Frame& frame
     const HeatmapStack& heatmaps = frame.heatmaps;
     const std::vector<float>& values = heatmaps.values();
     for (size_t i = 0; i < values.size(); ++i) {
-      if (!std::isfinite(values[i])) {
+      if (!(std::abs(values[i]) <= kMaxHeatmapValue)) {
         const size_t plane = static_cast<size_t>(heatmaps.height()) * heatmaps.width();
         const size_t map = i / plane, pixel = i % plane;
         return Invalid(
             path, FrameField(kHeatmaps, row),
             absl::StrCat("view ", map / heatmaps.joints(), ", joint ", map % heatmaps.joints(),
                          ", pixel (x ", pixel % heatmaps.width(), ", y ", pixel / heatmaps.width(),
-                         "): expected a finite value, found ", values[i]));
+                         "): expected a finite value of magnitude <= ", kMaxHeatmapValue,
+                         ", found ", values[i]));
       }
     }
     for (int v = 0; v < heatmaps.views(); ++v) {
       const Affine2d& affine = heatmaps.heatmap_from_image(v);
       const double det = affine(0, 0) * affine(1, 1) - affine(0, 1) * affine(1, 0);
-      if (!affine.allFinite() || !(std::abs(det) > 1e-12)) {
+      if (!(affine.cwiseAbs().maxCoeff() <= kMaxAffineEntry) || !(std::abs(det) > 1e-12)) {
         return Invalid(
             path, FrameField(kAffines, row),
-            absl::StrCat("view ", v, ": expected a finite invertible 2×3 affine, found [[",
+            absl::StrCat("view ", v, ": expected an invertible 2×3 affine with entries within ±",
+                         kMaxAffineEntry, ", found [[",
                          affine(0, 0), ",", affine(0, 1), ",", affine(0, 2), "],[", affine(1, 0),
                          ",", affine(1, 1), ",", affine(1, 2), "]]"));
       }
@@ -376,12 +384,14 @@ absl::Status ValidateFrameValues(const DatasetHeader& header, const Frame& frame
                                   "), found norm ", d.norm()));
     }
   }
-  if (frame.ground_truth.has_value() && !frame.ground_truth->allFinite()) {
+  if (frame.ground_truth.has_value()) {
     for (int j = 0; j < frame.ground_truth->cols(); ++j) {
-      if (!frame.ground_truth->col(j).allFinite()) {
+      const Eigen::Vector3d p = frame.ground_truth->col(j);
+      if (!(p.cwiseAbs().maxCoeff() <= kMaxCoordinateMm)) {
         return Invalid(path, FrameField(kGroundTruth, row),
                        absl::StrCat("joint ", j, " '", header.joint_names[j],
-                                    "': expected finite coordinates"));
+                                    "': expected finite coordinates within ±", kMaxCoordinateMm,
+                                    " mm, found (", p.x(), ", ", p.y(), ", ", p.z(), ")"));
       }
     }
   }
@@ -702,6 +712,7 @@ class Hdf5DatasetWriter : public DatasetWriter {
   ~Hdf5DatasetWriter() override {
     if (closed_) return;
     ScopedHdf5Silence silence;
+    hdf5::AbandonFile(file_.get());  // the file is deleted: its closes must not fail
     CloseHandles();
     std::remove(temp_path_.c_str());
   }
@@ -1017,6 +1028,17 @@ absl::Status CheckHeaderMatchesSkeleton(const DatasetHeader& header, const Skele
                                 header.bone_length_template_mm->size()));
   }
   return absl::OkStatus();
+}
+
+absl::StatusOr<Skeleton> LoadDatasetSkeleton(const DatasetHeader& header,
+                                             const std::string& path) {
+  absl::StatusOr<Skeleton> skeleton = LoadSkeletonPreset(header.skeleton_name);
+  if (!skeleton.ok()) {
+    return hdf5::FieldError(skeleton.status().code(), path, "/skeleton (attribute name)",
+                            skeleton.status().message());
+  }
+  ORPOSE_RETURN_IF_ERROR(CheckHeaderMatchesSkeleton(header, *skeleton, path));
+  return skeleton;
 }
 
 }  // namespace orpose

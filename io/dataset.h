@@ -44,6 +44,10 @@ class DatasetReader {
   virtual absl::StatusOr<Frame> ReadFrameMetadata(int64_t index);
 };
 
+// The skeleton preset a dataset names (/skeleton attribute name), checked against the header
+// with CheckHeaderMatchesSkeleton; an unknown preset is an error naming the dataset `path`.
+absl::StatusOr<Skeleton> LoadDatasetSkeleton(const DatasetHeader& header, const std::string& path);
+
 // Checks that a dataset was made for `skeleton`: same preset name, same joint names in the
 // same order, IMU limb names "parent-child" in the skeleton's IMU limb order, and a bone
 // length template (when present) with one length per bone. `path` is used in messages.

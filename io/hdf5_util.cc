@@ -1,5 +1,8 @@
 #include "io/hdf5_util.h"
 
+#include <sys/mman.h>
+#include <unistd.h>
+
 #include "core/status_macros.h"
 
 namespace orpose {
@@ -22,6 +25,22 @@ absl::StatusOr<Handle> VariableStringType() {
 }
 
 }  // namespace
+
+bool AbandonFile(hid_t file) {
+  if (file < 0) return false;
+  void* handle = nullptr;
+  if (H5Fget_vfd_handle(file, H5P_DEFAULT, &handle) < 0 || handle == nullptr) {
+    H5Eclear2(H5E_DEFAULT);
+    return false;
+  }
+  const int descriptor = *static_cast<int*>(handle);
+  // An anonymous in-memory file, not /dev/null: the driver truncates the file when it closes.
+  const int scratch = ::memfd_create("orpose-abandoned-hdf5", MFD_CLOEXEC);
+  if (scratch < 0) return false;
+  const bool redirected = ::dup2(scratch, descriptor) >= 0;
+  ::close(scratch);
+  return redirected;
+}
 
 std::string TakeHdf5Error() {
   std::string message;

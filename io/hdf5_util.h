@@ -71,6 +71,13 @@ class ScopedHdf5Silence {
   void* data_ = nullptr;
 };
 
+// Gives up a file being written that is to be deleted (a write failed, e.g. on a full disk):
+// its descriptor is pointed at an anonymous in-memory file so that the flushes and the
+// truncation of the closes that follow cannot fail. A close that fails leaves the file in HDF5's list of open files, and the library's
+// exit handler then crashes on it (SIGSEGV, "infinite loop closing library"). Returns false
+// when the file's descriptor cannot be had (not the sec2 driver).
+bool AbandonFile(hid_t file);
+
 // The innermost message of the thread's HDF5 error stack (the most specific), then clears it.
 std::string TakeHdf5Error();
 

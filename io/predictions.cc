@@ -15,6 +15,7 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/string_view.h"
 #include "core/status_macros.h"
+#include "io/config.h"
 #include "io/hdf5_util.h"
 
 namespace orpose {
@@ -327,25 +328,26 @@ absl::Status PredictionsWriter::SetGroundTruth(int64_t row, const Eigen::Matrix3
 absl::Status PredictionsWriter::Close() {
   if (closed_) return absl::FailedPreconditionError(absl::StrCat(path_, ": writer closed"));
   ScopedHdf5Silence silence;
-  const std::string temp_path = absl::StrCat(path_, ".tmp-", getpid());
-  absl::Status status;
+  // The file is built in memory (the core driver without a backing store) and its image
+  // written out by WriteTextFileAtomically: HDF5 itself never meets a full disk, whose failed
+  // close would leave it a file it crashes on at exit.
+  std::string image;
   {
-    Handle file(H5Fcreate(temp_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
-    if (!file.valid()) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(path_, ": cannot create ", temp_path, " (", TakeHdf5Error(), ")"));
+    Handle access(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+    if (!access.valid() || H5Pset_fapl_core(access.get(), 1 << 20, /*backing_store=*/0) < 0) {
+      return Hdf5Failure(path_, "/", "setting up the in-memory file");
     }
-    status = WriteFile(predictions_, file.get(), path_);
-    if (file.Reset() < 0 && status.ok()) status = Hdf5Failure(path_, temp_path, "closing");
+    Handle file(H5Fcreate(path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.get()), H5Fclose);
+    if (!file.valid()) return Hdf5Failure(path_, "/", "creating the in-memory file");
+    ORPOSE_RETURN_IF_ERROR(WriteFile(predictions_, file.get(), path_));
+    const ssize_t size = H5Fget_file_image(file.get(), nullptr, 0);
+    if (size > 0) image.resize(static_cast<std::size_t>(size));
+    if (size <= 0 || H5Fget_file_image(file.get(), image.data(), image.size()) != size) {
+      return Hdf5Failure(path_, "/", "taking the file image");
+    }
+    if (file.Reset() < 0) return Hdf5Failure(path_, "/", "closing the in-memory file");
   }
-  if (status.ok() && std::rename(temp_path.c_str(), path_.c_str()) != 0) {
-    status = absl::InvalidArgumentError(
-        absl::StrCat(path_, ": cannot rename ", temp_path, " to it: ", std::strerror(errno)));
-  }
-  if (!status.ok()) {
-    std::remove(temp_path.c_str());
-    return status;
-  }
+  ORPOSE_RETURN_IF_ERROR(WriteTextFileAtomically(path_, image));
   closed_ = true;
   return absl::OkStatus();
 }

@@ -12,19 +12,20 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "core/status_macros.h"
+#include "io/config.h"
 
 namespace orpose::sim {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
+// Bounds on a motion file: its size, a BVH hierarchy's depth (parsed recursively) and size.
+constexpr std::size_t kMaxMotionFileBytes = std::size_t{1} << 30;  // 1 GiB
+constexpr int kMaxBvhDepth = 256;
+constexpr int kMaxBvhJoints = 4096;
+
 absl::StatusOr<std::string> ReadWholeFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open the motion file"));
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) return absl::DataLossError(absl::StrCat(path, ": read error"));
-  return text.str();
+  return ReadRegularFile(path, kMaxMotionFileBytes, "motion file");
 }
 
 std::string Stem(const std::string& path) {
@@ -81,7 +82,7 @@ class BvhHierarchyParser {
   absl::Status Parse(std::vector<BvhNode>* nodes, size_t* next_token, int* num_channels) {
     ORPOSE_RETURN_IF_ERROR(Expect("HIERARCHY"));
     ORPOSE_RETURN_IF_ERROR(Expect("ROOT"));
-    ORPOSE_RETURN_IF_ERROR(ParseJoint(-1, nodes));
+    ORPOSE_RETURN_IF_ERROR(ParseJoint(-1, 0, nodes));
     *next_token = pos_;
     *num_channels = channels_;
     return absl::OkStatus();
@@ -121,8 +122,12 @@ class BvhHierarchyParser {
     return offset;
   }
 
-  absl::Status ParseJoint(int parent, std::vector<BvhNode>* nodes) {
+  absl::Status ParseJoint(int parent, int depth, std::vector<BvhNode>* nodes) {
     if (pos_ >= tokens_.size()) return Error("expected a joint name, found end of file");
+    if (depth >= kMaxBvhDepth || static_cast<int>(nodes->size()) >= kMaxBvhJoints) {
+      return Error(absl::StrCat("the hierarchy has more than ", kMaxBvhDepth,
+                                " levels or ", kMaxBvhJoints, " joints"));
+    }
     BvhNode node;
     node.name = tokens_[pos_++].text;
     node.parent = parent;
@@ -169,7 +174,7 @@ class BvhHierarchyParser {
       const std::string word = Peek();
       if (word == "JOINT") {
         ++pos_;
-        ORPOSE_RETURN_IF_ERROR(ParseJoint(index, nodes));
+        ORPOSE_RETURN_IF_ERROR(ParseJoint(index, depth + 1, nodes));
       } else if (word == "End") {
         ++pos_;
         ORPOSE_RETURN_IF_ERROR(Expect("Site"));

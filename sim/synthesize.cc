@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <map>
@@ -566,6 +567,11 @@ void PrintImuReport(const SynthesisSummary& summary, std::ostream& out) {
 
 absl::Status Synthesize(const std::string& config_path, const std::vector<std::string>& overrides,
                         const std::string& out_path, std::ostream& report) {
+  std::error_code error;
+  if (!out_path.empty() && std::filesystem::equivalent(out_path, config_path, error)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        out_path, ": --out would replace the simulation config ", config_path));
+  }
   ORPOSE_ASSIGN_OR_RETURN(std::unique_ptr<Simulation> simulation,
                           Simulation::Load(config_path, overrides));
   ORPOSE_ASSIGN_OR_RETURN(const SynthesisSummary summary, simulation->Run(out_path));

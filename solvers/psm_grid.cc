@@ -430,9 +430,10 @@ int Stencil::Radius() const {
 }
 
 Stencil MakeLimbStencil(double spacing_mm, double length_mm, double tolerance_mm, Domain domain,
-                        LimbPotentialFn potential, const void* context) {
+                        LimbPotentialFn potential, const void* context, int max_radius) {
   Stencil stencil;
-  const int r = static_cast<int>(std::ceil((length_mm + tolerance_mm) / spacing_mm));
+  const double reach = std::ceil((length_mm + tolerance_mm) / spacing_mm);
+  const int r = static_cast<int>(std::min<double>(reach, std::max(max_radius, 0)));
   for (int dz = -r; dz <= r; ++dz) {
     for (int dy = -r; dy <= r; ++dy) {
       for (int dx = -r; dx <= r; ++dx) {

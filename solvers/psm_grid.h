@@ -19,6 +19,7 @@
 //
 // Ties are broken towards the lowest state index (linear bin index (z·n + y)·n + x).
 
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -43,9 +44,12 @@ using LimbPotentialFn = double (*)(const Eigen::Vector3d& offset_mm, const void*
 
 // Every offset d with |spacing·‖d‖ − length| <= tolerance (the hard limb-length potential),
 // valued by `potential` (null: 0 in kLog, 1 in kSignedProduct); in kLog offsets valued −inf
-// are left out.
+// are left out. Only offsets with every |component| <= max_radius are listed (n − 1 on an
+// n³ grid: no longer offset joins two bins), which bounds the stencil to (2n − 1)³ entries
+// whatever the spacing.
 Stencil MakeLimbStencil(double spacing_mm, double length_mm, double tolerance_mm, Domain domain,
-                        LimbPotentialFn potential, const void* context);
+                        LimbPotentialFn potential, const void* context,
+                        int max_radius = std::numeric_limits<int>::max());
 
 // A tree over joints 0..J−1: parents[0] == −1, parents[j] < j is not required, but the tree
 // must be connected and rooted at joint 0.

@@ -73,7 +73,9 @@ double MeanHeatmapValue(const std::vector<Camera>& cameras, const HeatmapStack& 
 absl::StatusOr<PsmOptions> ReadPsmOptions(const ConfigNode& node, bool with_orientation) {
   PsmOptions options;
   ORPOSE_RETURN_IF_ERROR(node.GetInRange("grid_size_mm", 1.0, 1.0e5, &options.grid_size_mm));
-  ORPOSE_RETURN_IF_ERROR(node.GetInRange("bins", 2, 64, &options.bins));
+  // The first level costs at most (J − 1) · n³ · (2n − 1)³ stencil steps (a stencil holds
+  // at most the (2n − 1)³ offsets inside the grid): n <= 32 bounds it.
+  ORPOSE_RETURN_IF_ERROR(node.GetInRange("bins", 2, kMaxPsmBins, &options.bins));
   ORPOSE_RETURN_IF_ERROR(
       node.GetInRange("limb_tolerance_mm", 0.0, 1.0e4, &options.limb_tolerance_mm));
   ORPOSE_RETURN_IF_ERROR(node.GetInRange("recursive_levels", 0, 30, &options.recursive_levels));
@@ -365,7 +367,8 @@ absl::StatusOr<SolveResult> PsmSolver::Solve(const PoseProblem& problem) {
     contexts[j] = {&options_, imu_of_joint[j]};
     const bool oriented = !IsMissing(imu_of_joint[j]);
     stencils[j] = psm::MakeLimbStencil(spacing, bone_lengths[bone_of_joint[j]], tolerance, domain,
-                                       oriented ? &StencilPotential : nullptr, &contexts[j]);
+                                       oriented ? &StencilPotential : nullptr, &contexts[j],
+                                       /*max_radius=*/n - 1);
   }
   auto first = psm::SolveGridTree(n, skeleton.parents, impl_->unary, stencils, domain, true,
                                   impl_->workspace.get());

@@ -43,10 +43,13 @@ enum class PsmRoot { kTriangulate, kGroundTruth };
 enum class PsmLimbLengths { kTemplate, kGroundTruth };
 enum class OrientationPotential { kNone, kClampedCosine, kVonMises, kReference };
 
+// The largest accepted `bins` (time and memory bounds in docs/reliability.md).
+inline constexpr int kMaxPsmBins = 32;
+
 // Options of `psm` / `orpsm` (YAML keys in parentheses).
 struct PsmOptions {
   double grid_size_mm = 2000.0;      // (grid_size_mm) edge of the first-level cube, mm
-  int bins = 16;                     // (bins) N, bins per axis of the first level
+  int bins = 16;                     // (bins) N, bins per axis of the first level, 2..32
   double limb_tolerance_mm = 150.0;  // (limb_tolerance_mm) ε of the limb-length potential, mm
   int recursive_levels = 10;         // (recursive_levels) refinement levels after the first
   int recursive_bins = 2;            // (recursive_bins) R, candidates per axis per level

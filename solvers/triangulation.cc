@@ -37,9 +37,11 @@ absl::StatusOr<std::vector<NormalizedObservation>> Normalize(
           "triangulation: view %d: expected a finite weight >= 0, found %g", o.view, o.weight));
     }
     if (!(o.weight > 0.0)) continue;
-    ORPOSE_ASSIGN_OR_RETURN(const Eigen::Vector2d normalized,
-                            cameras[o.view].TryUndistortPixel(o.pixel));
-    result.push_back(NormalizedObservation{o.view, o.pixel, normalized, o.weight});
+    // A pixel the lens model cannot undistort (a wild camera, a pixel far outside its image)
+    // drops that view only, as a view that does not see the point.
+    const absl::StatusOr<Eigen::Vector2d> normalized = cameras[o.view].TryUndistortPixel(o.pixel);
+    if (!normalized.ok()) continue;
+    result.push_back(NormalizedObservation{o.view, o.pixel, *normalized, o.weight});
   }
   return result;
 }

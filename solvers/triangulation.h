@@ -20,7 +20,8 @@ struct Observation2D {
 // Weighted linear (DLT) triangulation: each observation's pixel is undistorted through the
 // camera model and contributes its two rows of x × (P X) = 0, scaled by its weight, to a
 // homogeneous least-squares system (world coordinates conditioned by the camera centres'
-// centroid and spread) solved as the smallest eigenvector of AᵀA. Fails when fewer than two
+// centroid and spread) solved as the smallest eigenvector of AᵀA. An observation whose pixel
+// cannot be undistorted is left out (that view only). Fails when fewer than two usable
 // observations have positive weight, the rays are parallel, or the point lands behind a
 // camera used.
 absl::StatusOr<Eigen::Vector3d> TriangulateDlt(const std::vector<Camera>& cameras,
