@@ -13,6 +13,27 @@ if(CCACHE_PROGRAM)
 endif()
 add_compile_options(-Wall -Wextra -Wno-sign-compare -Wno-unused-parameter)
 
+# scripts/test.sh --sanitize: AddressSanitizer + UndefinedBehaviorSanitizer over everything.
+# Debian's libceres.a allocates Eigen objects with plain malloc, so Eigen must not expect its
+# own aligned allocations either (EIGEN_MALLOC_ALREADY_ALIGNED: glibc's malloc aligns to 16).
+option(ORPOSE_SANITIZE "build with -fsanitize=address,undefined" OFF)
+if(ORPOSE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
+# scripts/fuzz.sh: libFuzzer targets in tests/fuzz/ (clang only), everything instrumented.
+option(ORPOSE_FUZZ "build the libFuzzer targets (needs clang)" OFF)
+if(ORPOSE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "ORPOSE_FUZZ needs clang (CXX=clang++); found ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
+
 find_package(Ceres 2.1 REQUIRED)
 if(Ceres_VERSION VERSION_LESS 2.1 OR NOT Ceres_VERSION VERSION_LESS 2.3)
   message(FATAL_ERROR "orpose needs Ceres 2.1 <= version < 2.3; found ${Ceres_VERSION}")
@@ -43,3 +64,6 @@ add_subdirectory(examples)
 enable_testing()
 add_subdirectory(tests)
 add_subdirectory(benchmarks)
+if(ORPOSE_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()

@@ -8,6 +8,7 @@
 
 #include "absl/strings/match.h"
 #include "examples/commands.h"
+#include "io/config.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
 
@@ -104,6 +105,7 @@ const Command* FindCommand(const std::string& name) {
 int main(int argc, char** argv) {
   using orpose::kExitBadInput;
   google::InitGoogleLogging(argv[0]);
+  orpose::InstallTemporaryCleanup();  // a kill leaves no temporary file behind
   FLAGS_logtostderr = true;
   if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0 ||
       std::strcmp(argv[1], "help") == 0) {

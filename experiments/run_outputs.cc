@@ -338,6 +338,13 @@ absl::Status WriteRunOutputs(const ExperimentRequest& request, const ExperimentC
     return absl::PermissionDeniedError(absl::StrCat(config.output_dir, ": cannot create ",
                                                     staged.string(), ": ", error.message()));
   }
+  std::vector<std::string> temporaries;  // removed if a signal ends the process meanwhile
+  for (const char* output : kOutputNames) {
+    temporaries.push_back((staged / output).string());
+    temporaries.push_back(absl::StrCat((staged / output).string(), ".tmp-", ::getpid()));
+  }
+  temporaries.push_back(staged.string());
+  const ScopedTemporaryPaths cleanup(std::move(temporaries));
   absl::Status status = WriteOutputFiles(staged, request, config, skeleton, outputs, result,
                                          frames_in_file);
   if (status.ok()) status = ReplaceDirectory(staged, target);

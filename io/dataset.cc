@@ -15,6 +15,7 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/string_view.h"
 #include "core/status_macros.h"
+#include "io/config.h"
 #include "io/hdf5_util.h"
 #include "io/skeleton_io.h"
 
@@ -723,6 +724,7 @@ class Hdf5DatasetWriter : public DatasetWriter {
   Hdf5DatasetWriter(std::string path, const DatasetHeader& header)
       : path_(std::move(path)),
         temp_path_(absl::StrCat(path_, ".tmp-", getpid())),
+        cleanup_({temp_path_}),
         header_(header) {}
   absl::Status WriteHeader();
   absl::Status CreateFrameDatasets();
@@ -736,6 +738,7 @@ class Hdf5DatasetWriter : public DatasetWriter {
   }
 
   std::string path_, temp_path_;
+  ScopedTemporaryPaths cleanup_;  // temp_path_ is removed if a signal ends the process
   DatasetHeader header_;
   Handle file_;
   Handle heatmaps_, affines_, imu_, ground_truth_;

@@ -1,6 +1,16 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds in build/ and runs every test.
+#   scripts/test.sh --sanitize [ctest args]: the same in build-sanitize/ with ASan + UBSan
+#   (docs/reliability.md).
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+if [ "${1:-}" = "--sanitize" ]; then
+  shift
+  BUILD_DIR="${SANITIZE_BUILD_DIR:-$ORPOSE_ROOT/build-sanitize}"
+  cmake -S "$ORPOSE_ROOT" -B "$BUILD_DIR" -DORPOSE_SANITIZE=ON >/dev/null
+  # Leak checking is off: HDF5, glog and gflags keep process-lifetime allocations.
+  export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=0:strict_string_checks=1}"
+  export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
+fi
 orpose_install_dependencies
 orpose_build
 cd "$BUILD_DIR"

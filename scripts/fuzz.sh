@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets of tests/fuzz/ with clang (ASan + UBSan) in build-fuzz/ and runs
+# each for FUZZ_SECONDS (default 600) on a corpus seeded from configs/ and tests/fuzz/seeds/.
+#   scripts/fuzz.sh [target...]      targets: config dataset bvh table (default: all)
+# Findings (crash-*, leak-*, timeout-*, oom-*) land in build-fuzz/fuzz/findings/<target>/.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+BUILD="${FUZZ_BUILD_DIR:-$ROOT/build-fuzz}"
+SECONDS_PER_TARGET="${FUZZ_SECONDS:-600}"
+TARGETS=("$@")
+[ ${#TARGETS[@]} -eq 0 ] && TARGETS=(config dataset bvh table)
+
+CC=clang CXX=clang++ cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DORPOSE_FUZZ=ON \
+  >/dev/null
+cmake --build "$BUILD" -j"${JOBS:-2}" --target "${TARGETS[@]/%/_fuzzer}"
+
+for target in "${TARGETS[@]}"; do
+  corpus="$BUILD/fuzz/corpus/$target"
+  findings="$BUILD/fuzz/findings/$target"
+  mkdir -p "$corpus" "$findings"
+  case "$target" in
+    config) find "$ROOT/configs" -name '*.yaml' -exec cp {} "$corpus/" \; ;;
+    dataset) cp "$ROOT"/tests/fuzz/seeds/*.h5 "$corpus/" 2>/dev/null || true ;;
+    bvh) cp "$ROOT"/tests/fuzz/seeds/*.bvh "$corpus/" 2>/dev/null || true ;;
+    table) cp "$ROOT"/tests/fuzz/seeds/*.txt "$corpus/" 2>/dev/null || true ;;
+  esac
+  max_len=65536
+  [ "$target" = dataset ] && max_len=262144
+  echo "== $target: ${SECONDS_PER_TARGET} s" >&2
+  ASAN_OPTIONS="detect_leaks=0:${ASAN_OPTIONS:-}" \
+    "$BUILD/fuzz/${target}_fuzzer" "$corpus" -max_total_time="$SECONDS_PER_TARGET" \
+    -max_len="$max_len" -rss_limit_mb=2048 -timeout=10 -artifact_prefix="$findings/" \
+    -print_final_stats=1 2>&1 | grep -E "^(#[0-9]+.*DONE|stat::number_of_executed_units|stat::peak_rss_mb|==.*ERROR|SUMMARY)" || true
+  echo "findings: $(ls "$findings" | wc -l) in $findings" >&2
+done
