@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets of tests/fuzz/ with clang (ASan + UBSan) in build-fuzz/ and runs
-# each for FUZZ_SECONDS (default 600) on a corpus seeded from configs/ and tests/fuzz/seeds/.
+# each for FUZZ_SECONDS (default 600) on a corpus seeded from configs/, tests/fuzz/seeds/ and
+# (dataset) a tiny dataset made by build/bin/orpose when it exists.
 #   scripts/fuzz.sh [target...]      targets: config dataset bvh table (default: all)
 # Findings (crash-*, leak-*, timeout-*, oom-*) land in build-fuzz/fuzz/findings/<target>/.
 set -euo pipefail
@@ -20,7 +21,12 @@ for target in "${TARGETS[@]}"; do
   mkdir -p "$corpus" "$findings"
   case "$target" in
     config) find "$ROOT/configs" -name '*.yaml' -exec cp {} "$corpus/" \; ;;
-    dataset) cp "$ROOT"/tests/fuzz/seeds/*.h5 "$corpus/" 2>/dev/null || true ;;
+    dataset)  # a tiny dataset (2 views, 8×8 heatmaps, 4 frames) from the normal build's CLI
+      if [ -x "$ROOT/build/bin/orpose" ] && [ ! -e "$corpus/tiny.h5" ]; then
+        "$ROOT/build/bin/orpose" synth --config "$ROOT/configs/sim/builtin.yaml" \
+          --out "$corpus/tiny.h5" --set 'crop={heatmap_size: 8}' --set motion.subsample=60 \
+          --set 'rig.cameras=[cam1, cam3]' >/dev/null
+      fi ;;
     bvh) cp "$ROOT"/tests/fuzz/seeds/*.bvh "$corpus/" 2>/dev/null || true ;;
     table) cp "$ROOT"/tests/fuzz/seeds/*.txt "$corpus/" 2>/dev/null || true ;;
   esac

@@ -74,9 +74,11 @@ TEST(TriangulationTest, AViewThatCannotBeUndistortedIsDroppedNotFatal) {
   const Eigen::Vector3d point(100.0, -50.0, 1000.0);
   std::vector<Observation2D> observations;
   for (int v = 0; v < 4; ++v) observations.push_back({v, *cameras[v].Project(point), 1.0});
-  // A wild lens on view 2 (as a corrupt file would give): its pixel cannot be undistorted.
+  // The reproducer: cx = 1e12 on one camera (Validate refuses it on read; here it
+  // reaches the triangulation directly). Its pixel cannot be undistorted.
   cameras[2].distortion = Distortion::kOpenCv;
-  cameras[2].k1 = 1e8;
+  cameras[2].k1 = -0.05;
+  cameras[2].cx = 1e12;
   ASSERT_FALSE(cameras[2].TryUndistortPixel(observations[2].pixel).ok());
   const absl::StatusOr<Eigen::Vector3d> dlt = TriangulateDlt(cameras, observations);
   ASSERT_TRUE(dlt.ok()) << dlt.status();
