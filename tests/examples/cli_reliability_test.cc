@@ -18,7 +18,7 @@
 #include "gtest/gtest.h"
 #include "io/dataset.h"
 #include "io/skeleton_io.h"
-#include "tests/testing/scene.h"
+#include "tests/testing/cli.h"
 
 namespace orpose {
 namespace {
@@ -27,34 +27,10 @@ using ::testing::HasSubstr;
 using ::testing::Not;
 namespace fs = std::filesystem;
 
-struct CommandResult {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr
-};
-
-CommandResult RunCli(const std::string& arguments) {
-  const std::string command = std::string(ORPOSE_CLI_PATH) + " " + arguments + " 2>&1";
-  CommandResult result;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return result;
-  char buffer[4096];
-  while (fgets(buffer, sizeof(buffer), pipe) != nullptr) result.output += buffer;
-  const int status = pclose(pipe);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  return result;
-}
-
-void WriteFile(const fs::path& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text;
-}
-
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+using testing::CommandResult;
+using testing::ReadFile;
+using testing::RunCli;
+using testing::WriteFile;
 
 class CliReliabilityTest : public ::testing::Test {
  protected:
@@ -62,38 +38,8 @@ class CliReliabilityTest : public ::testing::Test {
     dir_ = new fs::path(fs::temp_directory_path() /
                         ("orpose_cli_reliability_test_" + std::to_string(::getpid())));
     fs::create_directories(*dir_);
-    absl::StatusOr<Skeleton> skeleton = LoadSkeletonPreset("totalcapture16");
-    ASSERT_TRUE(skeleton.ok()) << skeleton.status();
-    DatasetHeader header;
-    header.skeleton_name = skeleton->name;
-    header.joint_names = skeleton->joint_names;
-    for (const Bone& limb : skeleton->imu_limbs) {
-      header.imu_limb_names.push_back(skeleton->joint_names[limb.parent] + "-" +
-                                      skeleton->joint_names[limb.child]);
-    }
-    header.cameras = testing::RingCameras(4);
-    header.heatmap_height = header.heatmap_width = 64;
-    header.has_ground_truth = true;
-    std::vector<Eigen::Matrix3Xd> poses;
-    for (int f = 0; f < 3; ++f) {
-      poses.push_back(testing::StandingPose(*skeleton, Eigen::Vector3d(100.0 * f, 0, 950), 0.3 * f));
-    }
-    absl::StatusOr<std::vector<double>> lengths = MeanBoneLengths(*skeleton, poses);
-    ASSERT_TRUE(lengths.ok());
-    header.bone_length_template_mm = *lengths;
-    absl::StatusOr<std::unique_ptr<DatasetWriter>> writer =
-        DatasetWriter::Create(Data().string(), header);
-    ASSERT_TRUE(writer.ok()) << writer.status();
-    for (int f = 0; f < 3; ++f) {
-      Frame frame = testing::RenderFrame(*skeleton, header.cameras, poses[f]);
-      frame.index = f;
-      frame.info.sequence = "scene";
-      frame.info.subject = "s1";
-      frame.info.action = "stand";
-      frame.info.frame_in_sequence = f;
-      ASSERT_TRUE((*writer)->Append(frame).ok());
-    }
-    ASSERT_TRUE((*writer)->Close().ok());
+    const absl::Status scene = testing::WriteSceneDataset(Data().string(), 3);
+    ASSERT_TRUE(scene.ok()) << scene;
     WriteFile(Config(), "dataset: " + Data().string() +
                             "\nbone_lengths: dataset\nfusion: {type: none}\n"
                             "pipeline:\n  - {type: triangulate}\n");

@@ -1,0 +1,74 @@
+#include "tests/testing/cli.h"
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <vector>
+
+#include "core/skeleton.h"
+#include "core/status_macros.h"
+#include "io/dataset.h"
+#include "io/skeleton_io.h"
+#include "tests/testing/scene.h"
+
+namespace orpose::testing {
+
+CommandResult RunCli(const std::string& arguments) {
+  const std::string command = std::string(ORPOSE_CLI_PATH) + " " + arguments + " 2>&1";
+  CommandResult result;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return result;
+  char buffer[4096];
+  while (fgets(buffer, sizeof(buffer), pipe) != nullptr) result.output += buffer;
+  const int status = pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return result;
+}
+
+void WriteFile(const std::string& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+absl::Status WriteSceneDataset(const std::string& path, int frames) {
+  ORPOSE_ASSIGN_OR_RETURN(const Skeleton skeleton, LoadSkeletonPreset("totalcapture16"));
+  DatasetHeader header;
+  header.skeleton_name = skeleton.name;
+  header.joint_names = skeleton.joint_names;
+  for (const Bone& limb : skeleton.imu_limbs) {
+    header.imu_limb_names.push_back(skeleton.joint_names[limb.parent] + "-" +
+                                    skeleton.joint_names[limb.child]);
+  }
+  header.cameras = RingCameras(4);
+  header.heatmap_height = header.heatmap_width = 64;
+  header.has_ground_truth = true;
+  std::vector<Eigen::Matrix3Xd> poses;
+  for (int f = 0; f < frames; ++f) {
+    poses.push_back(StandingPose(skeleton, Eigen::Vector3d(100.0 * f, 0, 950), 0.3 * f));
+  }
+  ORPOSE_ASSIGN_OR_RETURN(header.bone_length_template_mm, MeanBoneLengths(skeleton, poses));
+  ORPOSE_ASSIGN_OR_RETURN(std::unique_ptr<DatasetWriter> writer,
+                          DatasetWriter::Create(path, header));
+  for (int f = 0; f < frames; ++f) {
+    Frame frame = RenderFrame(skeleton, header.cameras, poses[f]);
+    frame.index = f;
+    frame.info.sequence = "scene";
+    frame.info.subject = "s1";
+    frame.info.action = "stand";
+    frame.info.frame_in_sequence = f;
+    ORPOSE_RETURN_IF_ERROR(writer->Append(frame));
+  }
+  return writer->Close();
+}
+
+}  // namespace orpose::testing
