@@ -340,6 +340,9 @@ absl::Status PredictionsWriter::Close() {
     Handle file(H5Fcreate(path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.get()), H5Fclose);
     if (!file.valid()) return Hdf5Failure(path_, "/", "creating the in-memory file");
     ORPOSE_RETURN_IF_ERROR(WriteFile(predictions_, file.get(), path_));
+    if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) {
+      return Hdf5Failure(path_, "/", "flushing the in-memory file");
+    }
     const ssize_t size = H5Fget_file_image(file.get(), nullptr, 0);
     if (size > 0) image.resize(static_cast<std::size_t>(size));
     if (size <= 0 || H5Fget_file_image(file.get(), image.data(), image.size()) != size) {

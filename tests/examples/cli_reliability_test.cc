@@ -17,6 +17,7 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "io/dataset.h"
+#include "io/predictions.h"
 #include "io/skeleton_io.h"
 #include "tests/testing/cli.h"
 
@@ -172,6 +173,9 @@ TEST_F(CliReliabilityTest, ResultSetIsReplacedAsAWhole) {
   EXPECT_THAT(ReadFile(out / "config.resolved.yaml"), HasSubstr("count: 2"));
   EXPECT_THAT(ReadFile(out / "metrics.json"), HasSubstr("\"frames\": 2"));
   EXPECT_EQ(ReadFile(out / "notes.txt"), "mine\n");  // not an output: kept
+  const absl::StatusOr<Predictions> predictions = ReadPredictionsFile(out / "predictions.h5");
+  ASSERT_TRUE(predictions.ok()) << predictions.status();
+  EXPECT_EQ(predictions->num_frames(), 2);
   for (const auto& entry : fs::directory_iterator(*dir_)) {
     EXPECT_THAT(entry.path().filename().string(), Not(HasSubstr(".partial-")));
     EXPECT_THAT(entry.path().filename().string(), Not(HasSubstr(".old-")));
