@@ -29,5 +29,14 @@ endforeach()
 # The Python module's tests (tests/python/test_*.py), with Debian's python3-pytest.
 add_test(NAME python_pytest
   COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+set(ORPOSE_PYTEST_ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;ORPOSE_BUILD_DIR=${CMAKE_BINARY_DIR}")
+if(ORPOSE_SANITIZE)
+  # The interpreter is not instrumented: the sanitizer runtimes must be loaded before the module.
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+                  OUTPUT_VARIABLE ORPOSE_LIBASAN OUTPUT_STRIP_TRAILING_WHITESPACE)
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libubsan.so
+                  OUTPUT_VARIABLE ORPOSE_LIBUBSAN OUTPUT_STRIP_TRAILING_WHITESPACE)
+  list(APPEND ORPOSE_PYTEST_ENVIRONMENT "LD_PRELOAD=${ORPOSE_LIBASAN}:${ORPOSE_LIBUBSAN}")
+endif()
 set_tests_properties(python_pytest PROPERTIES TIMEOUT 900
-  ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;ORPOSE_BUILD_DIR=${CMAKE_BINARY_DIR}")
+  ENVIRONMENT "${ORPOSE_PYTEST_ENVIRONMENT}")
