@@ -1,6 +1,7 @@
 #ifndef ORPOSE_EXAMPLES_COMMANDS_H_
 #define ORPOSE_EXAMPLES_COMMANDS_H_
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -21,7 +22,14 @@ struct CommandContext {
   std::vector<std::string> overrides;   // every --set a.b=value, in order
   std::vector<std::string> positional;  // arguments after the command name that are not flags
   std::vector<std::string> grids;       // every --grid key.path=[values], in order (sweep)
-  std::vector<std::string> configs;     // every --config value, in order (gflags keeps the last)
+  // Every value each gflags flag was given, in order (gflags keeps only the last), e.g.
+  // --config for `sweep`, --keypoints and --calib for `import`.
+  std::map<std::string, std::vector<std::string>> flag_values;
+  const std::vector<std::string>& Values(const std::string& flag) const {
+    static const std::vector<std::string> kNone;
+    const auto it = flag_values.find(flag);
+    return it == flag_values.end() ? kNone : it->second;
+  }
 };
 
 // Exit codes of every command.

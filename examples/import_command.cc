@@ -44,24 +44,14 @@ DEFINE_string(sequence, "capture", "import: the sequence (clip) name of the fram
 namespace orpose {
 namespace {
 
-// Every value of a flag given once or more (gflags keeps only the last), comma-split.
-std::vector<std::string> RepeatedFlag(const std::string& name, const std::string& last) {
+// Every value of a flag given once or more, each split at commas.
+std::vector<std::string> RepeatedFlag(const CommandContext& context, const std::string& name) {
   std::vector<std::string> values;
-  const std::vector<std::string>& argv = gflags::GetArgvs();
-  for (size_t i = 0; i < argv.size(); ++i) {
-    std::string value;
-    if ((argv[i] == "--" + name || argv[i] == "-" + name) && i + 1 < argv.size()) {
-      value = argv[++i];
-    } else if (absl::StartsWith(argv[i], "--" + name + "=")) {
-      value = argv[i].substr(name.size() + 3);
-    } else {
-      continue;
-    }
+  for (const std::string& value : context.Values(name)) {
     for (absl::string_view part : absl::StrSplit(value, ',', absl::SkipEmpty())) {
       values.emplace_back(part);
     }
   }
-  if (values.empty() && !last.empty()) values = absl::StrSplit(last, ',', absl::SkipEmpty());
   return values;
 }
 
@@ -153,7 +143,7 @@ absl::StatusOr<std::vector<double>> EstimateBoneLengths(const Skeleton& skeleton
   return medians;
 }
 
-absl::Status Import() {
+absl::Status Import(const CommandContext& context) {
   if (FLAGS_out.empty()) return absl::InvalidArgumentError("--out is required");
   if (FLAGS_skeleton.empty()) return absl::InvalidArgumentError("--skeleton is required");
   ORPOSE_ASSIGN_OR_RETURN(const Skeleton skeleton, LoadSkeletonPreset(FLAGS_skeleton));
@@ -162,7 +152,7 @@ absl::Status Import() {
   CalibrationImportOptions calib_options;
   ORPOSE_ASSIGN_OR_RETURN(calib_options.scale_to_mm, UnitScale(FLAGS_units));
   calib_options.h36m_subject = FLAGS_h36m_subject;
-  const std::vector<std::string> calib_paths = RepeatedFlag("calib", FLAGS_calib);
+  const std::vector<std::string> calib_paths = RepeatedFlag(context, "calib");
   ORPOSE_ASSIGN_OR_RETURN(const std::vector<Camera> cameras,
                           ImportCalibration(calib_format, calib_paths, calib_options));
   const std::string calib_where = absl::StrJoin(calib_paths, ", ");
@@ -173,7 +163,7 @@ absl::Status Import() {
   ORPOSE_ASSIGN_OR_RETURN(const std::vector<std::vector<int>> map,
                           KeypointJointMap(format, skeleton));
   ORPOSE_ASSIGN_OR_RETURN(const std::vector<std::string> sources,
-                          MatchSources(cameras, RepeatedFlag("keypoints", FLAGS_keypoints)));
+                          MatchSources(cameras, RepeatedFlag(context, "keypoints")));
   std::vector<std::vector<Eigen::Matrix3Xd>> per_view;
   for (const std::string& source : sources) {
     const int count = static_cast<int>(format.keypoints.size());
@@ -269,7 +259,7 @@ int RunImportCommand(const CommandContext& context) {
     return ReportError("import", absl::InvalidArgumentError(absl::StrCat(
                                      "unexpected argument '", context.positional[0], "'")));
   }
-  const absl::Status status = Import();
+  const absl::Status status = Import(context);
   if (!status.ok()) return ReportError("import", status);
   return kExitOk;
 }

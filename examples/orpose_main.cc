@@ -213,13 +213,13 @@ int main(int argc, char** argv) {
         return bad_input("--" + flag + " needs a value (" + info.type + ")");
       }
     }
-    if (target == "config") context.configs.push_back(value);  // repeatable for `sweep`
     if (gflags::SetCommandLineOption(target.c_str(), value.c_str()).empty()) {
       return bad_input("--" + target + ": expected " + (info.type == "bool" ? "true or false"
                                                                            : "a value of type " +
                                                                                  info.type) +
                        ", found '" + value + "'");
     }
+    context.flag_values[target].push_back(value);
   }
   // A last guard: an exception escaping a command is an internal failure, not an abort.
   try {

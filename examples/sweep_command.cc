@@ -32,7 +32,7 @@ int RunSweepCommand(const CommandContext& context) {
                                     "unexpected argument '" + context.positional.front() + "'"));
   }
   SweepRequest request;
-  request.configs = context.configs;
+  request.configs = context.Values("config");
   request.grids = context.grids;
   request.overrides = context.overrides;
   request.dataset_path = FLAGS_data;

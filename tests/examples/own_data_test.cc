@@ -17,6 +17,7 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "nlohmann/json.hpp"
+#include "tests/testing/cli.h"
 
 namespace orpose {
 namespace {
@@ -24,39 +25,18 @@ namespace {
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 
-struct CommandResult {
-  int exit_code = -1;
-  std::string output;
-};
-
-CommandResult Orpose(const std::string& arguments) {
-  const std::string command = std::string(ORPOSE_CLI_PATH) + " " + arguments + " 2>&1";
-  CommandResult result;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return result;
-  char buffer[4096];
-  while (fgets(buffer, sizeof(buffer), pipe) != nullptr) result.output += buffer;
-  const int status = pclose(pipe);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  return result;
-}
-
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
+using testing::CommandResult;
+using testing::ReadFile;
+using testing::RunCli;
 class OwnDataTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new fs::path(fs::temp_directory_path() / ("orpose_own_data_" + std::to_string(getpid())));
     fs::create_directories(*dir_);
     const std::string configs = ORPOSE_CONFIG_DIR;
-    synth_ = new CommandResult(Orpose("synth --config " + configs + "/sim/builtin.yaml --out " +
+    synth_ = new CommandResult(RunCli("synth --config " + configs + "/sim/builtin.yaml --out " +
                                       (*dir_ / "sim.h5").string()));
-    exported_ = new CommandResult(Orpose("export --data " + (*dir_ / "sim.h5").string() +
+    exported_ = new CommandResult(RunCli("export --data " + (*dir_ / "sim.h5").string() +
                                          " --format openpose --out " + (*dir_ / "capture").string()));
   }
   static void TearDownTestSuite() {
@@ -88,12 +68,12 @@ TEST_F(OwnDataTest, ImportRunExport) {
   EXPECT_TRUE(fs::exists(Path("capture/cam1/cam1_000000000000_keypoints.json")));
 
   const CommandResult imported =
-      Orpose(ImportArguments(Path("capture/calibration.toml")) + " --out " + Path("capture.h5"));
+      RunCli(ImportArguments(Path("capture/calibration.toml")) + " --out " + Path("capture.h5"));
   ASSERT_EQ(imported.exit_code, 0) << imported.output;
   EXPECT_THAT(imported.output, HasSubstr("matched to cameras by name"));
   EXPECT_THAT(imported.output, HasSubstr("120 frames, 4 cameras, skeleton totalcapture16, no IMUs"));
 
-  const CommandResult run = Orpose("run --config " + std::string(ORPOSE_CONFIG_DIR) +
+  const CommandResult run = RunCli("run --config " + std::string(ORPOSE_CONFIG_DIR) +
                                    "/experiments/own_keypoints.yaml --data " +
                                    Path("capture.h5") + " --out " + Path("results"));
   ASSERT_EQ(run.exit_code, 0) << run.output;
@@ -119,7 +99,7 @@ TEST_F(OwnDataTest, ImportRunExport) {
   EXPECT_EQ(mean_lines, 1);
 
   const CommandResult trc =
-      Orpose("export --run " + Path("results") + " --format trc --out " + Path("my.trc"));
+      RunCli("export --run " + Path("results") + " --format trc --out " + Path("my.trc"));
   ASSERT_EQ(trc.exit_code, 0) << trc.output;
   std::istringstream lines(ReadFile(Path("my.trc")));
   std::string line;
@@ -136,14 +116,14 @@ TEST_F(OwnDataTest, ImportRunExport) {
 
   if (std::system("/usr/bin/python3 -c 'import h5py, matplotlib, yaml' 2>/dev/null") == 0) {
     const CommandResult plot =
-        Orpose("plot --plot_run " + Path("results") + " --plot_frame 10 --out " + Path("figures"));
+        RunCli("plot --plot_run " + Path("results") + " --plot_frame 10 --out " + Path("figures"));
     ASSERT_EQ(plot.exit_code, 0) << plot.output;
     for (const char* figure : {"errors_per_joint.png", "error_over_time.png", "skeleton_frame10.png"}) {
       EXPECT_GT(fs::file_size(Path("figures/") + figure), 10000u) << figure;
     }
   }
 
-  const CommandResult bad_stage = Orpose("export --run " + Path("results") +
+  const CommandResult bad_stage = RunCli("export --run " + Path("results") +
                                          " --format csv --stage psm --out " + Path("x.csv"));
   EXPECT_EQ(bad_stage.exit_code, 2);
   EXPECT_THAT(bad_stage.output, HasSubstr("'psm' is not a stage"));
@@ -164,7 +144,7 @@ TEST_F(OwnDataTest, TransposedRotationsExitTwoNamingTheCamera) {
   }
   out.close();
   const CommandResult result =
-      Orpose(ImportArguments(Path("transposed.toml")) + " --out " + Path("bad.h5"));
+      RunCli(ImportArguments(Path("transposed.toml")) + " --out " + Path("bad.h5"));
   EXPECT_EQ(result.exit_code, 2) << result.output;
   EXPECT_THAT(result.output, HasSubstr("camera 'cam"));
   EXPECT_FALSE(fs::exists(Path("bad.h5")));
@@ -172,7 +152,7 @@ TEST_F(OwnDataTest, TransposedRotationsExitTwoNamingTheCamera) {
 
 TEST_F(OwnDataTest, MetresReadAsMillimetresExitTwo) {
   ASSERT_EQ(exported_->exit_code, 0) << exported_->output;
-  const CommandResult result = Orpose(ImportArguments(Path("capture/calibration.toml")) +
+  const CommandResult result = RunCli(ImportArguments(Path("capture/calibration.toml")) +
                                       " --units mm --out " + Path("bad_units.h5"));
   EXPECT_EQ(result.exit_code, 2) << result.output;
   EXPECT_THAT(result.output, HasSubstr("likely unit error"));

@@ -273,7 +273,7 @@ def test_bad_input_raises_with_the_message(dataset_path):
                         bone_lengths=[300.0])
     with pytest.raises(FileNotFoundError, match="nowhere.h5"):
         orpose.Dataset("/nowhere.h5")
-    with pytest.raises(FileNotFoundError, match="no such config file"):
+    with pytest.raises(FileNotFoundError, match=r"nowhere\.yaml: .*no such file"):
         orpose.run("/nowhere.yaml")
 
 
