@@ -5,6 +5,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "Eigen/Core"
 #include "absl/status/status.h"
@@ -109,6 +110,13 @@ struct Camera {
   Eigen::Vector3d RayDirectionInWorld(const Eigen::Vector2d& pixel) const;
   // d(x', y') / d(x, y) of DistortNormalized at (x, y), row-major [dxd/dx dxd/dy; dyd/dx dyd/dy].
   Eigen::Matrix2d DistortionJacobian(double x, double y) const;
+};
+
+// One calibration: the cameras of a capture (a subject's session, a studio setup), named.
+// The rigs of one dataset have the same number of cameras, in the same view order.
+struct CameraRig {
+  std::string name;
+  std::vector<Camera> cameras;
 };
 
 // Inline: called in hot loops by the grid solvers and the fusion.

@@ -18,9 +18,14 @@ struct FrameInfo {
   std::string subject;
   std::string action;
   int64_t frame_in_sequence = 0;
+  // Index of the frame's camera rig in DatasetHeader::rigs (the same for a whole sequence).
+  int rig = 0;
+  // Frames per second of the frame's sequence, Hz; 0 when the dataset does not say.
+  double frame_rate_hz = 0.0;
 };
 
-// Everything a solver sees of one frame (the cameras live in the dataset header).
+// Everything a solver sees of one frame (the cameras live in the dataset header, in the rig
+// `info.rig`).
 struct Frame {
   int64_t index = 0;  // row in the dataset
   FrameInfo info;

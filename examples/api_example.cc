@@ -56,7 +56,7 @@ int main(int argc, char** argv) {
     std::vector<orpose::PoseEstimate> poses(stages.size());
     std::cout << "frame " << row;
     for (std::size_t s = 0; s < stages.size(); ++s) {
-      const orpose::PoseProblem problem{*skeleton, header.cameras, *frame,
+      const orpose::PoseProblem problem{*skeleton, header.CamerasOf(frame->info), *frame,
                                         *header.bone_length_template_mm, previous};
       absl::StatusOr<orpose::SolveResult> result = stages[s].frame_solver->Solve(problem);
       if (!result.ok()) return Fail(result.status());

@@ -95,13 +95,19 @@ absl::Status ExportOpenPose() {
   }
   const std::filesystem::path out(FLAGS_out);
   std::filesystem::create_directories(out);
-  ORPOSE_RETURN_IF_ERROR(WriteAniposeToml(header.cameras, (out / "calibration.toml").string(), 1000.0));
+  // One calibration.toml, or calibration_<rig>.toml per rig of a dataset with several.
+  for (const CameraRig& rig : header.rigs) {
+    const std::string file =
+        header.rigs.size() == 1 ? "calibration.toml" : absl::StrCat("calibration_", rig.name, ".toml");
+    ORPOSE_RETURN_IF_ERROR(WriteAniposeToml(rig.cameras, (out / file).string(), 1000.0));
+    for (const Camera& camera : rig.cameras) std::filesystem::create_directories(out / camera.name);
+  }
   PoseTrack truth;
   truth.joint_names = header.joint_names;
-  for (const Camera& camera : header.cameras) std::filesystem::create_directories(out / camera.name);
   for (int64_t f = 0; f < reader->num_frames(); ++f) {
     ORPOSE_ASSIGN_OR_RETURN(const Frame frame, reader->ReadFrame(f));
-    for (size_t v = 0; v < header.cameras.size(); ++v) {
+    const std::vector<Camera>& cameras = header.CamerasOf(frame.info);
+    for (size_t v = 0; v < cameras.size(); ++v) {
       Eigen::Matrix3Xd joints(3, header.joint_names.size());
       for (int j = 0; j < joints.cols(); ++j) {
         if (header.has_keypoints) {
@@ -115,7 +121,7 @@ absl::Status ExportOpenPose() {
       for (size_t k = 0; k < source.size(); ++k) {
         if (source[k] >= 0) keypoints.col(k) = joints.col(source[k]);
       }
-      const std::string name = header.cameras[v].name;
+      const std::string name = cameras[v].name;
       ORPOSE_RETURN_IF_ERROR(WriteOpenPoseFrame(
           keypoints, (out / name / absl::StrFormat("%s_%012d_keypoints.json", name, f)).string()));
     }
@@ -130,7 +136,7 @@ absl::Status ExportOpenPose() {
   std::cout << absl::StrFormat(
       "orpose export: wrote %s: calibration.toml, %d camera folders of %d OpenPose BODY_25 "
       "frames%s\n",
-      FLAGS_out, header.cameras.size(), reader->num_frames(),
+      FLAGS_out, header.num_views(), reader->num_frames(),
       truth.poses.empty() ? "" : ", ground_truth.csv");
   return absl::OkStatus();
 }

@@ -186,10 +186,10 @@ absl::Status RunFigure(const CommandContext& context) {
                         reader->num_frames() - 1, FLAGS_data, FLAGS_frame));
   }
   if (FLAGS_view < -1 ||
-      FLAGS_view >= static_cast<int>(header.cameras.size())) {
+      FLAGS_view >= header.num_views()) {
     return absl::OutOfRangeError(
         absl::StrFormat("--view: expected -1..%d, found %d",
-                        header.cameras.size() - 1, FLAGS_view));
+                        header.num_views() - 1, FLAGS_view));
   }
   ORPOSE_ASSIGN_OR_RETURN(const Skeleton skeleton, LoadDatasetSkeleton(header, FLAGS_data));
   int fixed_joint = -1;
@@ -210,25 +210,26 @@ absl::Status RunFigure(const CommandContext& context) {
         ": the dataset has no bone-length template, which ORN needs"));
   }
   ORPOSE_ASSIGN_OR_RETURN(const Frame frame, reader->ReadFrame(FLAGS_frame));
+  const std::vector<Camera>& cameras = header.CamerasOf(frame.info);
 
   HeatmapStack same_fused = frame.heatmaps, cross_fused = frame.heatmaps;
-  ORPOSE_RETURN_IF_ERROR(FuseHeatmaps(same, skeleton, header.cameras,
+  ORPOSE_RETURN_IF_ERROR(FuseHeatmaps(same, skeleton, cameras,
                                       *header.bone_length_template_mm,
                                       frame.imu_directions, &same_fused));
-  ORPOSE_RETURN_IF_ERROR(FuseHeatmaps(cross, skeleton, header.cameras,
+  ORPOSE_RETURN_IF_ERROR(FuseHeatmaps(cross, skeleton, cameras,
                                       *header.bone_length_template_mm,
                                       frame.imu_directions, &cross_fused));
 
   Choice choice{std::max(FLAGS_view, 0), std::max(fixed_joint, 0)};
   if (frame.ground_truth) {
-    choice = ChooseJoint(skeleton, header.cameras, frame.heatmaps, cross_fused,
+    choice = ChooseJoint(skeleton, cameras, frame.heatmaps, cross_fused,
                          *frame.ground_truth, FLAGS_view, fixed_joint);
   } else if (fixed_joint < 0) {
     return absl::InvalidArgumentError(
         "--joint is required when the dataset has no ground truth to choose "
         "one with");
   }
-  const Camera& camera = header.cameras[choice.view];
+  const Camera& camera = cameras[choice.view];
   const int size = FLAGS_panel_size;
   const std::string joint_name = skeleton.joint_names[choice.joint];
   // One colour scale for the three panels: the largest of their maxima.

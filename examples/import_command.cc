@@ -191,7 +191,7 @@ absl::Status Import(const CommandContext& context) {
   DatasetHeader header;
   header.skeleton_name = skeleton.name;
   header.joint_names = skeleton.joint_names;
-  header.cameras = cameras;
+  header.rigs = SingleRig(cameras);
   header.has_heatmaps = false;
   header.has_keypoints = true;
   if (FLAGS_fps > 0.0) header.fps = FLAGS_fps;

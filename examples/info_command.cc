@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "core/skeleton.h"
@@ -50,13 +51,28 @@ std::string CountList(const Counter& counter) {
   return absl::StrJoin(parts, ", ");
 }
 
+// One camera: size, intrinsics, centre and distortion.
+void PrintCamera(const Camera& camera, std::ostream& out) {
+  out << absl::StrFormat(
+      "  %-10s %d×%d px  fx %.2f fy %.2f cx %.2f cy %.2f  centre (%.1f, %.1f, %.1f) mm\n",
+      camera.name, camera.width, camera.height, camera.fx, camera.fy, camera.cx, camera.cy,
+      camera.center_in_world.x(), camera.center_in_world.y(), camera.center_in_world.z());
+  out << absl::StrFormat("  %-10s distortion %s", "",
+                         std::string(DistortionName(camera.distortion)));
+  if (camera.distortion != Distortion::kNone) {
+    out << absl::StrFormat(": k1 %.6g k2 %.6g k3 %.6g p1 %.6g p2 %.6g", camera.k1, camera.k2,
+                           camera.k3, camera.p1, camera.p2);
+  }
+  out << "\n";
+}
+
 absl::Status PrintInfo(const std::string& path, std::ostream& out) {
   auto reader_or = DatasetReader::Open(path);
   if (!reader_or.ok()) return reader_or.status();
   DatasetReader& reader = **reader_or;
   const DatasetHeader& header = reader.header();
   const int64_t frames = reader.num_frames();
-  const int views = header.cameras.size(), joints = header.joint_names.size();
+  const int views = header.num_views(), joints = header.joint_names.size();
   const int limbs = header.imu_limb_names.size();
 
   std::error_code error;
@@ -90,19 +106,12 @@ absl::Status PrintInfo(const std::string& path, std::ostream& out) {
     out << "none\n";
   }
 
-  out << "cameras: " << views << "\n";
-  for (const Camera& camera : header.cameras) {
-    out << absl::StrFormat(
-        "  %-10s %d×%d px  fx %.2f fy %.2f cx %.2f cy %.2f  centre (%.1f, %.1f, %.1f) mm\n",
-        camera.name, camera.width, camera.height, camera.fx, camera.fy, camera.cx, camera.cy,
-        camera.center_in_world.x(), camera.center_in_world.y(), camera.center_in_world.z());
-    out << absl::StrFormat("  %-10s distortion %s", "",
-                           std::string(DistortionName(camera.distortion)));
-    if (camera.distortion != Distortion::kNone) {
-      out << absl::StrFormat(": k1 %.6g k2 %.6g k3 %.6g p1 %.6g p2 %.6g", camera.k1, camera.k2,
-                             camera.k3, camera.p1, camera.p2);
-    }
-    out << "\n";
+  out << "cameras: " << views;
+  if (header.rigs.size() > 1) out << " per rig, " << header.rigs.size() << " rigs";
+  out << "\n";
+  for (const CameraRig& rig : header.rigs) {
+    if (header.rigs.size() > 1) out << "  rig " << rig.name << ":\n";
+    for (const Camera& camera : rig.cameras) PrintCamera(camera, out);
   }
   out << absl::StrFormat(
       "heatmaps: %d×%d (H×W) per view and joint; %d×%d maps per frame (%.3g MB float32 "
@@ -123,9 +132,15 @@ absl::Status PrintInfo(const std::string& path, std::ostream& out) {
     sequences.Add(frame->info.sequence);
     subjects.Add(frame->info.subject);
     actions.Add(frame->info.action);
-    sequence_labels.emplace(
-        frame->info.sequence,
-        absl::StrFormat("subject %s, action %s", frame->info.subject, frame->info.action));
+    std::string rate = frame->info.frame_rate_hz > 0.0
+                           ? absl::StrFormat("%.6g Hz", frame->info.frame_rate_hz)
+                           : std::string("rate unknown");
+    if (header.rigs.size() > 1) {
+      absl::StrAppend(&rate, ", rig ", header.rigs[frame->info.rig].name);
+    }
+    sequence_labels.emplace(frame->info.sequence,
+                            absl::StrFormat("subject %s, action %s, %s", frame->info.subject,
+                                            frame->info.action, rate));
     for (int b = 0; b < limbs; ++b) {
       if (std::isnan(frame->imu_directions(0, b))) {
         ++missing_per_limb[b];

@@ -99,7 +99,13 @@ absl::StatusOr<ExperimentResult> RunExperiment(const ExperimentRequest& request,
     config.output_dir = ShardOutputDir(config.output_dir, shard.index, shard.count);
   }
 
-  const RunContext context{skeleton, header.cameras, bone_lengths};
+  const RunContext context{skeleton, header.rigs, bone_lengths, config.frame_rate_hz};
+  if (config.stages.back().sequence_solver != nullptr) {  // fail before the frame stages
+    for (const int64_t row : rows) {
+      ORPOSE_ASSIGN_OR_RETURN(const Frame frame, reader->ReadFrameMetadata(row));
+      ORPOSE_RETURN_IF_ERROR(CheckFrameRate(config, context, frame.info));
+    }
+  }
   std::vector<FrameObservations> observations;  // for the sequence stages
   ORPOSE_ASSIGN_OR_RETURN(StageOutputs outputs,
                           RunFrameStages(config, context, reader.get(), std::move(rows),

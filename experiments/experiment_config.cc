@@ -91,6 +91,7 @@ absl::StatusOr<ExperimentConfig> ReadExperimentConfig(const ConfigNode& root,
   }
   ORPOSE_RETURN_IF_ERROR(ReadFrames(root, &config));
   ORPOSE_RETURN_IF_ERROR(root.Get("bone_lengths", &config.bone_lengths));
+  ORPOSE_RETURN_IF_ERROR(root.GetInRange("frame_rate_hz", 0.0, 1e6, &config.frame_rate_hz));
   if (config.bone_lengths != "dataset") {
     const absl::StatusOr<std::string> text =
         ReadRegularFile(config.bone_lengths, kMaxConfigBytes, "bone-lengths file");

@@ -36,6 +36,9 @@ struct ExperimentConfig {
   std::vector<SolverStage> stages;  // frame stages first, then sequence stages
   // The stages' config mappings, so that each worker thread builds its own solvers.
   std::vector<ConfigNode> stage_configs;
+  // Frames per second of the sequences whose rate the dataset does not give (`frame_rate_hz`,
+  // Hz; default 0: none, and a sequence stage on such a sequence is an error).
+  double frame_rate_hz = 0.0;
   int threads = 0;  // worker threads (`threads:`, default 0: every core), resolved to >= 1
   // Sequence stages solve clips longer than `sequence.window` frames in windows of that
   // length overlapping by `sequence.overlap` frames (window 0: whole clips). The default

@@ -152,16 +152,17 @@ struct FrameResult {
 void ProcessFrame(const ExperimentConfig& config, const RunContext& context, std::size_t f,
                   Frame* frame, FrameWorker* worker, FrameResult* result,
                   FrameObservations* observations, StageOutputs* outputs) {
+  const std::vector<Camera>& cameras = context.rigs[frame->info.rig].cameras;
   const double fusion_start = ThreadCpuMs();
   if (config.fusion.type != FusionOptions::Type::kNone) {
     result->fusion_status =
-        worker->fuser.Fuse(context.skeleton, context.cameras, context.bone_lengths_mm,
+        worker->fuser.Fuse(context.skeleton, cameras, context.bone_lengths_mm,
                            frame->imu_directions, &frame->heatmaps);
     if (!result->fusion_status.ok()) return;
   }
   result->fusion_ms = ThreadCpuMs() - fusion_start;
   if (frame->ground_truth.has_value()) {
-    worker->pckh.Add(CountPckh(frame->heatmaps, context.cameras, *frame->ground_truth));
+    worker->pckh.Add(CountPckh(frame->heatmaps, cameras, *frame->ground_truth));
   }
   if (observations != nullptr) *observations = ExtractObservations(*frame);
   const std::size_t num_stages = worker->solvers.size();
@@ -169,7 +170,7 @@ void ProcessFrame(const ExperimentConfig& config, const RunContext& context, std
   result->answered.assign(num_stages, 0);
   const PoseEstimate* previous = nullptr;
   for (std::size_t s = 0; s < num_stages; ++s) {
-    const PoseProblem problem{context.skeleton, context.cameras, *frame, context.bone_lengths_mm,
+    const PoseProblem problem{context.skeleton, cameras, *frame, context.bone_lengths_mm,
                               previous};
     SolveRecord& record = result->records[s];
     const double start = ThreadCpuMs();
@@ -197,6 +198,11 @@ struct WindowResult {
   std::vector<PoseEstimate> poses;
 };
 
+// A clip's frame rate: the dataset's, else the config's `frame_rate_hz` (0: neither).
+double ClipFrameRateHz(const RunContext& context, const FrameInfo& info) {
+  return info.frame_rate_hz > 0.0 ? info.frame_rate_hz : context.frame_rate_hz;
+}
+
 void SolveWindow(const RunContext& context, const std::vector<FrameObservations>& observations,
                  const StageOutputs& outputs, std::size_t s, std::size_t begin, std::size_t end,
                  SequenceSolver* solver, WindowResult* result) {
@@ -204,8 +210,10 @@ void SolveWindow(const RunContext& context, const std::vector<FrameObservations>
                                             observations.begin() + end);
   const std::vector<PoseEstimate> initial(outputs.poses[s - 1].begin() + begin,
                                           outputs.poses[s - 1].begin() + end);
-  const SequenceProblem problem{context.skeleton, context.cameras, context.bone_lengths_mm, clip,
-                                initial};
+  const FrameInfo& info = clip.front().info;
+  const SequenceProblem problem{context.skeleton, context.rigs[info.rig].cameras,
+                                context.bone_lengths_mm, clip, initial,
+                                ClipFrameRateHz(context, info)};
   const double start = ThreadCpuMs();
   absl::StatusOr<std::vector<SolveResult>> results = solver->SolveSequence(problem);
   result->record.cpu_ms = ThreadCpuMs() - start;
@@ -468,11 +476,29 @@ absl::StatusOr<StageOutputs> RunFrameStages(const ExperimentConfig& config,
   return outputs;
 }
 
+absl::Status CheckFrameRate(const ExperimentConfig& config, const RunContext& context,
+                            const FrameInfo& info) {
+  const auto sequence_stage =
+      std::find_if(config.stages.begin(), config.stages.end(),
+                   [](const SolverStage& stage) { return stage.sequence_solver != nullptr; });
+  if (sequence_stage == config.stages.end() || ClipFrameRateHz(context, info) > 0.0) {
+    return absl::OkStatus();
+  }
+  return absl::FailedPreconditionError(absl::StrCat(
+      config.dataset_path, ": sequence '", info.sequence,
+      "' has no frame rate (no /labels/sequence_frame_rate_hz entry, no root attribute fps), "
+      "which the sequence stage '", sequence_stage->type,
+      "' needs (its temporal terms are per second); give it with --set frame_rate_hz=<Hz>"));
+}
+
 absl::Status RunSequenceStages(const ExperimentConfig& config, const RunContext& context,
                                const std::vector<FrameObservations>& observations,
                                StageOutputs* outputs, std::ostream& progress) {
   for (std::size_t s = 0; s < config.stages.size(); ++s) {
     if (config.stages[s].sequence_solver == nullptr) continue;
+    for (const auto& [begin, end] : Clips(observations)) {
+      ORPOSE_RETURN_IF_ERROR(CheckFrameRate(config, context, observations[begin].info));
+    }
     ORPOSE_RETURN_IF_ERROR(RunSequenceStage(config, context, observations, s, outputs, progress));
   }
   return absl::OkStatus();

@@ -64,8 +64,11 @@ struct StageOutputs {
 // What every stage of a run shares.
 struct RunContext {
   const Skeleton& skeleton;
-  const std::vector<Camera>& cameras;
+  const std::vector<CameraRig>& rigs;  // DatasetHeader::rigs: a frame's are rigs[info.rig]
   const std::vector<double>& bone_lengths_mm;
+  // Frames per second of the sequences whose rate the dataset does not give (config
+  // `frame_rate_hz`), Hz; 0: none.
+  double frame_rate_hz = 0.0;
 };
 
 // Reads the frames `rows` in order on the calling thread (the only one touching HDF5),
@@ -82,7 +85,14 @@ absl::StatusOr<StageOutputs> RunFrameStages(const ExperimentConfig& config,
                                             std::vector<FrameObservations>* observations,
                                             std::ostream& progress);
 
-// Runs the sequence stages, each clip (consecutive frames of one sequence) in one problem,
+// An error naming the sequence when the pipeline has a sequence stage and the frame's
+// sequence has no frame rate (neither the dataset's nor context.frame_rate_hz).
+absl::Status CheckFrameRate(const ExperimentConfig& config, const RunContext& context,
+                            const FrameInfo& info);
+
+// Runs the sequence stages, each clip (consecutive frames of one sequence) in one problem with
+// its rig's cameras and its frame rate (the dataset's, else context.frame_rate_hz; a clip
+// with neither is an error naming the sequence and the `frame_rate_hz` key),
 // seeded by the stage before, clips in parallel on config.threads workers; a clip the stage
 // cannot answer keeps the previous poses. With config.sequence_window = W > 0, a clip longer
 // than W is solved in windows of W frames, each starting W - overlap after the one before

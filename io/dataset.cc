@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -39,13 +40,20 @@ constexpr char kActions[] = "/labels/actions";
 constexpr char kJointNames[] = "/skeleton/joint_names";
 constexpr char kImuLimbNames[] = "/skeleton/imu_limb_names";
 constexpr char kBoneTemplate[] = "/skeleton/bone_length_template_mm";
-constexpr char kCameraNames[] = "/cameras/names";
-constexpr char kCamFromWorld[] = "/cameras/cam_from_world";
-constexpr char kCenterInWorld[] = "/cameras/center_in_world_mm";
-constexpr char kIntrinsics[] = "/cameras/intrinsics";
-constexpr char kImageSize[] = "/cameras/image_size";
-constexpr char kDistortionModel[] = "/cameras/distortion_model";
-constexpr char kDistortionCoefficients[] = "/cameras/distortion_coefficients";
+constexpr char kSequenceRig[] = "/labels/sequence_rig";
+constexpr char kSequenceFrameRate[] = "/labels/sequence_frame_rate_hz";
+// A camera table: /cameras (one rig), or /rigs/<name> for each rig of a version-2 file.
+constexpr char kCameras[] = "/cameras";
+constexpr char kRigs[] = "/rigs";
+constexpr char kCameraNames[] = "/names";
+constexpr char kCamFromWorld[] = "/cam_from_world";
+constexpr char kCenterInWorld[] = "/center_in_world_mm";
+constexpr char kIntrinsics[] = "/intrinsics";
+constexpr char kImageSize[] = "/image_size";
+constexpr char kDistortionModel[] = "/distortion_model";
+constexpr char kDistortionCoefficients[] = "/distortion_coefficients";
+// The highest sequence frame rate taken as real, Hz.
+constexpr double kMaxFrameRateHz = 1e6;
 
 // |‖d‖ − 1| allowed for an IMU direction (float32 round-off of a unit vector is ~1e-7).
 constexpr double kUnitTolerance = 1e-4;
@@ -322,6 +330,47 @@ absl::Status AppendRow(hid_t dataset, hsize_t row, const std::vector<hsize_t>& r
 // ---------------------------------------------------------------------------------------
 // Validation shared by the reader and the writer.
 
+// The group holding rig r's camera table.
+std::string RigGroup(const DatasetHeader& header, int r) {
+  return header.rigs.size() == 1 ? std::string(kCameras)
+                                 : absl::StrCat(kRigs, "/", header.rigs[r].name);
+}
+
+// At least one rig; names non-empty, unique and usable as an HDF5 group name; every rig with
+// the same number of valid cameras.
+absl::Status ValidateRigs(const DatasetHeader& header, const std::string& path) {
+  if (header.rigs.empty()) return Invalid(path, kCameras, "no cameras (no rig)");
+  std::map<std::string, int> seen;
+  for (int r = 0; r < static_cast<int>(header.rigs.size()); ++r) {
+    const CameraRig& rig = header.rigs[r];
+    const std::string group = RigGroup(header, r);
+    if (rig.name.empty() || rig.name == "." || rig.name.find('/') != std::string::npos) {
+      return Invalid(path, absl::StrCat(kRigs, " (rig ", r, ")"),
+                     absl::StrCat("expected a non-empty rig name without '/', found '", rig.name,
+                                  "'"));
+    }
+    if (!seen.emplace(rig.name, r).second) {
+      return Invalid(path, absl::StrCat(kRigs, " (rig ", r, ")"),
+                     absl::StrCat("duplicate rig name '", rig.name, "' (also rig ",
+                                  seen[rig.name], ")"));
+    }
+    if (rig.cameras.empty()) return Invalid(path, group, "no cameras");
+    if (rig.cameras.size() != header.rigs[0].cameras.size()) {
+      return Invalid(path, group,
+                     absl::StrCat("expected ", header.rigs[0].cameras.size(), " cameras (as ",
+                                  RigGroup(header, 0), "; every rig has the same views), found ",
+                                  rig.cameras.size()));
+    }
+    for (int v = 0; v < static_cast<int>(rig.cameras.size()); ++v) {
+      const absl::Status status = rig.cameras[v].Validate();
+      if (!status.ok()) {
+        return Invalid(path, absl::StrCat(group, " (camera ", v, ")"), status.message());
+      }
+    }
+  }
+  return absl::OkStatus();
+}
+
 absl::Status ValidateHeader(const DatasetHeader& header, const std::string& path) {
   if (header.skeleton_name.empty()) return Invalid(path, "/skeleton (attribute name)", "empty");
   if (header.joint_names.empty()) return Invalid(path, kJointNames, "no joints");
@@ -340,13 +389,7 @@ absl::Status ValidateHeader(const DatasetHeader& header, const std::string& path
       return Invalid(path, kImuLimbNames, absl::StrCat("IMU limb ", b, ": empty name"));
     }
   }
-  if (header.cameras.empty()) return Invalid(path, kCameraNames, "no cameras");
-  for (int v = 0; v < static_cast<int>(header.cameras.size()); ++v) {
-    const absl::Status status = header.cameras[v].Validate();
-    if (!status.ok()) {
-      return Invalid(path, absl::StrCat("/cameras (camera ", v, ")"), status.message());
-    }
-  }
+  ORPOSE_RETURN_IF_ERROR(ValidateRigs(header, path));
   if (!header.has_heatmaps && !header.has_keypoints) {
     return Invalid(path, kHeatmaps, "the dataset has neither heatmaps nor /frames/keypoints");
   }
@@ -447,7 +490,7 @@ absl::Status ValidateFrameValues(const DatasetHeader& header, const Frame& frame
 // keypoint's confidence finite and >= 0.
 absl::Status ValidateKeypoints(const DatasetHeader& header, const Keypoints& keypoints,
                                int64_t row, const std::string& path) {
-  const size_t views = header.cameras.size();
+  const size_t views = header.num_views();
   const int joints = header.joint_names.size();
   if (keypoints.size() != views) {
     return Invalid(path, FrameField(kKeypoints, row),
@@ -508,6 +551,7 @@ class Hdf5DatasetReader : public DatasetReader {
   absl::Status OpenOtherFrames(const std::string& note);
   absl::Status ReadLabels(const char* id_field, const char* table_field,
                           std::vector<std::string>* table, std::vector<int32_t>* ids);
+  absl::Status ReadSequenceTables();
   absl::StatusOr<Frame> Read(int64_t index, bool with_heatmaps);
 
   std::string path_;
@@ -519,6 +563,9 @@ class Hdf5DatasetReader : public DatasetReader {
   std::vector<std::string> sequences_, subjects_, actions_;
   std::vector<int32_t> sequence_ids_, subject_ids_, action_ids_;
   std::vector<int64_t> frame_in_sequence_;
+  int64_t format_version_ = 0;
+  std::vector<int> sequence_rig_;                // per sequence, index into header_.rigs
+  std::vector<double> sequence_frame_rate_hz_;   // per sequence, Hz; 0: unknown
 };
 
 absl::StatusOr<std::unique_ptr<DatasetReader>> Hdf5DatasetReader::Open(const std::string& path) {
@@ -543,6 +590,7 @@ absl::StatusOr<std::unique_ptr<DatasetReader>> Hdf5DatasetReader::Open(const std
   }
   ORPOSE_RETURN_IF_ERROR(reader->ReadHeader());
   ORPOSE_RETURN_IF_ERROR(reader->ReadCameras());
+  ORPOSE_RETURN_IF_ERROR(ValidateRigs(reader->header_, path));
   ORPOSE_RETURN_IF_ERROR(reader->OpenFrames());
   ORPOSE_RETURN_IF_ERROR(ValidateHeader(reader->header_, path));
   return std::unique_ptr<DatasetReader>(std::move(reader));
@@ -556,11 +604,11 @@ absl::Status Hdf5DatasetReader::ReadHeader() {
     return Invalid(path_, "/ (attribute format)",
                    absl::StrCat("expected '", kFormatName, "', found '", format, "'"));
   }
-  ORPOSE_ASSIGN_OR_RETURN(const int64_t version,
-                          ReadIntAttribute(file, path_, "/", "format_version"));
-  if (version != kDatasetFormatVersion) {
+  ORPOSE_ASSIGN_OR_RETURN(format_version_, ReadIntAttribute(file, path_, "/", "format_version"));
+  if (format_version_ != kDatasetFormatVersion && format_version_ != kDatasetFormatVersionRigs) {
     return Invalid(path_, "/ (attribute format_version)",
-                   absl::StrCat("expected ", kDatasetFormatVersion, ", found ", version));
+                   absl::StrCat("expected ", kDatasetFormatVersion, " or ",
+                                kDatasetFormatVersionRigs, ", found ", format_version_));
   }
   if (H5Aexists(file, "generator_config") > 0) {
     ORPOSE_ASSIGN_OR_RETURN(header_.generator_config,
@@ -592,42 +640,46 @@ absl::Status Hdf5DatasetReader::ReadHeader() {
   return absl::OkStatus();
 }
 
-absl::Status Hdf5DatasetReader::ReadCameras() {
-  const hid_t file = file_.get();
+// The camera table below `group` (/cameras or /rigs/<name>).
+absl::StatusOr<std::vector<Camera>> ReadCameraTable(hid_t file, const std::string& path,
+                                                    const std::string& group) {
+  const std::string names_field = group + kCameraNames;
   ORPOSE_ASSIGN_OR_RETURN(const std::vector<std::string> names,
-                          ReadStringDataset(file, path_, kCameraNames, {Dim::kAny, "V"}));
+                          ReadStringDataset(file, path, names_field, {Dim::kAny, "V"}));
   const int64_t views = names.size();
-  const std::string note = absl::StrCat(" (", views, " cameras in ", kCameraNames, ")");
-  ORPOSE_ASSIGN_OR_RETURN(const std::vector<std::string> models,
-                          ReadStringDataset(file, path_, kDistortionModel, {views, "V"}));
+  const std::string note = absl::StrCat(" (", views, " cameras in ", names_field, ")");
+  ORPOSE_ASSIGN_OR_RETURN(
+      const std::vector<std::string> models,
+      ReadStringDataset(file, path, group + kDistortionModel, {views, "V"}));
   struct FloatTable {
-    const char* field;
+    std::string field;
     std::vector<Dim> dims;
     std::vector<double> values;
   };
   std::vector<FloatTable> tables = {
-      {kCamFromWorld, {{views, "V"}, {3, ""}, {3, ""}}, {}},
-      {kCenterInWorld, {{views, "V"}, {3, ""}}, {}},
-      {kIntrinsics, {{views, "V"}, {4, ""}}, {}},
-      {kDistortionCoefficients, {{views, "V"}, {5, ""}}, {}},
+      {group + kCamFromWorld, {{views, "V"}, {3, ""}, {3, ""}}, {}},
+      {group + kCenterInWorld, {{views, "V"}, {3, ""}}, {}},
+      {group + kIntrinsics, {{views, "V"}, {4, ""}}, {}},
+      {group + kDistortionCoefficients, {{views, "V"}, {5, ""}}, {}},
   };
   for (FloatTable& table : tables) {
     ORPOSE_ASSIGN_OR_RETURN(OpenedDataset dataset,
-                            OpenChecked(file, path_, table.field, H5T_FLOAT, table.dims, note));
+                            OpenChecked(file, path, table.field, H5T_FLOAT, table.dims, note));
     table.values.resize(Product(dataset.dims));
     ORPOSE_RETURN_IF_ERROR(
-        ReadRows(dataset, 0, views, H5T_NATIVE_DOUBLE, table.values.data(), path_, table.field));
+        ReadRows(dataset, 0, views, H5T_NATIVE_DOUBLE, table.values.data(), path, table.field));
   }
+  const std::string image_size_field = group + kImageSize;
   ORPOSE_ASSIGN_OR_RETURN(
       OpenedDataset sizes_dataset,
-      OpenChecked(file, path_, kImageSize, H5T_INTEGER, {{views, "V"}, {2, ""}}, note));
+      OpenChecked(file, path, image_size_field, H5T_INTEGER, {{views, "V"}, {2, ""}}, note));
   std::vector<int64_t> sizes(views * 2);
-  ORPOSE_RETURN_IF_ERROR(
-      ReadRows(sizes_dataset, 0, views, H5T_NATIVE_INT64, sizes.data(), path_, kImageSize));
+  ORPOSE_RETURN_IF_ERROR(ReadRows(sizes_dataset, 0, views, H5T_NATIVE_INT64, sizes.data(), path,
+                                  image_size_field));
 
-  header_.cameras.resize(views);
+  std::vector<Camera> cameras(views);
   for (int64_t v = 0; v < views; ++v) {
-    Camera& camera = header_.cameras[v];
+    Camera& camera = cameras[v];
     camera.name = names[v];
     for (int r = 0; r < 3; ++r) {
       for (int c = 0; c < 3; ++c) camera.cam_from_world(r, c) = tables[0].values[v * 9 + r * 3 + c];
@@ -646,7 +698,7 @@ absl::Status Hdf5DatasetReader::ReadCameras() {
     camera.p2 = k[4];
     if (sizes[v * 2] <= 0 || sizes[v * 2] > (1 << 20) || sizes[v * 2 + 1] <= 0 ||
         sizes[v * 2 + 1] > (1 << 20)) {
-      return Invalid(path_, kImageSize,
+      return Invalid(path, image_size_field,
                      absl::StrCat("camera ", v, ": expected a positive width and height, found ",
                                   sizes[v * 2], "×", sizes[v * 2 + 1]));
     }
@@ -654,13 +706,81 @@ absl::Status Hdf5DatasetReader::ReadCameras() {
     camera.height = static_cast<int>(sizes[v * 2 + 1]);
     const absl::StatusOr<Distortion> distortion = ParseDistortion(models[v]);
     if (!distortion.ok()) {
-      return Invalid(path_, kDistortionModel,
+      return Invalid(path, group + kDistortionModel,
                      absl::StrCat("camera ", v, ": ", distortion.status().message()));
     }
     camera.distortion = *distortion;
   }
+  return cameras;
+}
+
+// The names of the members of `group`, in creation order when the file tracks it (orpose's
+// writer does), else in name order.
+absl::StatusOr<std::vector<std::string>> GroupMembers(hid_t file, const std::string& path,
+                                                      const char* group_name) {
+  Handle group(H5Gopen2(file, group_name, H5P_DEFAULT), H5Gclose);
+  H5G_info_t info;
+  if (!group.valid() || H5Gget_info(group.get(), &info) < 0) {
+    return Invalid(path, group_name, "not a group");
+  }
+  Handle properties(H5Gget_create_plist(group.get()), H5Pclose);
+  unsigned order_flags = 0;
+  const H5_index_t index =
+      properties.valid() && H5Pget_link_creation_order(properties.get(), &order_flags) >= 0 &&
+              (order_flags & H5P_CRT_ORDER_INDEXED) != 0
+          ? H5_INDEX_CRT_ORDER
+          : H5_INDEX_NAME;
+  std::vector<std::string> names;
+  for (hsize_t i = 0; i < info.nlinks; ++i) {
+    const ssize_t size =
+        H5Lget_name_by_idx(group.get(), ".", index, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
+    if (size < 0) return Hdf5Failure(path, group_name, absl::StrCat("reading member ", i));
+    std::string name(static_cast<size_t>(size) + 1, '\0');
+    H5Lget_name_by_idx(group.get(), ".", index, H5_ITER_INC, i, name.data(), name.size(),
+                       H5P_DEFAULT);
+    name.resize(size);
+    names.push_back(std::move(name));
+  }
+  return names;
+}
+
+absl::Status Hdf5DatasetReader::ReadCameras() {
+  const hid_t file = file_.get();
+  const bool has_rigs = LinkExists(file, kRigs);
+  if (has_rigs != (format_version_ == kDatasetFormatVersionRigs)) {
+    return Invalid(path_, has_rigs ? kRigs : kCameras,
+                   has_rigs ? absl::StrCat("a file with /rigs has format_version ",
+                                           kDatasetFormatVersionRigs, ", found ", format_version_)
+                            : absl::StrCat("format_version ", kDatasetFormatVersionRigs,
+                                           " keeps its cameras in /rigs/<name>; missing group"));
+  }
+  if (!has_rigs) {
+    CameraRig rig{"default", {}};
+    ORPOSE_ASSIGN_OR_RETURN(rig.cameras, ReadCameraTable(file, path_, kCameras));
+    Handle group(H5Gopen2(file, kCameras, H5P_DEFAULT), H5Gclose);
+    if (group.valid() && H5Aexists(group.get(), "name") > 0) {
+      ORPOSE_ASSIGN_OR_RETURN(rig.name, ReadStringAttribute(group.get(), path_, kCameras, "name"));
+    }
+    H5Eclear2(H5E_DEFAULT);
+    header_.rigs = {std::move(rig)};
+    return absl::OkStatus();
+  }
+  if (LinkExists(file, kCameras)) {
+    return Invalid(path_, kCameras, "a file has /cameras (one rig) or /rigs, not both");
+  }
+  ORPOSE_ASSIGN_OR_RETURN(const std::vector<std::string> names,
+                          GroupMembers(file, path_, kRigs));
+  if (names.empty()) return Invalid(path_, kRigs, "no rig");
+  for (const std::string& name : names) {
+    CameraRig rig{name, {}};
+    ORPOSE_ASSIGN_OR_RETURN(rig.cameras,
+                            ReadCameraTable(file, path_, absl::StrCat(kRigs, "/", name)));
+    header_.rigs.push_back(std::move(rig));
+  }
   return absl::OkStatus();
 }
+
+
 
 absl::Status Hdf5DatasetReader::ReadLabels(const char* id_field, const char* table_field,
                                            std::vector<std::string>* table,
@@ -706,7 +826,8 @@ absl::Status CheckHeatmapChunks(hid_t dataset, const std::string& path) {
 
 absl::Status Hdf5DatasetReader::OpenFrames() {
   const hid_t file = file_.get();
-  const int64_t views = header_.cameras.size();
+  const int64_t views = header_.num_views();
+  const std::string camera_names = RigGroup(header_, 0) + kCameraNames;
   const int64_t joints = header_.joint_names.size();
   const int64_t limbs = header_.imu_limb_names.size();
   header_.has_heatmaps = LinkExists(file, kHeatmaps) || !LinkExists(file, kKeypoints);
@@ -717,7 +838,7 @@ absl::Status Hdf5DatasetReader::OpenFrames() {
       OpenChecked(
           file, path_, kHeatmaps, H5T_FLOAT,
           {{Dim::kAny, "F"}, {views, "V"}, {joints, "J"}, {Dim::kAny, "H"}, {Dim::kAny, "W"}},
-          absl::StrCat(" (", views, " cameras in ", kCameraNames, ", ", joints, " joints in ",
+          absl::StrCat(" (", views, " cameras in ", camera_names, ", ", joints, " joints in ",
                        kJointNames, ")")));
   // A frame is read into memory at once: refuse sizes that cannot be a heatmap stack.
   constexpr hsize_t kMaxSide = 8192, kMaxFrameBytes = hsize_t{1} << 31;
@@ -746,14 +867,14 @@ absl::Status Hdf5DatasetReader::OpenFrames() {
 }
 
 absl::Status Hdf5DatasetReader::OpenKeypointFrames() {
-  const int64_t views = header_.cameras.size();
+  const int64_t views = header_.num_views();
   const int64_t joints = header_.joint_names.size();
   ORPOSE_ASSIGN_OR_RETURN(
       keypoints_,
       OpenChecked(file_.get(), path_, kKeypoints, H5T_FLOAT,
                   {{Dim::kAny, "F"}, {views, "V"}, {joints, "J"}, {3, ""}},
-                  absl::StrCat(" (", views, " cameras in ", kCameraNames, ", ", joints,
-                               " joints in ", kJointNames, ")")));
+                  absl::StrCat(" (", views, " cameras in ", RigGroup(header_, 0), kCameraNames,
+                               ", ", joints, " joints in ", kJointNames, ")")));
   num_frames_ = keypoints_.dims[0];
   header_.heatmap_height = header_.heatmap_width = KeypointRendering().size;
   return OpenOtherFrames(absl::StrCat(" (F = ", num_frames_, " frames in ", kKeypoints, ")"));
@@ -785,6 +906,7 @@ absl::Status Hdf5DatasetReader::OpenOtherFrames(const std::string& note) {
                                   "be consecutive"));
     }
   }
+  ORPOSE_RETURN_IF_ERROR(ReadSequenceTables());
   ORPOSE_RETURN_IF_ERROR(ReadLabels(kSubjectId, kSubjects, &subjects_, &subject_ids_));
   ORPOSE_RETURN_IF_ERROR(ReadLabels(kActionId, kActions, &actions_, &action_ids_));
   ORPOSE_ASSIGN_OR_RETURN(
@@ -793,6 +915,57 @@ absl::Status Hdf5DatasetReader::OpenOtherFrames(const std::string& note) {
   frame_in_sequence_.resize(num_frames_);
   return ReadRows(frame_in_sequence, 0, num_frames_, H5T_NATIVE_INT64, frame_in_sequence_.data(),
                   path_, kFrameInSequence);
+}
+
+// Per sequence: its rig (/labels/sequence_rig, rig names; required with several rigs) and
+// its frame rate (/labels/sequence_frame_rate_hz, optional; 0 or absent: the root `fps`).
+absl::Status Hdf5DatasetReader::ReadSequenceTables() {
+  const hid_t file = file_.get();
+  const int64_t count = sequences_.size();
+  const std::string note = absl::StrCat(" (N = ", count, " sequences in ", kSequences, ")");
+  sequence_rig_.assign(count, 0);
+  if (LinkExists(file, kSequenceRig)) {
+    ORPOSE_ASSIGN_OR_RETURN(const std::vector<std::string> rigs,
+                            ReadStringDataset(file, path_, kSequenceRig, {count, "N"}));
+    for (int64_t s = 0; s < count; ++s) {
+      int found = -1;
+      for (int r = 0; r < static_cast<int>(header_.rigs.size()); ++r) {
+        if (header_.rigs[r].name == rigs[s]) found = r;
+      }
+      if (found < 0) {
+        std::vector<std::string> known;
+        for (const CameraRig& rig : header_.rigs) known.push_back(rig.name);
+        return Invalid(path_, kSequenceRig,
+                       absl::StrCat("sequence ", s, " '", sequences_[s], "': unknown rig '",
+                                    rigs[s], "'; the file's rigs: ", absl::StrJoin(known, ", ")));
+      }
+      sequence_rig_[s] = found;
+    }
+  } else if (header_.rigs.size() > 1) {
+    return Invalid(path_, kSequenceRig,
+                   absl::StrCat("missing dataset: with ", header_.rigs.size(),
+                                " rigs in /rigs each sequence names its rig"));
+  }
+  const double fallback = header_.fps.value_or(0.0);
+  sequence_frame_rate_hz_.assign(count, fallback);
+  if (LinkExists(file, kSequenceFrameRate)) {
+    ORPOSE_ASSIGN_OR_RETURN(
+        const OpenedDataset rates,
+        OpenChecked(file, path_, kSequenceFrameRate, H5T_FLOAT, {{count, "N"}}, note));
+    std::vector<double> values(count);
+    ORPOSE_RETURN_IF_ERROR(ReadRows(rates, 0, count, H5T_NATIVE_DOUBLE, values.data(), path_,
+                                    kSequenceFrameRate));
+    for (int64_t s = 0; s < count; ++s) {
+      if (!(values[s] >= 0.0 && values[s] <= kMaxFrameRateHz)) {
+        return Invalid(path_, kSequenceFrameRate,
+                       absl::StrCat("sequence ", s, " '", sequences_[s],
+                                    "': expected a frame rate in [0, ", kMaxFrameRateHz,
+                                    "] Hz (0: unknown), found ", values[s]));
+      }
+      if (values[s] > 0.0) sequence_frame_rate_hz_[s] = values[s];
+    }
+  }
+  return absl::OkStatus();
 }
 
 absl::StatusOr<Frame> Hdf5DatasetReader::Read(int64_t index, bool with_heatmaps) {
@@ -807,7 +980,9 @@ absl::StatusOr<Frame> Hdf5DatasetReader::Read(int64_t index, bool with_heatmaps)
   frame.info.subject = subjects_[subject_ids_[index]];
   frame.info.action = actions_[action_ids_[index]];
   frame.info.frame_in_sequence = frame_in_sequence_[index];
-  const int views = header_.cameras.size();
+  frame.info.rig = sequence_rig_[sequence_ids_[index]];
+  frame.info.frame_rate_hz = sequence_frame_rate_hz_[sequence_ids_[index]];
+  const int views = header_.num_views();
   const int joints = header_.joint_names.size();
   if (header_.has_keypoints) {
     std::vector<double> values(static_cast<size_t>(views) * joints * 3);
@@ -820,7 +995,7 @@ absl::StatusOr<Frame> Hdf5DatasetReader::Read(int64_t index, bool with_heatmaps)
     }
     ORPOSE_RETURN_IF_ERROR(ValidateKeypoints(header_, frame.keypoints, index, path_));
     if (with_heatmaps && !header_.has_heatmaps) {
-      frame.heatmaps = RenderKeypointHeatmaps(frame.keypoints, header_.cameras);
+      frame.heatmaps = RenderKeypointHeatmaps(frame.keypoints, header_.CamerasOf(frame.info));
       frame.heatmaps_from_keypoints = true;
     }
   }
@@ -858,6 +1033,41 @@ absl::StatusOr<Frame> Hdf5DatasetReader::Read(int64_t index, bool with_heatmaps)
 // ---------------------------------------------------------------------------------------
 // Writer.
 
+// The camera table of one rig below `group` (/cameras or /rigs/<name>).
+absl::Status WriteCameraTable(hid_t file, const std::string& group,
+                              const std::vector<Camera>& cameras, const std::string& path) {
+  const hsize_t views = cameras.size();
+  std::vector<std::string> names, models;
+  std::vector<double> rotations, centers, intrinsics, coefficients;
+  std::vector<int32_t> sizes;
+  for (const Camera& camera : cameras) {
+    names.push_back(camera.name);
+    models.emplace_back(DistortionName(camera.distortion));
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) rotations.push_back(camera.cam_from_world(r, c));
+      centers.push_back(camera.center_in_world[r]);
+    }
+    intrinsics.insert(intrinsics.end(), {camera.fx, camera.fy, camera.cx, camera.cy});
+    coefficients.insert(coefficients.end(),
+                        {camera.k1, camera.k2, camera.k3, camera.p1, camera.p2});
+    sizes.insert(sizes.end(), {camera.width, camera.height});
+  }
+  ORPOSE_RETURN_IF_ERROR(WriteStringDataset(file, group + kCameraNames, names, path));
+  ORPOSE_RETURN_IF_ERROR(WriteStringDataset(file, group + kDistortionModel, models, path));
+  ORPOSE_RETURN_IF_ERROR(WriteArray(file, group + kCamFromWorld, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                                    {views, 3, 3}, rotations.data(), path));
+  ORPOSE_RETURN_IF_ERROR(WriteArray(file, group + kCenterInWorld, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                                    {views, 3}, centers.data(), path));
+  ORPOSE_RETURN_IF_ERROR(WriteArray(file, group + kIntrinsics, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                                    {views, 4}, intrinsics.data(), path));
+  ORPOSE_RETURN_IF_ERROR(WriteArray(file, group + kDistortionCoefficients, H5T_IEEE_F64LE,
+                                    H5T_NATIVE_DOUBLE, {views, 5}, coefficients.data(), path));
+  ORPOSE_RETURN_IF_ERROR(WriteArray(file, group + kImageSize, H5T_STD_I32LE, H5T_NATIVE_INT32, {views, 2},
+                                    sizes.data(), path));
+  return absl::OkStatus();
+}
+
+
 class Hdf5DatasetWriter : public DatasetWriter {
  public:
   static absl::StatusOr<std::unique_ptr<DatasetWriter>> Create(const std::string& path,
@@ -881,6 +1091,9 @@ class Hdf5DatasetWriter : public DatasetWriter {
   absl::Status WriteHeader();
   absl::Status CreateFrameDatasets();
   absl::Status CheckFrameShape(const Frame& frame) const;
+  // The frame's rig exists, its rate is finite and >= 0, and both equal its sequence's.
+  absl::Status CheckSequenceConstants(const Frame& frame) const;
+  absl::Status WriteSequenceTables();
   herr_t CloseHandles() {
     for (Handle* dataset : {&heatmaps_, &affines_, &keypoints_, &imu_, &ground_truth_,
                             &sequence_ids_, &subject_ids_, &action_ids_, &frame_in_sequence_}) {
@@ -898,6 +1111,8 @@ class Hdf5DatasetWriter : public DatasetWriter {
   Handle sequence_ids_, subject_ids_, action_ids_, frame_in_sequence_;
   LabelTable sequences_, subjects_, actions_;
   std::string last_sequence_;
+  std::vector<int> sequence_rig_;               // per sequence (label id)
+  std::vector<double> sequence_frame_rate_hz_;  // per sequence, Hz; 0: unknown
   int64_t rows_ = 0;
   bool failed_ = false;  // an HDF5 write failed: the file cannot be completed
   bool closed_ = false;
@@ -926,15 +1141,17 @@ absl::Status Hdf5DatasetWriter::WriteHeader() {
   const hid_t file = file_.get();
   ORPOSE_RETURN_IF_ERROR(
       hdf5::WriteStringAttribute(file, "format", kFormatName, path_, "attribute format"));
-  ORPOSE_RETURN_IF_ERROR(hdf5::WriteIntAttribute(file, "format_version", kDatasetFormatVersion,
-                                                 path_, "attribute format_version"));
+  const bool several_rigs = header_.rigs.size() > 1;
+  ORPOSE_RETURN_IF_ERROR(hdf5::WriteIntAttribute(
+      file, "format_version", several_rigs ? kDatasetFormatVersionRigs : kDatasetFormatVersion,
+      path_, "attribute format_version"));
   ORPOSE_RETURN_IF_ERROR(hdf5::WriteStringAttribute(file, "generator_config",
                                                     header_.generator_config, path_,
                                                     "attribute generator_config"));
   if (header_.fps.has_value()) {
     ORPOSE_RETURN_IF_ERROR(WriteDoubleAttribute(file, "fps", *header_.fps, path_));
   }
-  for (const char* group : {"/skeleton", "/cameras", "/frames", "/labels"}) {
+  for (const char* group : {"/skeleton", "/frames", "/labels"}) {
     ORPOSE_RETURN_IF_ERROR(CreateGroup(file, group, path_));
   }
   {
@@ -951,40 +1168,34 @@ absl::Status Hdf5DatasetWriter::WriteHeader() {
                                       {lengths.size()}, lengths.data(), path_));
   }
 
-  const hsize_t views = header_.cameras.size();
-  std::vector<std::string> names, models;
-  std::vector<double> rotations, centers, intrinsics, coefficients;
-  std::vector<int32_t> sizes;
-  for (const Camera& camera : header_.cameras) {
-    names.push_back(camera.name);
-    models.emplace_back(DistortionName(camera.distortion));
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) rotations.push_back(camera.cam_from_world(r, c));
-      centers.push_back(camera.center_in_world[r]);
-    }
-    intrinsics.insert(intrinsics.end(), {camera.fx, camera.fy, camera.cx, camera.cy});
-    coefficients.insert(coefficients.end(),
-                        {camera.k1, camera.k2, camera.k3, camera.p1, camera.p2});
-    sizes.insert(sizes.end(), {camera.width, camera.height});
+  if (!several_rigs) {
+    const std::string& name = header_.rigs[0].name;
+    ORPOSE_RETURN_IF_ERROR(CreateGroup(file, kCameras, path_));
+    Handle group(H5Gopen2(file, kCameras, H5P_DEFAULT), H5Gclose);
+    ORPOSE_RETURN_IF_ERROR(
+        hdf5::WriteStringAttribute(group.get(), "name", name, path_, "/cameras (attribute name)"));
+    return WriteCameraTable(file, kCameras, header_.rigs[0].cameras, path_);
   }
-  ORPOSE_RETURN_IF_ERROR(WriteStringDataset(file, kCameraNames, names, path_));
-  ORPOSE_RETURN_IF_ERROR(WriteStringDataset(file, kDistortionModel, models, path_));
-  ORPOSE_RETURN_IF_ERROR(WriteArray(file, kCamFromWorld, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
-                                    {views, 3, 3}, rotations.data(), path_));
-  ORPOSE_RETURN_IF_ERROR(WriteArray(file, kCenterInWorld, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
-                                    {views, 3}, centers.data(), path_));
-  ORPOSE_RETURN_IF_ERROR(WriteArray(file, kIntrinsics, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
-                                    {views, 4}, intrinsics.data(), path_));
-  ORPOSE_RETURN_IF_ERROR(WriteArray(file, kDistortionCoefficients, H5T_IEEE_F64LE,
-                                    H5T_NATIVE_DOUBLE, {views, 5}, coefficients.data(), path_));
-  ORPOSE_RETURN_IF_ERROR(WriteArray(file, kImageSize, H5T_STD_I32LE, H5T_NATIVE_INT32, {views, 2},
-                                    sizes.data(), path_));
+  // Members in creation order, so that the reader numbers the rigs as the header does.
+  Handle properties(H5Pcreate(H5P_GROUP_CREATE), H5Pclose);
+  if (!properties.valid() ||
+      H5Pset_link_creation_order(properties.get(),
+                                 H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED) < 0) {
+    return Hdf5Failure(path_, kRigs, "setting up the creation order");
+  }
+  Handle rigs(H5Gcreate2(file, kRigs, H5P_DEFAULT, properties.get(), H5P_DEFAULT), H5Gclose);
+  if (!rigs.valid()) return Hdf5Failure(path_, kRigs, "creating");
+  for (const CameraRig& rig : header_.rigs) {
+    const std::string group = absl::StrCat(kRigs, "/", rig.name);
+    ORPOSE_RETURN_IF_ERROR(CreateGroup(file, group.c_str(), path_));
+    ORPOSE_RETURN_IF_ERROR(WriteCameraTable(file, group, rig.cameras, path_));
+  }
   return absl::OkStatus();
 }
 
 absl::Status Hdf5DatasetWriter::CreateFrameDatasets() {
   const hid_t file = file_.get();
-  const hsize_t views = header_.cameras.size(), joints = header_.joint_names.size();
+  const hsize_t views = header_.num_views(), joints = header_.joint_names.size();
   const hsize_t limbs = header_.imu_limb_names.size();
   const hsize_t height = header_.heatmap_height, width = header_.heatmap_width;
   if (header_.has_heatmaps) {
@@ -1017,7 +1228,7 @@ absl::Status Hdf5DatasetWriter::CreateFrameDatasets() {
 
 absl::Status Hdf5DatasetWriter::CheckFrameShape(const Frame& frame) const {
   const HeatmapStack& heatmaps = frame.heatmaps;
-  const int views = header_.cameras.size(), joints = header_.joint_names.size();
+  const int views = header_.num_views(), joints = header_.joint_names.size();
   if (header_.has_keypoints) {
     ORPOSE_RETURN_IF_ERROR(ValidateKeypoints(header_, frame.keypoints, rows_, path_));
   } else if (!frame.keypoints.empty()) {
@@ -1051,6 +1262,53 @@ absl::Status Hdf5DatasetWriter::CheckFrameShape(const Frame& frame) const {
   return absl::OkStatus();
 }
 
+absl::Status Hdf5DatasetWriter::CheckSequenceConstants(const Frame& frame) const {
+  const FrameInfo& info = frame.info;
+  if (info.rig < 0 || info.rig >= static_cast<int>(header_.rigs.size())) {
+    return Invalid(path_, FrameField(kSequenceRig, rows_),
+                   absl::StrCat("rig index ", info.rig, " outside the header's ",
+                                header_.rigs.size(), " rigs"));
+  }
+  if (!(info.frame_rate_hz >= 0.0 && info.frame_rate_hz <= kMaxFrameRateHz)) {
+    return Invalid(path_, FrameField(kSequenceFrameRate, rows_),
+                   absl::StrCat("expected a frame rate in [0, ", kMaxFrameRateHz,
+                                "] Hz (0: unknown), found ", info.frame_rate_hz));
+  }
+  const auto known = sequences_.ids.find(info.sequence);
+  if (known == sequences_.ids.end()) return absl::OkStatus();
+  const int id = known->second;
+  if (sequence_rig_[id] != info.rig) {
+    return Invalid(path_, FrameField(kSequenceRig, rows_),
+                   absl::StrCat("sequence '", info.sequence, "' began in rig '",
+                                header_.rigs[sequence_rig_[id]].name, "', this frame is in '",
+                                header_.rigs[info.rig].name, "'; a sequence has one rig"));
+  }
+  if (sequence_frame_rate_hz_[id] != info.frame_rate_hz) {
+    return Invalid(path_, FrameField(kSequenceFrameRate, rows_),
+                   absl::StrCat("sequence '", info.sequence, "' began at ",
+                                sequence_frame_rate_hz_[id], " Hz, this frame says ",
+                                info.frame_rate_hz, " Hz; a sequence has one frame rate"));
+  }
+  return absl::OkStatus();
+}
+
+// /labels/sequence_rig with several rigs; /labels/sequence_frame_rate_hz when any is known.
+absl::Status Hdf5DatasetWriter::WriteSequenceTables() {
+  const hid_t file = file_.get();
+  if (header_.rigs.size() > 1) {
+    std::vector<std::string> names;
+    for (const int rig : sequence_rig_) names.push_back(header_.rigs[rig].name);
+    ORPOSE_RETURN_IF_ERROR(WriteStringDataset(file, kSequenceRig, names, path_));
+  }
+  if (std::any_of(sequence_frame_rate_hz_.begin(), sequence_frame_rate_hz_.end(),
+                  [](double rate) { return rate > 0.0; })) {
+    ORPOSE_RETURN_IF_ERROR(WriteArray(file, kSequenceFrameRate, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                                      {sequence_frame_rate_hz_.size()},
+                                      sequence_frame_rate_hz_.data(), path_));
+  }
+  return absl::OkStatus();
+}
+
 absl::Status Hdf5DatasetWriter::Append(const Frame& frame) {
   ScopedHdf5Silence silence;
   if (closed_) return absl::FailedPreconditionError(absl::StrCat(path_, ": writer closed"));
@@ -1067,8 +1325,9 @@ absl::Status Hdf5DatasetWriter::Append(const Frame& frame) {
                                 "consecutive"));
   }
   ORPOSE_RETURN_IF_ERROR(ValidateFrameValues(header_, frame, rows_, header_.has_heatmaps, path_));
+  ORPOSE_RETURN_IF_ERROR(CheckSequenceConstants(frame));
 
-  const hsize_t views = header_.cameras.size(), joints = header_.joint_names.size();
+  const hsize_t views = header_.num_views(), joints = header_.joint_names.size();
   const hsize_t limbs = header_.imu_limb_names.size();
   std::vector<double> affines, keypoints;
   for (int v = 0; header_.has_keypoints && v < static_cast<int>(views); ++v) {
@@ -1082,6 +1341,10 @@ absl::Status Hdf5DatasetWriter::Append(const Frame& frame) {
     }
   }
   const int32_t sequence = sequences_.Id(frame.info.sequence);
+  if (sequence == static_cast<int32_t>(sequence_rig_.size())) {
+    sequence_rig_.push_back(frame.info.rig);
+    sequence_frame_rate_hz_.push_back(frame.info.frame_rate_hz);
+  }
   last_sequence_ = frame.info.sequence;
   const int32_t subject = subjects_.Id(frame.info.subject);
   const int32_t action = actions_.Id(frame.info.action);
@@ -1143,6 +1406,7 @@ absl::Status Hdf5DatasetWriter::Close() {
   absl::Status status = WriteStringDataset(file, kSequences, sequences_.names, path_);
   if (status.ok()) status = WriteStringDataset(file, kSubjects, subjects_.names, path_);
   if (status.ok()) status = WriteStringDataset(file, kActions, actions_.names, path_);
+  if (status.ok()) status = WriteSequenceTables();
   if (status.ok() && H5Fflush(file, H5F_SCOPE_GLOBAL) < 0) {
     status = Hdf5Failure(path_, temp_path_, "flushing");
   }
@@ -1175,6 +1439,10 @@ absl::StatusOr<std::unique_ptr<DatasetReader>> DatasetReader::Open(const std::st
 absl::StatusOr<std::unique_ptr<DatasetWriter>> DatasetWriter::Create(const std::string& path,
                                                                      const DatasetHeader& header) {
   return Hdf5DatasetWriter::Create(path, header);
+}
+
+std::vector<CameraRig> SingleRig(std::vector<Camera> cameras, std::string name) {
+  return {CameraRig{std::move(name), std::move(cameras)}};
 }
 
 std::string ImuLimbName(const Skeleton& skeleton, int imu_limb) {

@@ -19,7 +19,10 @@ struct DatasetHeader {
   std::string skeleton_name;             // a preset in configs/skeletons/
   std::vector<std::string> joint_names;  // must match the preset's joints
   std::vector<std::string> imu_limb_names;  // "parent-child" per IMU limb
-  std::vector<Camera> cameras;
+  // The camera calibrations (at least one; each with the same number of cameras V, in view
+  // order). A frame's cameras are rigs[frame.info.rig].cameras (CamerasOf). A file with
+  // /cameras holds one rig; a file with /rigs one per group, each sequence naming its rig.
+  std::vector<CameraRig> rigs;
   int heatmap_height = 0, heatmap_width = 0;
   bool has_ground_truth = false;
   // Which 2D evidence the file holds: /frames/heatmaps (with their crop affines),
@@ -28,11 +31,22 @@ struct DatasetHeader {
   // the rendering's size.
   bool has_heatmaps = true;
   bool has_keypoints = false;
-  std::optional<double> fps;  // frames per second (root attribute `fps`), when known
+  // Frames per second of the whole file (root attribute `fps`), when known: the rate of
+  // every sequence that has no own rate in /labels/sequence_frame_rate_hz.
+  std::optional<double> fps;
   // Mean bone lengths (bone order of the skeleton) from the generator's training frames.
   std::optional<std::vector<double>> bone_length_template_mm;
   std::string generator_config;  // resolved YAML of whatever made the file; may be empty
+
+  int num_views() const { return rigs.empty() ? 0 : static_cast<int>(rigs[0].cameras.size()); }
+  // The cameras of a frame's rig (info.rig must index `rigs`).
+  const std::vector<Camera>& CamerasOf(const FrameInfo& info) const {
+    return rigs[info.rig].cameras;
+  }
 };
+
+// A header's rig table for a dataset with one calibration.
+std::vector<CameraRig> SingleRig(std::vector<Camera> cameras, std::string name = "default");
 
 // Streams a dataset frame by frame; never loads the heatmaps of all frames at once.
 // Every malformed input gives a Status naming the file and the HDF5 field.
@@ -65,11 +79,16 @@ absl::Status CheckHeaderMatchesSkeleton(const DatasetHeader& header, const Skele
 // The IMU limb name the datasets use for a limb: "<parent joint>-<child joint>".
 std::string ImuLimbName(const Skeleton& skeleton, int imu_limb);
 
-// The format version this code writes (root attribute `format_version`).
+// The format versions (root attribute `format_version`): 1 has one camera table, /cameras;
+// 2 has /rigs (several calibrations) instead. The writer writes 1 whenever the header has one
+// rig, so that older readers read it; the reader reads both.
 inline constexpr int kDatasetFormatVersion = 1;
+inline constexpr int kDatasetFormatVersionRigs = 2;
 
 // Writes `<path>.tmp-<pid>` and renames it to `path` on Close(); a writer destroyed without
 // a successful Close() removes its temporary file, so a dataset is complete or absent.
+// Each frame's info.rig and info.frame_rate_hz (0: unknown) are its sequence's: the same for
+// every frame of a sequence, stored once per sequence.
 class DatasetWriter {
  public:
   static absl::StatusOr<std::unique_ptr<DatasetWriter>> Create(const std::string& path,

@@ -246,13 +246,17 @@ void FillFrame(const py::handle& item, const Skeleton& skeleton, size_t views, i
   frame->imu_directions = ToImuDirections(py::reinterpret_borrow<py::object>(t[2]), skeleton);
   frame->ground_truth = ToGroundTruth(py::reinterpret_borrow<py::object>(t[3]), skeleton);
   frame->index = position;
-  frame->info = FrameInfo{"", "", "", position};
+  frame->info = FrameInfo();
+  frame->info.frame_in_sequence = position;
   if (t[4].is_none()) return;
   const py::dict info = t[4].cast<py::dict>();
   if (info.contains("index")) frame->index = info["index"].cast<int64_t>();
   if (info.contains("sequence")) frame->info.sequence = info["sequence"].cast<std::string>();
   if (info.contains("subject")) frame->info.subject = info["subject"].cast<std::string>();
   if (info.contains("action")) frame->info.action = info["action"].cast<std::string>();
+  if (info.contains("frame_rate_hz")) {
+    frame->info.frame_rate_hz = info["frame_rate_hz"].cast<double>();
+  }
   if (info.contains("frame_in_sequence")) {
     frame->info.frame_in_sequence = info["frame_in_sequence"].cast<int64_t>();
   }
@@ -641,7 +645,8 @@ class Pipeline {
     if (!seeded) {
       failure = absl::FailedPreconditionError("the previous stage failed on some of the frames");
     } else {
-      const SequenceProblem problem{skeleton_, cameras_, lengths, observations, initial};
+      const SequenceProblem problem{skeleton_, cameras_, lengths, observations, initial,
+                                    frames.front().info.frame_rate_hz};
       const Clock::time_point start = Clock::now();
       const double cpu_start = ThreadCpuMs();
       absl::StatusOr<std::vector<SolveResult>> results =
@@ -716,6 +721,8 @@ class Dataset {
     dict["subject"] = value.info.subject;
     dict["action"] = value.info.action;
     dict["frame_in_sequence"] = value.info.frame_in_sequence;
+    dict["rig"] = reader_->header().rigs[value.info.rig].name;
+    dict["frame_rate_hz"] = value.info.frame_rate_hz;
     if (with_heatmaps) {
       dict["heatmaps"] = HeatmapsToArray(value.heatmaps);
       dict["crops"] = CropsToArray(value.heatmaps);
@@ -746,7 +753,7 @@ void WriteDataset(const std::string& path, const std::vector<Camera>& cameras,
   header.skeleton_name = skeleton.name;
   header.joint_names = skeleton.joint_names;
   header.imu_limb_names = ImuLimbNames(skeleton);
-  header.cameras = cameras;
+  header.rigs = SingleRig(cameras);
   header.heatmap_height = heatmaps.shape(3);
   header.heatmap_width = heatmaps.shape(4);
   header.has_ground_truth = !ground_truth.is_none();
@@ -978,7 +985,24 @@ PYBIND11_MODULE(_orpose, m) {
       .def_property_readonly("joint_names", [](const Dataset& d) { return d.header().joint_names; })
       .def_property_readonly("imu_limb_names",
                              [](const Dataset& d) { return d.header().imu_limb_names; })
-      .def_property_readonly("cameras", [](const Dataset& d) { return d.header().cameras; })
+      .def_property_readonly("cameras",
+                             [](const Dataset& d) {
+                               const DatasetHeader& header = d.header();
+                               if (header.rigs.size() != 1) {
+                                 throw py::value_error(absl::StrCat(
+                                     d.path(), ": the dataset has ", header.rigs.size(),
+                                     " rigs; take a sequence's cameras from `rigs[frame['rig']]`"));
+                               }
+                               return header.rigs[0].cameras;
+                             })
+      .def_property_readonly("rigs",
+                             [](const Dataset& d) {
+                               py::dict rigs;
+                               for (const CameraRig& rig : d.header().rigs) {
+                                 rigs[py::str(rig.name)] = py::cast(rig.cameras);
+                               }
+                               return rigs;
+                             })
       .def_property_readonly("heatmap_size",
                              [](const Dataset& d) {
                                return py::make_tuple(d.header().heatmap_height,

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iomanip>
 #include <map>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <thread>
@@ -97,6 +98,8 @@ void FillModelDefaults(YAML::Node* root) {
 
 struct Sequence {
   std::string name, subject, action;
+  int rig = 0;                 // index into the simulation's rigs
+  double frame_rate_hz = 0.0;  // the source's rate over its subsampling
   double dt_s = 0.0;
   bool test = true, train = false;
   std::vector<Eigen::Matrix3Xd> poses;  // target skeleton, mm, world
@@ -123,6 +126,7 @@ class SimulationImpl : public Simulation {
   SynthesisSummary EvaluateDetector(const DetectorOptions& detector) const override;
 
  private:
+  absl::Status ParseRigs(const ConfigNode& config);
   absl::Status ParseMotion(const ConfigNode& motion);
   absl::Status ParseSource(const ConfigNode& source, const ConfigNode& joint_maps,
                            int default_subsample, bool default_recenter);
@@ -131,13 +135,23 @@ class SimulationImpl : public Simulation {
                    std::vector<DetectorModel::Output>* outputs) const;
   template <typename Consumer>
   void ForEachRendered(const DetectorModel& model, Consumer consume) const;
+  // The frame rate every generated sequence shares (the file's root `fps`), if they do.
+  std::optional<double> CommonFrameRateHz() const {
+    std::optional<double> rate;
+    for (const Sequence& s : sequences_) {
+      if (!s.test) continue;
+      if (rate.has_value() && *rate != s.frame_rate_hz) return std::nullopt;
+      rate = s.frame_rate_hz;
+    }
+    return rate;
+  }
 
   std::string config_path_;
   YAML::Node root_;
   uint64_t seed_ = 1;
   int threads_ = 2;
   Skeleton skeleton_;
-  std::vector<Camera> cameras_;
+  std::vector<CameraRig> rigs_;  // the same number of cameras each
   CropOptions crop_;
   DetectorOptions detector_;
   ImuNoiseOptions imu_;
@@ -167,19 +181,7 @@ absl::Status SimulationImpl::Init(const std::string& config_path,
     if (!skeleton.ok()) return config.Error("skeleton", skeleton.status().message());
     skeleton_ = *std::move(skeleton);
   }
-  // Rig.
-  {
-    ORPOSE_ASSIGN_OR_RETURN(const ConfigNode rig_node, config.Child("rig"));
-    std::string file;
-    std::vector<std::string> names;
-    ORPOSE_RETURN_IF_ERROR(rig_node.GetRequired("file", &file));
-    ORPOSE_RETURN_IF_ERROR(rig_node.Get("cameras", &names));
-    ORPOSE_RETURN_IF_ERROR(rig_node.CheckNoUnknownKeys());
-    ORPOSE_ASSIGN_OR_RETURN(const Rig rig, LoadRigFile(ResolvePath(file, config_path)));
-    auto cameras = SelectCameras(rig, names);
-    if (!cameras.ok()) return rig_node.Error("cameras", cameras.status().message());
-    cameras_ = *std::move(cameras);
-  }
+  ORPOSE_RETURN_IF_ERROR(ParseRigs(config));
   if (config.Has("crop")) {
     ORPOSE_ASSIGN_OR_RETURN(const ConfigNode crop, config.Child("crop"));
     ORPOSE_RETURN_IF_ERROR(ParseCropOptions(crop, &crop_));
@@ -201,6 +203,56 @@ absl::Status SimulationImpl::Init(const std::string& config_path,
     for (int f = 0; f < static_cast<int>(sequences_[s].poses.size()); ++f) frames_.push_back({s, f});
   }
   if (frames_.empty()) return config.Error("motion", "no frame to generate (no 'test' source)");
+  return absl::OkStatus();
+}
+
+// `rig: {file, cameras, name}` (one rig, named after its file unless `name` says), or
+// `rigs: [{name, file, cameras}, ...]`, which the sources name with `rig:`.
+absl::Status SimulationImpl::ParseRigs(const ConfigNode& config) {
+  if (config.Has("rig") == config.Has("rigs")) {
+    return config.Error(config.Has("rig") ? "rigs" : "rig",
+                        "expected either 'rig' (one camera rig) or 'rigs' (a list of named rigs)");
+  }
+  std::vector<ConfigNode> nodes;
+  if (config.Has("rig")) {
+    ORPOSE_ASSIGN_OR_RETURN(const ConfigNode rig, config.Child("rig"));
+    nodes.push_back(rig);
+  } else {
+    ORPOSE_ASSIGN_OR_RETURN(nodes, config.ChildList("rigs"));
+    if (nodes.empty()) return config.Error("rigs", "the list is empty");
+  }
+  for (const ConfigNode& node : nodes) {
+    std::string file, name;
+    std::vector<std::string> names;
+    ORPOSE_RETURN_IF_ERROR(node.GetRequired("file", &file));
+    ORPOSE_RETURN_IF_ERROR(node.Get("cameras", &names));
+    if (config.Has("rig")) {
+      name = std::filesystem::path(file).stem().string();
+      ORPOSE_RETURN_IF_ERROR(node.Get("name", &name));
+    } else {
+      ORPOSE_RETURN_IF_ERROR(node.GetRequired("name", &name));
+    }
+    ORPOSE_RETURN_IF_ERROR(node.CheckNoUnknownKeys());
+    if (name.empty() || name.find('/') != std::string::npos) {
+      return node.Error("name", absl::StrCat("expected a non-empty name without '/', found '",
+                                             name, "'"));
+    }
+    for (const CameraRig& other : rigs_) {
+      if (other.name == name) {
+        return node.Error("name", absl::StrCat("duplicate rig name '", name, "'"));
+      }
+    }
+    ORPOSE_ASSIGN_OR_RETURN(const Rig rig, LoadRigFile(ResolvePath(file, config_path_)));
+    auto cameras = SelectCameras(rig, names);
+    if (!cameras.ok()) return node.Error("cameras", cameras.status().message());
+    if (!rigs_.empty() && cameras->size() != rigs_[0].cameras.size()) {
+      return node.Error("cameras", absl::StrCat("expected ", rigs_[0].cameras.size(),
+                                                " cameras (as rig '", rigs_[0].name,
+                                                "'; every rig has the same views), found ",
+                                                cameras->size()));
+    }
+    rigs_.push_back(CameraRig{name, *std::move(cameras)});
+  }
   return absl::OkStatus();
 }
 
@@ -247,6 +299,22 @@ absl::Status SimulationImpl::ParseSource(const ConfigNode& source, const ConfigN
   ORPOSE_RETURN_IF_ERROR(source.Get("recenter", &recenter));
   ORPOSE_RETURN_IF_ERROR(source.Get("offset_mm", &offset));
   ORPOSE_RETURN_IF_ERROR(source.GetEnum("use", {"test", "train", "both"}, &use));
+  std::string rig_name = rigs_.size() == 1 ? rigs_[0].name : "";
+  if (rigs_.size() == 1) {
+    ORPOSE_RETURN_IF_ERROR(source.Get("rig", &rig_name));
+  } else {
+    ORPOSE_RETURN_IF_ERROR(source.GetRequired("rig", &rig_name));
+  }
+  sequence.rig = -1;
+  std::vector<std::string> rig_names;
+  for (int r = 0; r < static_cast<int>(rigs_.size()); ++r) {
+    if (rigs_[r].name == rig_name) sequence.rig = r;
+    rig_names.push_back(rigs_[r].name);
+  }
+  if (sequence.rig < 0) {
+    return source.Error("rig", absl::StrCat("unknown rig '", rig_name, "'; known: ",
+                                            absl::StrJoin(rig_names, ", ")));
+  }
   ORPOSE_RETURN_IF_ERROR(source.GetRequired("joint_map", &map_name));
   if (offset.size() != 3) return source.Error("offset_mm", "expected 3 numbers (mm)");
   SourceUnits source_units;
@@ -325,6 +393,7 @@ absl::Status SimulationImpl::ParseSource(const ConfigNode& source, const ConfigN
     sequence.source_frames.push_back(clip.source_frames[f]);
   }
   sequence.dt_s = subsample / clip.fps;
+  sequence.frame_rate_hz = clip.fps / subsample;
   // Placement: the clip's mean root (x, y) to the origin when recentring, then the offset.
   Eigen::Vector3d shift(offset[0], offset[1], offset[2]);
   if (recenter) {
@@ -355,8 +424,8 @@ void SimulationImpl::RenderRange(const DetectorModel& model, int64_t begin, int6
     for (int64_t i = first; i < end; i += step) {
       const auto& [s, f] = frames_[i];
       std::mt19937_64 rng(MixSeed(seed_, kStreamDetector, static_cast<uint64_t>(i)));
-      (*outputs)[i - begin] =
-          model.Render(cameras_, sequences_[s].poses[f], label_bias[s], &rng);
+      (*outputs)[i - begin] = model.Render(rigs_[sequences_[s].rig].cameras,
+                                           sequences_[s].poses[f], label_bias[s], &rng);
     }
   };
   if (threads_ <= 1 || end - begin < 8) {
@@ -386,7 +455,7 @@ SynthesisSummary SimulationImpl::EvaluateDetector(const DetectorOptions& detecto
   std::array<double, kNumGroups> occluded{}, counted{};
   ForEachRendered(model, [&](int64_t i, const DetectorModel::Output& output) {
     const auto& [s, f] = frames_[i];
-    pckh.Add(output.heatmaps, cameras_, sequences_[s].poses[f]);
+    pckh.Add(output.heatmaps, rigs_[sequences_[s].rig].cameras, sequences_[s].poses[f]);
     for (int v = 0; v < output.occlusion.rows(); ++v) {
       for (int j = 0; j < output.occlusion.cols(); ++j) {
         const int g = static_cast<int>(skeleton_.groups[j]);
@@ -470,7 +539,8 @@ absl::StatusOr<SynthesisSummary> SimulationImpl::Run(const std::string& out_path
     for (const Bone& limb : skeleton_.imu_limbs) {
       header.imu_limb_names.push_back(LimbName(skeleton_, limb));
     }
-    header.cameras = cameras_;
+    header.rigs = rigs_;
+    header.fps = CommonFrameRateHz();
     header.heatmap_height = header.heatmap_width = crop_.heatmap_size;
     header.has_ground_truth = true;
     header.bone_length_template_mm = template_lengths;
@@ -484,7 +554,7 @@ absl::StatusOr<SynthesisSummary> SimulationImpl::Run(const std::string& out_path
   ForEachRendered(model, [&](int64_t i, const DetectorModel::Output& output) {
     const auto& [s, f] = frames_[i];
     const Sequence& sequence = sequences_[s];
-    pckh.Add(output.heatmaps, cameras_, sequence.poses[f]);
+    pckh.Add(output.heatmaps, rigs_[sequence.rig].cameras, sequence.poses[f]);
     for (int v = 0; v < output.occlusion.rows(); ++v) {
       for (int j = 0; j < output.occlusion.cols(); ++j) {
         const int g = static_cast<int>(skeleton_.groups[j]);
@@ -499,6 +569,8 @@ absl::StatusOr<SynthesisSummary> SimulationImpl::Run(const std::string& out_path
     frame.info.subject = sequence.subject;
     frame.info.action = sequence.action;
     frame.info.frame_in_sequence = sequence.source_frames[f];
+    frame.info.rig = sequence.rig;
+    frame.info.frame_rate_hz = sequence.frame_rate_hz;
     frame.heatmaps = output.heatmaps;
     frame.imu_directions = imu[s][f];
     frame.ground_truth = sequence.poses[f];

@@ -87,6 +87,8 @@ struct SequenceProblem {
   const std::vector<double>& bone_lengths_mm;
   const std::vector<FrameObservations>& frames;  // one clip, in time order
   const std::vector<PoseEstimate>& initial;      // the previous stage's poses, one per frame
+  // Frames per second of the clip, Hz (FrameInfo::frame_rate_hz); 0 = unknown.
+  double frame_rate_hz = 0.0;
 };
 
 // A solver of a whole clip (e.g. with temporal terms); returns one result per frame.

@@ -4,6 +4,9 @@
 dataset: data/tc_like.h5
 frames: {start: 0, count: -1, step: 1}
 bone_lengths: dataset
+# For datasets without their own rates (tc_like.h5 written before they were stored):
+# 120 Hz CMU sources every 5th frame.
+frame_rate_hz: 24
 fusion: {type: none}
 pipeline:
   - {type: triangulate}

@@ -58,7 +58,7 @@ class RunScaleTest : public ::testing::Test {
     for (int b = 0; b < static_cast<int>(skeleton->imu_limbs.size()); ++b) {
       header.imu_limb_names.push_back(ImuLimbName(*skeleton, b));
     }
-    header.cameras = testing::RingCameras(4);
+    header.rigs = SingleRig(testing::RingCameras(4));
     header.heatmap_height = header.heatmap_width = 64;
     header.has_ground_truth = true;
     std::vector<Eigen::Matrix3Xd> poses;
@@ -73,11 +73,11 @@ class RunScaleTest : public ::testing::Test {
         DatasetWriter::Create((*dir_ / "scene.h5").string(), header);
     ASSERT_TRUE(writer.ok()) << writer.status();
     for (int f = 0; f < 18; ++f) {
-      Frame frame = testing::RenderFrame(*skeleton, header.cameras, poses[f]);
+      Frame frame = testing::RenderFrame(*skeleton, header.rigs[0].cameras, poses[f]);
       for (int v = 0; v < 4; ++v) {
         for (int j = 0; j < skeleton->num_joints(); ++j) {
           const std::optional<Eigen::Vector2d> pixel =
-              header.cameras[v].Project(poses[f].col(j) + Eigen::Vector3d(60.0, -40.0, 30.0 * v));
+              header.rigs[0].cameras[v].Project(poses[f].col(j) + Eigen::Vector3d(60.0, -40.0, 30.0 * v));
           if (pixel) testing::AddBlob(*pixel, 3.0, 0.6, v, j, &frame.heatmaps);
         }
       }
@@ -86,6 +86,7 @@ class RunScaleTest : public ::testing::Test {
       frame.info.subject = "s1";
       frame.info.action = frame.info.sequence;
       frame.info.frame_in_sequence = f % 9;
+      frame.info.frame_rate_hz = 30.0;
       ASSERT_TRUE((*writer)->Append(frame).ok());
     }
     ASSERT_TRUE((*writer)->Close().ok());

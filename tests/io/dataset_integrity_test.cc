@@ -34,14 +34,14 @@ std::string WriteScene(const std::string& name) {
   for (int b = 0; b < static_cast<int>(skeleton->imu_limbs.size()); ++b) {
     header.imu_limb_names.push_back(ImuLimbName(*skeleton, b));
   }
-  header.cameras = testing::RingCameras(2);
+  header.rigs = SingleRig(testing::RingCameras(2));
   header.heatmap_height = header.heatmap_width = 32;
   header.has_ground_truth = true;
   absl::StatusOr<std::unique_ptr<DatasetWriter>> writer = DatasetWriter::Create(path, header);
   EXPECT_TRUE(writer.ok()) << writer.status();
   for (int f = 0; f < kFrames; ++f) {
     Frame frame = testing::RenderFrame(
-        *skeleton, header.cameras,
+        *skeleton, header.rigs[0].cameras,
         testing::StandingPose(*skeleton, Eigen::Vector3d(10.0 * f, 0, 950), 0.1 * f), 32);
     frame.index = f;
     frame.info.sequence = "scene";

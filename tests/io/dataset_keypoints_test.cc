@@ -62,7 +62,7 @@ class KeypointDatasetTest : public ::testing::Test {
     skeleton_ = *skeleton;
     header_.skeleton_name = skeleton_.name;
     header_.joint_names = skeleton_.joint_names;
-    header_.cameras = testing::RingCameras(4);
+    header_.rigs = SingleRig(testing::RingCameras(4));
     header_.has_heatmaps = false;
     header_.has_keypoints = true;
     header_.has_ground_truth = true;
@@ -73,7 +73,7 @@ class KeypointDatasetTest : public ::testing::Test {
       frame.info = {"clip", "s1", "walk", f};
       const Eigen::Matrix3Xd truth =
           testing::StandingPose(skeleton_, Eigen::Vector3d(100.0 * f, -50.0, 950.0), 0.3 * f);
-      frame.keypoints = ProjectKeypoints(header_.cameras, truth);
+      frame.keypoints = ProjectKeypoints(header_.rigs[0].cameras, truth);
       frame.imu_directions.resize(3, 0);
       frame.ground_truth = truth;
       frames_.push_back(frame);
@@ -196,13 +196,13 @@ TEST_F(KeypointDatasetTest, TriangulateThenRefineOnKeypointsWithoutImus) {
   for (int f = 0; f < kFrames; ++f) {
     absl::StatusOr<Frame> frame = (*reader)->ReadFrame(f);
     ASSERT_TRUE(frame.ok());
-    const PoseProblem first{skeleton_, header_.cameras, *frame, bones, nullptr};
+    const PoseProblem first{skeleton_, header_.rigs[0].cameras, *frame, bones, nullptr};
     absl::StatusOr<SolveResult> seed = (*triangulate)->Solve(first);
     ASSERT_TRUE(seed.ok()) << seed.status();
     // Exact keypoints: the triangulation is exact (a rendered heatmap's quarter-pixel peak
     // would be off by up to ~4 image pixels).
     EXPECT_LT(testing::MeanJointError(seed->pose.joints, *frame->ground_truth), 0.01);
-    const PoseProblem second{skeleton_, header_.cameras, *frame, bones, &seed->pose};
+    const PoseProblem second{skeleton_, header_.rigs[0].cameras, *frame, bones, &seed->pose};
     absl::StatusOr<SolveResult> refined = (*refine)->Solve(second);
     ASSERT_TRUE(refined.ok()) << refined.status();
     EXPECT_LT(testing::MeanJointError(refined->pose.joints, *frame->ground_truth), 1.0);
@@ -218,7 +218,7 @@ TEST_F(KeypointDatasetTest, ObservationsHeatmapPeaksUsesTheRenderedMaps) {
   absl::StatusOr<Frame> frame = (*reader)->ReadFrame(0);
   ASSERT_TRUE(frame.ok());
   const std::vector<double>& bones = *header_.bone_length_template_mm;
-  const PoseProblem problem{skeleton_, header_.cameras, *frame, bones, nullptr};
+  const PoseProblem problem{skeleton_, header_.rigs[0].cameras, *frame, bones, nullptr};
   auto keypoints = (*CreateTriangulateSolver(*Options("observations: keypoints")))->Solve(problem);
   auto peaks = (*CreateTriangulateSolver(*Options("observations: heatmap_peaks")))->Solve(problem);
   ASSERT_TRUE(keypoints.ok() && peaks.ok());
@@ -255,7 +255,7 @@ TEST_F(KeypointDatasetTest, SequenceRefineUsesTheKeypoints) {
   const std::vector<double>& bones = *header_.bone_length_template_mm;
   auto solver = CreateSequenceRefineSolver(*Options("{}"));
   ASSERT_TRUE(solver.ok());
-  const SequenceProblem problem{skeleton_, header_.cameras, bones, observations, initial};
+  const SequenceProblem problem{skeleton_, header_.rigs[0].cameras, bones, observations, initial};
   absl::StatusOr<std::vector<SolveResult>> results = (*solver)->SolveSequence(problem);
   ASSERT_TRUE(results.ok()) << results.status();
   for (int f = 0; f < kFrames; ++f) {

@@ -34,6 +34,7 @@ DatasetHeader PatternHeader() {
   header.has_ground_truth = true;
   header.bone_length_template_mm = std::vector<double>{100.0, 200.0};
   header.generator_config = "pattern: true\n";
+  header.rigs = SingleRig({});
   for (int v = 0; v < kViews; ++v) {
     Camera camera;
     camera.name = absl::StrCat("cam", v);
@@ -51,7 +52,7 @@ DatasetHeader PatternHeader() {
     camera.k3 = 0.03;
     camera.p1 = 0.004;
     camera.p2 = 0.005;
-    header.cameras.push_back(camera);
+    header.rigs[0].cameras.push_back(camera);
   }
   return header;
 }
@@ -145,7 +146,7 @@ TEST(DatasetPythonTest, H5pyReadsTheDocumentedLayout) {
   for (int v = 0; v < kViews; ++v) {
     for (int j = 0; j < kJoints; ++j) {
       const std::optional<Eigen::Vector2d> pixel =
-          header.cameras[v].Project(PatternGroundTruth(2, j));
+          header.rigs[0].cameras[v].Project(PatternGroundTruth(2, j));
       ASSERT_TRUE(pixel.has_value());
       projections +=
           absl::StrFormat(" --projection %d,2,%d,%.12f,%.12f", v, j, pixel->x(), pixel->y());

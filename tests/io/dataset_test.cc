@@ -79,7 +79,7 @@ DatasetHeader TestHeader(bool with_ground_truth = true) {
   header.skeleton_name = "test4";
   header.joint_names = {"root", "hip", "knee", "ankle"};
   header.imu_limb_names = {"root-hip", "hip-knee", "knee-ankle"};
-  header.cameras = TestCameras();
+  header.rigs = SingleRig(TestCameras());
   header.heatmap_height = kHeight;
   header.heatmap_width = kWidth;
   header.has_ground_truth = with_ground_truth;
@@ -188,10 +188,10 @@ TEST(DatasetTest, RoundTripIsExact) {
   EXPECT_TRUE(header.has_ground_truth);
   EXPECT_EQ(header.bone_length_template_mm, expected.bone_length_template_mm);
   EXPECT_EQ(header.generator_config, expected.generator_config);
-  ASSERT_EQ(header.cameras.size(), expected.cameras.size());
+  ASSERT_EQ(header.rigs[0].cameras.size(), expected.rigs[0].cameras.size());
   for (int v = 0; v < kViews; ++v) {
-    const Camera& a = expected.cameras[v];
-    const Camera& b = header.cameras[v];
+    const Camera& a = expected.rigs[0].cameras[v];
+    const Camera& b = header.rigs[0].cameras[v];
     EXPECT_EQ(a.name, b.name);
     EXPECT_EQ(a.cam_from_world, b.cam_from_world);
     EXPECT_EQ(a.center_in_world, b.center_in_world);
@@ -217,8 +217,8 @@ TEST(DatasetTest, RoundTripIsExact) {
   // distortion model mixed up on reading shows.
   const Eigen::Vector3d point(100.0, 200.0, 5000.0);
   for (int v = 0; v < kViews; ++v) {
-    const auto expected_pixel = expected.cameras[v].Project(point);
-    const auto actual_pixel = header.cameras[v].Project(point);
+    const auto expected_pixel = expected.rigs[0].cameras[v].Project(point);
+    const auto actual_pixel = header.rigs[0].cameras[v].Project(point);
     ASSERT_EQ(expected_pixel.has_value(), actual_pixel.has_value());
     if (expected_pixel.has_value()) {
       EXPECT_EQ(*expected_pixel, *actual_pixel);
@@ -397,7 +397,7 @@ TEST(DatasetTest, WriterRejectsBadFramesAndHeaders) {
   EXPECT_EQ((*reader)->num_frames(), 3);
 
   DatasetHeader bad_camera = TestHeader();
-  bad_camera.cameras[1].fx = -3.0;
+  bad_camera.rigs[0].cameras[1].fx = -3.0;
   EXPECT_THAT(DatasetWriter::Create(TempPath("x.h5"), bad_camera).status().message(),
               AllOf(HasSubstr("/cameras (camera 1)"), HasSubstr("fx")));
   DatasetHeader bad_template = TestHeader();

@@ -37,8 +37,8 @@ TEST(SynthesizeTest, WritesADatasetWithHeaderAndFrames) {
   ASSERT_TRUE(reader.ok()) << reader.status();
   const DatasetHeader& header = (*reader)->header();
   EXPECT_EQ(header.skeleton_name, "totalcapture16");
-  EXPECT_EQ(header.cameras.size(), 4u);
-  EXPECT_EQ(header.cameras[1].name, "cam3");
+  EXPECT_EQ(header.rigs[0].cameras.size(), 4u);
+  EXPECT_EQ(header.rigs[0].cameras[1].name, "cam3");
   EXPECT_EQ(header.heatmap_width, 64);
   EXPECT_TRUE(header.has_ground_truth);
   ASSERT_TRUE(header.bone_length_template_mm.has_value());

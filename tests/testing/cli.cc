@@ -49,7 +49,7 @@ absl::Status WriteSceneDataset(const std::string& path, int frames) {
     header.imu_limb_names.push_back(skeleton.joint_names[limb.parent] + "-" +
                                     skeleton.joint_names[limb.child]);
   }
-  header.cameras = RingCameras(4);
+  header.rigs = SingleRig(RingCameras(4));
   header.heatmap_height = header.heatmap_width = 64;
   header.has_ground_truth = true;
   std::vector<Eigen::Matrix3Xd> poses;
@@ -60,12 +60,13 @@ absl::Status WriteSceneDataset(const std::string& path, int frames) {
   ORPOSE_ASSIGN_OR_RETURN(std::unique_ptr<DatasetWriter> writer,
                           DatasetWriter::Create(path, header));
   for (int f = 0; f < frames; ++f) {
-    Frame frame = RenderFrame(skeleton, header.cameras, poses[f]);
+    Frame frame = RenderFrame(skeleton, header.rigs[0].cameras, poses[f]);
     frame.index = f;
     frame.info.sequence = "scene";
     frame.info.subject = "s1";
     frame.info.action = "stand";
     frame.info.frame_in_sequence = f;
+    frame.info.frame_rate_hz = 30.0;
     ORPOSE_RETURN_IF_ERROR(writer->Append(frame));
   }
   return writer->Close();
