@@ -97,8 +97,9 @@ absl::Status ExportOpenPose() {
   std::filesystem::create_directories(out);
   // One calibration.toml, or calibration_<rig>.toml per rig of a dataset with several.
   for (const CameraRig& rig : header.rigs) {
-    const std::string file =
-        header.rigs.size() == 1 ? "calibration.toml" : absl::StrCat("calibration_", rig.name, ".toml");
+    const std::string file = header.rigs.size() == 1
+                                 ? std::string("calibration.toml")
+                                 : absl::StrCat("calibration_", rig.name, ".toml");
     ORPOSE_RETURN_IF_ERROR(WriteAniposeToml(rig.cameras, (out / file).string(), 1000.0));
     for (const Camera& camera : rig.cameras) std::filesystem::create_directories(out / camera.name);
   }

@@ -1062,8 +1062,8 @@ absl::Status WriteCameraTable(hid_t file, const std::string& group,
                                     {views, 4}, intrinsics.data(), path));
   ORPOSE_RETURN_IF_ERROR(WriteArray(file, group + kDistortionCoefficients, H5T_IEEE_F64LE,
                                     H5T_NATIVE_DOUBLE, {views, 5}, coefficients.data(), path));
-  ORPOSE_RETURN_IF_ERROR(WriteArray(file, group + kImageSize, H5T_STD_I32LE, H5T_NATIVE_INT32, {views, 2},
-                                    sizes.data(), path));
+  ORPOSE_RETURN_IF_ERROR(WriteArray(file, group + kImageSize, H5T_STD_I32LE, H5T_NATIVE_INT32,
+                                    {views, 2}, sizes.data(), path));
   return absl::OkStatus();
 }
 

@@ -1,12 +1,13 @@
 # Human3.6M-like subject S11's calibration: the four cameras of h36m_like.yaml as if
 # recalibrated for this subject's sessions. As between real Human3.6M subjects, the
-# intrinsics and distortion are the same camera's, while the centres move by a few
-# centimetres and the viewing directions by about a degree (the look-at points shift by
-# 40-90 mm at 4.5 m). Values of that size, not a copy of Human3.6M's calibration.
+# intrinsics and distortion are the same camera's, while the centres move by 1-3 cm and the
+# viewing directions by a few tenths of a degree (S9 vs S11: centres 3-4 cm, directions
+# 0.2-0.7 degrees apart; docs/simulator.md). Values of that size, not a copy of Human3.6M's
+# calibration.
 cameras:
   - name: c1
-    center_mm: [-2665, -3625, 1580]
-    look_at_mm: [-45, 55, 865]
+    center_mm: [-2686, -3610, 1592]
+    look_at_mm: [-1, 10, 880]
     width: 1000
     height: 1002
     fx: 1145.0
@@ -15,8 +16,8 @@ cameras:
     cy: 515.5
     distortion: {model: h36m, k1: -0.207, k2: 0.248, k3: -0.003, p1: -0.0009, p2: -0.0014}
   - name: c2
-    center_mm: [3460, -2770, 1670]
-    look_at_mm: [70, -40, 950]
+    center_mm: [3485, -2788, 1658]
+    look_at_mm: [10, -3, 923]
     width: 1000
     height: 1000
     fx: 1150.0
@@ -25,8 +26,8 @@ cameras:
     cy: 508.0
     distortion: {model: h36m, k1: -0.194, k2: 0.240, k3: 0.007, p1: -0.0016, p2: -0.0027}
   - name: c3
-    center_mm: [2975, 3260, 1565]
-    look_at_mm: [-60, -45, 945]
+    center_mm: [2990, 3284, 1556]
+    look_at_mm: [-30, -31, 921]
     width: 1000
     height: 1000
     fx: 1149.0
@@ -35,8 +36,8 @@ cameras:
     cy: 501.4
     distortion: {model: h36m, k1: -0.208, k2: 0.255, k3: -0.002, p1: 0.0015, p2: -0.0008}
   - name: c4
-    center_mm: [-3255, 2935, 1590]
-    look_at_mm: [50, 60, 870]
+    center_mm: [-3282, 2914, 1595]
+    look_at_mm: [33, 34, 885]
     width: 1000
     height: 1002
     fx: 1145.5

@@ -76,8 +76,8 @@ class RunScaleTest : public ::testing::Test {
       Frame frame = testing::RenderFrame(*skeleton, header.rigs[0].cameras, poses[f]);
       for (int v = 0; v < 4; ++v) {
         for (int j = 0; j < skeleton->num_joints(); ++j) {
-          const std::optional<Eigen::Vector2d> pixel =
-              header.rigs[0].cameras[v].Project(poses[f].col(j) + Eigen::Vector3d(60.0, -40.0, 30.0 * v));
+          const std::optional<Eigen::Vector2d> pixel = header.rigs[0].cameras[v].Project(
+              poses[f].col(j) + Eigen::Vector3d(60.0, -40.0, 30.0 * v));
           if (pixel) testing::AddBlob(*pixel, 3.0, 0.6, v, j, &frame.heatmaps);
         }
       }
