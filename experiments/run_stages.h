@@ -73,7 +73,8 @@ struct RunContext {
 
 // Reads the frames `rows` in order on the calling thread (the only one touching HDF5),
 // while config.threads workers, each with its own fuser and solvers built from
-// config.stage_configs, fuse the heatmaps (config.fusion) and run the frame stages, each
+// config.stage_configs, fuse the heatmaps (config.fusion) and run the frame stages (each
+// frame with its rig's cameras, context.rigs[info.rig]), each
 // seeded by the one before; a stage that fails keeps the previous stage's pose. At most
 // 2 frames per worker are in memory at once. Every result is the same for any thread count.
 // Times are CPU times of the thread doing the work. Sequence stages get their observations
