@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iomanip>
 #include <map>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <thread>
@@ -24,6 +25,7 @@
 #include "core/status_macros.h"
 #include "io/config.h"
 #include "io/dataset.h"
+#include "io/imu_recording.h"
 #include "sim/detector.h"
 #include "sim/imu_model.h"
 #include "sim/motion.h"
@@ -95,6 +97,10 @@ void FillModelDefaults(YAML::Node* root) {
   }
 }
 
+std::string LimbName(const Skeleton& skeleton, const Bone& limb) {
+  return absl::StrCat(skeleton.joint_names[limb.parent], "-", skeleton.joint_names[limb.child]);
+}
+
 struct Sequence {
   std::string name, subject, action;
   double dt_s = 0.0;
@@ -121,9 +127,15 @@ class SimulationImpl : public Simulation {
   }
   absl::StatusOr<SynthesisSummary> Run(const std::string& out_path) override;
   SynthesisSummary EvaluateDetector(const DetectorOptions& detector) const override;
+  const Skeleton& skeleton() const override { return skeleton_; }
+  uint64_t seed() const override { return seed_; }
+  const ImuNoiseOptions& imu_options() const override { return imu_; }
+  std::vector<ImuSequenceData> RecordedImuSequences() const override;
 
  private:
   absl::Status ParseMotion(const ConfigNode& motion);
+  // imu.mode file: reads every test source's recording into recorded_imu_.
+  absl::Status LoadImuRecordings(const ConfigNode& imu);
   absl::Status ParseSource(const ConfigNode& source, const ConfigNode& joint_maps,
                            int default_subsample, bool default_recenter);
   // Renders the frames [begin, end) of the flattened test frames with `model`.
@@ -142,6 +154,7 @@ class SimulationImpl : public Simulation {
   DetectorOptions detector_;
   ImuNoiseOptions imu_;
   std::vector<Sequence> sequences_;
+  std::vector<std::vector<ImuDirections>> recorded_imu_;  // per sequence, mode file
   // Flattened test frames: (sequence, frame in it).
   std::vector<std::pair<int, int>> frames_;
 };
@@ -189,12 +202,16 @@ absl::Status SimulationImpl::Init(const std::string& config_path,
     ORPOSE_ASSIGN_OR_RETURN(const ConfigNode detector, config.Child("detector"));
     ORPOSE_RETURN_IF_ERROR(ParseDetectorOptions(detector, &detector_));
   }
+  std::vector<std::string> limb_names;
+  for (const Bone& limb : skeleton_.imu_limbs) limb_names.push_back(LimbName(skeleton_, limb));
+  std::optional<ConfigNode> imu;
   if (config.Has("imu")) {
-    ORPOSE_ASSIGN_OR_RETURN(const ConfigNode imu, config.Child("imu"));
-    ORPOSE_RETURN_IF_ERROR(ParseImuNoiseOptions(imu, &imu_));
+    ORPOSE_ASSIGN_OR_RETURN(imu, config.Child("imu"));
+    ORPOSE_RETURN_IF_ERROR(ParseImuNoiseOptions(*imu, limb_names, &imu_));
   }
   ORPOSE_ASSIGN_OR_RETURN(const ConfigNode motion, config.Child("motion"));
   ORPOSE_RETURN_IF_ERROR(ParseMotion(motion));
+  if (imu_.mode == ImuNoiseOptions::Mode::kFile) ORPOSE_RETURN_IF_ERROR(LoadImuRecordings(*imu));
   ORPOSE_RETURN_IF_ERROR(config.CheckNoUnknownKeys());
   for (int s = 0; s < static_cast<int>(sequences_.size()); ++s) {
     if (!sequences_[s].test) continue;
@@ -343,6 +360,76 @@ absl::Status SimulationImpl::ParseSource(const ConfigNode& source, const ConfigN
   return absl::OkStatus();
 }
 
+absl::Status SimulationImpl::LoadImuRecordings(const ConfigNode& imu) {
+  ORPOSE_ASSIGN_OR_RETURN(const std::vector<ConfigNode> files, imu.ChildList("files"));
+  recorded_imu_.assign(sequences_.size(), {});
+  std::vector<bool> seen(sequences_.size(), false);
+  std::vector<std::string> test_names;
+  for (const Sequence& sequence : sequences_) {
+    if (sequence.test) test_names.push_back(sequence.name);
+  }
+  for (size_t i = 0; i < imu_.files.size(); ++i) {
+    const ImuRecordingSource& source = imu_.files[i];
+    const ConfigNode& node = files[i];
+    int s = 0;
+    while (s < static_cast<int>(sequences_.size()) && sequences_[s].name != source.sequence) ++s;
+    if (s == static_cast<int>(sequences_.size()) || !sequences_[s].test) {
+      return node.Error("sequence", absl::StrCat("no test source named '", source.sequence,
+                                                 "'; the test sources: ",
+                                                 absl::StrJoin(test_names, ", ")));
+    }
+    if (seen[s]) {
+      return node.Error("sequence", absl::StrCat("a second recording of '", source.sequence, "'"));
+    }
+    seen[s] = true;
+    const std::string path = ResolvePath(source.path, config_path_);
+    absl::StatusOr<std::vector<ImuDirections>> rows;
+    if (source.format == "npy") {
+      rows = ReadImuDirectionsNpy(path, skeleton_.num_imu_limbs());
+    } else {
+      std::vector<std::string> sensor_of_limb;
+      for (const Bone& limb : skeleton_.imu_limbs) {
+        sensor_of_limb.push_back(source.sensors.at(LimbName(skeleton_, limb)));
+      }
+      rows = ReadTotalCaptureDirections(path, ResolvePath(source.calib_ref, config_path_),
+                                        ResolvePath(source.calib_bone, config_path_),
+                                        sensor_of_limb, source.limb_axis_in_bone);
+    }
+    if (!rows.ok()) return node.Error("path", rows.status().message());
+    const Sequence& sequence = sequences_[s];
+    for (size_t f = 0; f < sequence.poses.size(); ++f) {
+      const int64_t row = (source.rows == "source" ? sequence.source_frames[f]
+                                                   : static_cast<int64_t>(f)) +
+                          source.row_offset;
+      if (row < 0 || row >= static_cast<int64_t>(rows->size())) {
+        return node.Error("path", absl::StrCat(path, ": frame ", f, " of '", sequence.name,
+                                               "' needs row ", row, " (rows: ", source.rows,
+                                               ", row_offset ", source.row_offset, "); the "
+                                               "recording has ", rows->size(), " rows"));
+      }
+      recorded_imu_[s].push_back((*rows)[row]);
+    }
+  }
+  for (size_t s = 0; s < sequences_.size(); ++s) {
+    if (sequences_[s].test && !seen[s]) {
+      return imu.Error("files", absl::StrCat("no recording for the test source '",
+                                             sequences_[s].name,
+                                             "' (mode: file needs one per test source)"));
+    }
+  }
+  return absl::OkStatus();
+}
+
+std::vector<ImuSequenceData> SimulationImpl::RecordedImuSequences() const {
+  std::vector<ImuSequenceData> out;
+  for (size_t s = 0; s < sequences_.size(); ++s) {
+    if (sequences_[s].test && s < recorded_imu_.size()) {
+      out.push_back({&sequences_[s].poses, sequences_[s].dt_s, &recorded_imu_[s]});
+    }
+  }
+  return out;
+}
+
 void SimulationImpl::RenderRange(const DetectorModel& model, int64_t begin, int64_t end,
                                  std::vector<DetectorModel::Output>* outputs) const {
   // The per-sequence label bias (one stream per sequence).
@@ -405,33 +492,24 @@ SynthesisSummary SimulationImpl::EvaluateDetector(const DetectorOptions& detecto
   return summary;
 }
 
-std::string LimbName(const Skeleton& skeleton, const Bone& limb) {
-  return absl::StrCat(skeleton.joint_names[limb.parent], "-", skeleton.joint_names[limb.child]);
-}
-
 absl::StatusOr<SynthesisSummary> SimulationImpl::Run(const std::string& out_path) {
   // IMU directions per sequence (the drift runs along each sequence).
   std::mt19937_64 rig_rng(MixSeed(seed_, kStreamImuRig, 0));
   const ImuNoiseModel imu_model(skeleton_, imu_, &rig_rng);
   std::vector<std::vector<ImuDirections>> imu(sequences_.size());
   const int num_limbs = skeleton_.num_imu_limbs();
-  std::vector<double> error_sum(num_limbs, 0.0);
-  std::vector<int64_t> error_count(num_limbs, 0);
+  std::vector<ImuSequenceData> imu_sequences;
   for (size_t s = 0; s < sequences_.size(); ++s) {
     if (!sequences_[s].test) continue;
-    std::mt19937_64 rng(MixSeed(seed_, kStreamImuSequence, s));
-    imu[s] = imu_model.SimulateSequence(sequences_[s].poses, sequences_[s].dt_s, &rng);
-    for (size_t f = 0; f < imu[s].size(); ++f) {
-      const ImuDirections truth = ImuDirectionsFromPose(skeleton_, sequences_[s].poses[f]);
-      for (int b = 0; b < num_limbs; ++b) {
-        const double angle = AngleDeg(imu[s][f].col(b), truth.col(b));
-        if (std::isfinite(angle)) {
-          error_sum[b] += angle;
-          ++error_count[b];
-        }
-      }
+    if (imu_.mode == ImuNoiseOptions::Mode::kFile) {
+      imu[s] = recorded_imu_[s];
+    } else {
+      std::mt19937_64 rng(MixSeed(seed_, kStreamImuSequence, s));
+      imu[s] = imu_model.SimulateSequence(sequences_[s].poses, sequences_[s].dt_s, &rng);
     }
+    imu_sequences.push_back({&sequences_[s].poses, sequences_[s].dt_s, &imu[s]});
   }
+  const ImuErrorStats imu_errors = RecordedImuErrors(skeleton_, imu_sequences);
   // Bone-length template: the training sources' frames, or else the generated frames.
   std::vector<Eigen::Matrix3Xd> template_poses;
   std::vector<std::string> template_names;
@@ -516,7 +594,8 @@ absl::StatusOr<SynthesisSummary> SimulationImpl::Run(const std::string& out_path
   }
   for (int b = 0; b < num_limbs; ++b) {
     summary.imu_limb_names.push_back(LimbName(skeleton_, skeleton_.imu_limbs[b]));
-    summary.imu_mean_error_deg.push_back(error_count[b] > 0 ? error_sum[b] / error_count[b] : NAN);
+    summary.imu_mean_error_deg.push_back(imu_errors.mean_deg[b]);
+    summary.imu_p95_error_deg.push_back(imu_errors.p95_deg[b]);
   }
   summary.template_source = template_source;
   return summary;
@@ -562,6 +641,10 @@ void PrintImuReport(const SynthesisSummary& summary, std::ostream& out) {
   for (size_t b = 0; b < summary.imu_limb_names.size(); ++b) {
     out << absl::StrFormat(" %s %.2f", summary.imu_limb_names[b], summary.imu_mean_error_deg[b]);
   }
+  out << "\nIMU p95 angular error per sensor (deg):";
+  for (size_t b = 0; b < summary.imu_limb_names.size(); ++b) {
+    out << absl::StrFormat(" %s %.2f", summary.imu_limb_names[b], summary.imu_p95_error_deg[b]);
+  }
   out << "\nbone_length_template_mm from " << summary.template_source << "\n";
 }
 
@@ -579,6 +662,72 @@ absl::Status Synthesize(const std::string& config_path, const std::vector<std::s
   PrintPckhReport(summary, report);
   PrintImuReport(summary, report);
   return absl::OkStatus();
+}
+
+namespace {
+
+void PrintImuComparison(const Skeleton& skeleton, const ImuErrorStats& recorded,
+                        const ImuErrorStats& model, std::ostream& out) {
+  out << absl::StrFormat("%-12s %28s %28s\n", "sensor", "mean: recorded model diff",
+                         "p95: recorded model diff");
+  for (int b = 0; b < skeleton.num_imu_limbs(); ++b) {
+    out << absl::StrFormat("%-12s %10.2f %8.2f %+8.2f %10.2f %8.2f %+8.2f\n",
+                           LimbName(skeleton, skeleton.imu_limbs[b]), recorded.mean_deg[b],
+                           model.mean_deg[b], model.mean_deg[b] - recorded.mean_deg[b],
+                           recorded.p95_deg[b], model.p95_deg[b],
+                           model.p95_deg[b] - recorded.p95_deg[b]);
+  }
+}
+
+}  // namespace
+
+absl::StatusOr<ImuNoiseOptions> FitImuToRecording(const Simulation& simulation, int iterations,
+                                                  std::ostream& log) {
+  if (simulation.imu_options().mode != ImuNoiseOptions::Mode::kFile) {
+    return absl::InvalidArgumentError(
+        "--fit_imu: the config's imu.mode must be file (the recording to fit)");
+  }
+  const std::vector<ImuSequenceData> sequences = simulation.RecordedImuSequences();
+  const ImuNoiseOptions fitted = FitImuNoiseModel(simulation.skeleton(), sequences, iterations,
+                                                  kImuFitRealizations, simulation.seed(), &log);
+  log << "fitted noise model against the recording (model: expected over "
+      << kImuFitRealizations << " simulations), degrees:\n";
+  PrintImuComparison(simulation.skeleton(), RecordedImuErrors(simulation.skeleton(), sequences),
+                     SimulatedImuErrors(simulation.skeleton(), fitted, sequences,
+                                        kImuFitRealizations, simulation.seed()),
+                     log);
+  return fitted;
+}
+
+absl::Status CheckImuModel(const Simulation& simulation, const ImuNoiseOptions& model,
+                           std::ostream& log) {
+  if (simulation.imu_options().mode != ImuNoiseOptions::Mode::kFile) {
+    return absl::InvalidArgumentError(
+        "--check_imu: the config's imu.mode must be file (the recording to compare with)");
+  }
+  const std::vector<ImuSequenceData> sequences = simulation.RecordedImuSequences();
+  log << "noise model against the recording (model: expected over " << kImuFitRealizations
+      << " simulations), degrees:\n";
+  PrintImuComparison(simulation.skeleton(), RecordedImuErrors(simulation.skeleton(), sequences),
+                     SimulatedImuErrors(simulation.skeleton(), model, sequences,
+                                        kImuFitRealizations, simulation.seed()),
+                     log);
+  return absl::OkStatus();
+}
+
+absl::StatusOr<ImuNoiseOptions> LoadImuModelFile(const Skeleton& skeleton,
+                                                 const std::string& path) {
+  ORPOSE_ASSIGN_OR_RETURN(const ConfigNode root, ConfigNode::LoadFile(path));
+  ORPOSE_ASSIGN_OR_RETURN(const ConfigNode imu, root.Child("imu"));
+  std::vector<std::string> limb_names;
+  for (const Bone& limb : skeleton.imu_limbs) limb_names.push_back(LimbName(skeleton, limb));
+  ImuNoiseOptions options;
+  ORPOSE_RETURN_IF_ERROR(ParseImuNoiseOptions(imu, limb_names, &options));
+  ORPOSE_RETURN_IF_ERROR(root.CheckNoUnknownKeys());
+  if (options.mode != ImuNoiseOptions::Mode::kNoisy) {
+    return imu.Error("mode", "a noise model to check must have mode: noisy");
+  }
+  return options;
 }
 
 DetectorOptions FitDetectorToPaper(const Simulation& simulation, int iterations,

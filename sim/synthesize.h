@@ -11,7 +11,9 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "core/metrics.h"
+#include "core/skeleton.h"
 #include "sim/detector.h"
+#include "sim/imu_model.h"
 
 namespace orpose::sim {
 
@@ -33,6 +35,7 @@ struct SynthesisSummary {
   std::array<double, kNumGroups> occluded_share{};  // share of (view, joint) with degree > 0
   std::vector<std::string> imu_limb_names;
   std::vector<double> imu_mean_error_deg;  // per sensor, mean angle to the truth
+  std::vector<double> imu_p95_error_deg;   // per sensor, 95th percentile of that angle
   std::string template_source;             // where bone_length_template_mm came from
 };
 
@@ -51,6 +54,12 @@ class Simulation {
   // Renders the heatmaps of every frame with `detector` and returns only the PCKh and the
   // occlusion shares (no IMU, no file): the calibration loop's evaluation.
   virtual SynthesisSummary EvaluateDetector(const DetectorOptions& detector) const = 0;
+
+  virtual const Skeleton& skeleton() const = 0;
+  virtual uint64_t seed() const = 0;
+  virtual const ImuNoiseOptions& imu_options() const = 0;
+  // imu.mode file: every test sequence with its recorded directions; empty otherwise.
+  virtual std::vector<ImuSequenceData> RecordedImuSequences() const = 0;
 };
 
 // Prints the measured PCKh table beside the paper's (and the differences).
@@ -62,6 +71,23 @@ void PrintImuReport(const SynthesisSummary& summary, std::ostream& out);
 // `iterations` times, printing each step; returns the fitted options.
 DetectorOptions FitDetectorToPaper(const Simulation& simulation, int iterations,
                                    std::ostream& log);
+
+// Simulations of the noise model whose statistics stand for its expectation in the IMU fit
+// and check.
+inline constexpr int kImuFitRealizations = 16;
+
+// `orpose synth --fit_imu N`: fits the noise model's per-sensor values to the recording of a
+// config with imu.mode file (FitImuNoiseModel, N moment-matching rounds) and prints the
+// recorded and fitted per-sensor mean and p95 errors.
+absl::StatusOr<ImuNoiseOptions> FitImuToRecording(const Simulation& simulation, int iterations,
+                                                  std::ostream& log);
+// `orpose synth --check_imu model.yaml`: the same table for a given model against the
+// recording of the config (e.g. another clip than the one it was fitted on).
+absl::Status CheckImuModel(const Simulation& simulation, const ImuNoiseOptions& model,
+                           std::ostream& log);
+// A YAML file with one `imu:` mapping (mode noisy), as --fit_imu writes.
+absl::StatusOr<ImuNoiseOptions> LoadImuModelFile(const Skeleton& skeleton,
+                                                 const std::string& path);
 
 }  // namespace orpose::sim
 

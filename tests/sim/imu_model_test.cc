@@ -66,7 +66,7 @@ TEST(ImuNoiseModelTest, IdealModeIsExact) {
   ASSERT_TRUE(skeleton.ok());
   const std::vector<Eigen::Matrix3Xd> poses = BuiltinPoses(*skeleton);
   ImuNoiseOptions options;
-  options.ideal = true;
+  options.mode = ImuNoiseOptions::Mode::kIdeal;
   std::mt19937_64 rng(9);
   const ImuNoiseModel model(*skeleton, options, &rng);
   const std::vector<ImuDirections> measured = model.SimulateSequence(poses, 1.0 / 30, &rng);
