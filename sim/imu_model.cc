@@ -170,6 +170,8 @@ absl::Status ParseImuNoiseOptions(const ConfigNode& node,
           GetOptional(sensor, "heading_reversion_s", 0.0, 1e6, &values.heading_reversion_s));
       ORPOSE_RETURN_IF_ERROR(
           GetOptional(sensor, "white_noise_deg", 0.0, 90.0, &values.white_noise_deg));
+      ORPOSE_RETURN_IF_ERROR(
+          GetOptional(sensor, "white_noise_dof", 0.0, 1e6, &values.white_noise_dof));
       ORPOSE_RETURN_IF_ERROR(sensor.CheckNoUnknownKeys());
     }
   }
@@ -209,7 +211,8 @@ YAML::Node ImuNoiseOptionsToYaml(const ImuNoiseOptions& options) {
         {"misalignment_azimuth_deg", &values.misalignment_azimuth_deg},
         {"heading_drift_deg_per_sqrt_s", &values.heading_drift_deg_per_sqrt_s},
         {"heading_reversion_s", &values.heading_reversion_s},
-        {"white_noise_deg", &values.white_noise_deg}};
+        {"white_noise_deg", &values.white_noise_deg},
+        {"white_noise_dof", &values.white_noise_dof}};
     for (const auto& [key, value] : fields) {
       if (value->has_value()) sensor[key] = **value;
     }
@@ -248,7 +251,7 @@ ImuNoiseModel::ImuNoiseModel(const Skeleton& skeleton, const ImuNoiseOptions& op
                    uniform(*rng) * (options.misalignment_max_deg - options.misalignment_min_deg);
     double azimuth = 2.0 * kPi * uniform(*rng);
     double drift = options.heading_drift_deg_per_sqrt_s, reversion = options.heading_reversion_s;
-    double white = options.white_noise_deg;
+    double white = options.white_noise_deg, dof = 0.0;
     const auto it = options.sensors.find(LimbNameOf(skeleton, b));
     if (it != options.sensors.end()) {
       const SensorNoiseOptions& values = it->second;
@@ -257,12 +260,14 @@ ImuNoiseModel::ImuNoiseModel(const Skeleton& skeleton, const ImuNoiseOptions& op
       drift = values.heading_drift_deg_per_sqrt_s.value_or(drift);
       reversion = values.heading_reversion_s.value_or(reversion);
       white = values.white_noise_deg.value_or(white);
+      dof = values.white_noise_dof.value_or(dof);
     }
     tilt_rad_.push_back(angle * kDegToRad);
     tilt_azimuth_rad_.push_back(azimuth);
     drift_.push_back(drift * kDegToRad);
     reversion_s_.push_back(reversion);
     white_rad_.push_back(white * kDegToRad);
+    white_dof_.push_back(dof);
   }
 }
 
@@ -295,7 +300,11 @@ std::vector<ImuDirections> ImuNoiseModel::SimulateSequence(
     const Eigen::Matrix3d body = HeadingFrame(skeleton_, poses[f]);
     ImuDirections measured(3, num_sensors);
     for (int b = 0; b < num_sensors; ++b) {
-      const Eigen::Vector3d white(normal(*rng), normal(*rng), normal(*rng));
+      Eigen::Vector3d white(normal(*rng), normal(*rng), normal(*rng));
+      if (white_dof_[b] > 0) {
+        std::chi_squared_distribution<double> chi_squared(white_dof_[b]);
+        white *= std::sqrt(white_dof_[b] / std::max(chi_squared(*rng), 1e-300));
+      }
       const Eigen::Vector3d d = truth.col(b);
       if (options_.mode == ImuNoiseOptions::Mode::kIdeal || IsMissing(d)) {
         measured.col(b) = d;
@@ -404,43 +413,82 @@ ImuNoiseOptions FitImuNoiseModel(const Skeleton& skeleton,
     drift[b] = std::sqrt(2.0 * variance / reversion[b]);
     white[b] = white_count > 0 ? std::sqrt(white_sq / white_count / 2.0) : 0.0;
   }
-  auto store = [&]() {
+  std::vector<double> dof(num_sensors, 0.0);
+  auto store = [&](ImuNoiseOptions* options) {
     for (int b = 0; b < num_sensors; ++b) {
-      SensorNoiseOptions& values = fitted.sensors[LimbNameOf(skeleton, b)];
+      SensorNoiseOptions& values = options->sensors[LimbNameOf(skeleton, b)];
       values.misalignment_deg = tilt[b] / kDegToRad;
       values.misalignment_azimuth_deg = azimuth[b] / kDegToRad;
       values.heading_drift_deg_per_sqrt_s = drift[b] / kDegToRad;
       values.heading_reversion_s = reversion[b];
       values.white_noise_deg = white[b] / kDegToRad;
+      values.white_noise_dof = dof[b];
     }
   };
-  store();
   const ImuErrorStats recorded = RecordedImuErrors(skeleton, sequences);
-  for (int iteration = 0; iteration < iterations; ++iteration) {
-    const ImuErrorStats simulated =
-        SimulatedImuErrors(skeleton, fitted, sequences, realizations, seed);
-    double worst_mean = 0.0, worst_p95 = 0.0;
-    for (int b = 0; b < num_sensors; ++b) {
-      if (!std::isfinite(recorded.mean_deg[b]) || !std::isfinite(simulated.mean_deg[b])) continue;
-      const double mean_error = recorded.mean_deg[b] - simulated.mean_deg[b];
-      worst_mean = std::max(worst_mean, std::abs(mean_error));
-      worst_p95 = std::max(worst_p95, std::abs(recorded.p95_deg[b] - simulated.p95_deg[b]));
-      tilt[b] = std::clamp(tilt[b] + mean_error * kDegToRad, 0.0, 45.0 * kDegToRad);
-      const double spread_sim = simulated.p95_deg[b] - simulated.mean_deg[b];
-      const double spread_rec = recorded.p95_deg[b] - recorded.mean_deg[b];
-      if (spread_sim > 1e-6 && spread_rec > 0) {
-        const double scale = std::clamp(spread_rec / spread_sim, 0.5, 2.0);
-        drift[b] *= scale;
-        white[b] *= scale;
+  // Rounds of moment matching from the current values; returns each sensor's remaining
+  // difference (the larger of mean and p95), measured after the last round.
+  auto match = [&](int rounds, const std::string& label) {
+    std::vector<double> remaining(num_sensors, 0.0);
+    for (int round = 0; round <= rounds; ++round) {
+      store(&fitted);
+      const ImuErrorStats simulated =
+          SimulatedImuErrors(skeleton, fitted, sequences, realizations, seed);
+      double worst_mean = 0.0, worst_p95 = 0.0;
+      for (int b = 0; b < num_sensors; ++b) {
+        if (!std::isfinite(recorded.mean_deg[b]) || !std::isfinite(simulated.mean_deg[b])) {
+          continue;
+        }
+        const double mean_error = recorded.mean_deg[b] - simulated.mean_deg[b];
+        const double p95_error = recorded.p95_deg[b] - simulated.p95_deg[b];
+        worst_mean = std::max(worst_mean, std::abs(mean_error));
+        worst_p95 = std::max(worst_p95, std::abs(p95_error));
+        remaining[b] = std::max(std::abs(mean_error), std::abs(p95_error));
+        if (round == rounds) continue;
+        tilt[b] = std::clamp(tilt[b] + mean_error * kDegToRad, 0.0, 45.0 * kDegToRad);
+        const double spread_sim = simulated.p95_deg[b] - simulated.mean_deg[b];
+        const double spread_rec = recorded.p95_deg[b] - recorded.mean_deg[b];
+        if (spread_sim > 1e-6 && spread_rec > 0) {
+          const double scale = std::clamp(spread_rec / spread_sim, 0.5, 2.0);
+          drift[b] *= scale;
+          white[b] *= scale;
+        }
+      }
+      if (report != nullptr) {
+        *report << absl::StrFormat(
+            "fit_imu %s round %d: largest |mean - recorded| %.3f deg, |p95 - recorded| %.3f "
+            "deg\n",
+            label, round, worst_mean, worst_p95);
       }
     }
-    if (report != nullptr) {
-      *report << absl::StrFormat(
-          "fit_imu round %d: largest |mean - recorded| %.3f deg, |p95 - recorded| %.3f deg\n",
-          iteration, worst_mean, worst_p95);
+    return remaining;
+  };
+  const std::vector<double> start_tilt = tilt, start_drift = drift, start_white = white;
+  std::vector<double> best(num_sensors, INFINITY), best_tilt = tilt, best_drift = drift,
+                                                   best_white = white, best_dof = dof;
+  for (const double nu : {0.0, 10.0, 5.0, 3.0, 2.0}) {
+    tilt = start_tilt;
+    drift = start_drift;
+    white = start_white;
+    dof.assign(num_sensors, nu);
+    const std::vector<double> remaining =
+        match(iterations, nu > 0 ? absl::StrCat("nu ", nu) : "gaussian");
+    for (int b = 0; b < num_sensors; ++b) {
+      if (remaining[b] < best[b]) {
+        best[b] = remaining[b];
+        best_tilt[b] = tilt[b];
+        best_drift[b] = drift[b];
+        best_white[b] = white[b];
+        best_dof[b] = nu;
+      }
     }
-    store();
   }
+  tilt = best_tilt;
+  drift = best_drift;
+  white = best_white;
+  dof = best_dof;
+  match(std::max(1, iterations / 2), "combined");
+  store(&fitted);
   return fitted;
 }
 

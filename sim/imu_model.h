@@ -26,6 +26,9 @@ struct SensorNoiseOptions {
   std::optional<double> heading_drift_deg_per_sqrt_s;  // σ_d, degrees / √s
   std::optional<double> heading_reversion_s;           // τ, seconds
   std::optional<double> white_noise_deg;               // per axis, degrees
+  // ν of a Student-t white noise (the per-axis turn σ·n·√(ν / χ²_ν), one χ² per frame);
+  // 0 = Gaussian (the default). Heavy tails, as real sensors' outliers.
+  std::optional<double> white_noise_dof;
 };
 
 // A recorded IMU stream of one motion source (`imu.mode: file`).
@@ -94,8 +97,8 @@ class ImuNoiseModel {
   Eigen::Vector3d Misaligned(int sensor, const Eigen::Vector3d& d,
                              const Eigen::Matrix3d& heading) const;
 
-  // Per sensor: θ_b, φ_b, σ_d (rad / √s), τ (s), white σ (rad).
-  std::vector<double> tilt_rad_, tilt_azimuth_rad_, drift_, reversion_s_, white_rad_;
+  // Per sensor: θ_b, φ_b, σ_d (rad / √s), τ (s), white σ (rad), white ν (0: Gaussian).
+  std::vector<double> tilt_rad_, tilt_azimuth_rad_, drift_, reversion_s_, white_rad_, white_dof_;
 };
 
 // Angle (degrees) between two unit directions; NaN when either is missing.
@@ -126,10 +129,12 @@ ImuErrorStats SimulatedImuErrors(const Skeleton& skeleton, const ImuNoiseOptions
 // θ_b, φ_b from the mean error in the limb frame; ψ_b(t), the turn about world Z left once the
 // misalignment is removed (frames whose limb is at least 30° from vertical), gives τ_b =
 // −dt / ln ρ₁ (ρ₁ its lag-one autocorrelation, τ in [0.5, 600] s) and σ_d = √(2 var ψ / τ); the
-// rest, per axis, the white σ. Then `iterations` rounds of moment matching on the model's
-// expected statistics (SimulatedImuErrors): θ_b += mean_rec − mean_sim and (σ_d, σ_white) ×=
-// (p95_rec − mean_rec) / (p95_sim − mean_sim), so the model's per-sensor mean and p95 meet the
-// recording's. `report` (may be null) gets one line per round.
+// rest, per axis, the white σ. Then, for each white-noise ν of {Gaussian, 10, 5, 3, 2},
+// `iterations` rounds of moment matching on the model's expected statistics
+// (SimulatedImuErrors): θ_b += mean_rec − mean_sim and (σ_d, σ_white) ×= (p95_rec − mean_rec)
+// / (p95_sim − mean_sim); each sensor keeps the ν whose result is closest (largest of the mean
+// and p95 differences), and `iterations` / 2 more rounds refine the combination. `report`
+// (may be null) gets one line per round.
 ImuNoiseOptions FitImuNoiseModel(const Skeleton& skeleton,
                                  const std::vector<ImuSequenceData>& sequences, int iterations,
                                  int realizations, uint64_t seed, std::ostream* report);

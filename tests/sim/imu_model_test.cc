@@ -102,3 +102,60 @@ TEST(ImuNoiseModelTest, HeadingDriftIsSlow) {
 
 }  // namespace
 }  // namespace orpose::sim
+
+namespace orpose::sim {
+namespace {
+
+TEST(ImuNoiseFitTest, FittedModelMatchesTheRecordingItWasFittedOn) {
+  // A "recording" from the model itself with per-sensor values, heavy-tailed on two sensors;
+  // the fit must give back its per-sensor mean and p95 errors within 1°.
+  const absl::StatusOr<Skeleton> skeleton = LoadSkeletonPreset("totalcapture16");
+  ASSERT_TRUE(skeleton.ok());
+  const std::vector<Eigen::Matrix3Xd> poses = BuiltinPoses(*skeleton);
+  ImuNoiseOptions truth;
+  truth.sensors["rkne-rank"].misalignment_deg = 7.0;
+  truth.sensors["rkne-rank"].white_noise_dof = 3.0;
+  truth.sensors["lelb-lwri"].white_noise_deg = 2.5;
+  truth.sensors["lelb-lwri"].white_noise_dof = 2.0;
+  truth.sensors["lsho-lelb"].heading_drift_deg_per_sqrt_s = 2.0;
+  std::mt19937_64 rng(21);
+  const ImuNoiseModel model(*skeleton, truth, &rng);
+  const std::vector<ImuDirections> recorded = model.SimulateSequence(poses, 1.0 / 30, &rng);
+  const std::vector<ImuSequenceData> sequences = {{&poses, 1.0 / 30, &recorded}};
+  const ImuNoiseOptions fitted = FitImuNoiseModel(*skeleton, sequences, 6, 4, 5, nullptr);
+  ASSERT_EQ(fitted.sensors.size(), 8u);
+  EXPECT_NEAR(*fitted.sensors.at("rkne-rank").misalignment_deg, 7.0, 2.0);
+  const ImuErrorStats want = RecordedImuErrors(*skeleton, sequences);
+  const ImuErrorStats got = SimulatedImuErrors(*skeleton, fitted, sequences, 4, 5);
+  for (int b = 0; b < skeleton->num_imu_limbs(); ++b) {
+    EXPECT_NEAR(got.mean_deg[b], want.mean_deg[b], 1.0) << "sensor " << b;
+    EXPECT_NEAR(got.p95_deg[b], want.p95_deg[b], 1.0) << "sensor " << b;
+  }
+}
+
+TEST(ImuNoiseFitTest, PerSensorValuesReplaceTheGlobalOnesForThatSensorOnly) {
+  const absl::StatusOr<Skeleton> skeleton = LoadSkeletonPreset("totalcapture16");
+  ASSERT_TRUE(skeleton.ok());
+  const std::vector<Eigen::Matrix3Xd> poses = BuiltinPoses(*skeleton);
+  ImuNoiseOptions options;
+  std::mt19937_64 rng_a(3), rng_b(3);
+  const std::vector<ImuDirections> plain =
+      ImuNoiseModel(*skeleton, options, &rng_a).SimulateSequence(poses, 1.0 / 30, &rng_a);
+  SensorNoiseOptions& fixed = options.sensors["lhip-lkne"];  // IMU limb 2
+  fixed.misalignment_deg = 10.0;
+  fixed.heading_drift_deg_per_sqrt_s = 0.0;
+  fixed.white_noise_deg = 0.0;
+  const std::vector<ImuDirections> changed =
+      ImuNoiseModel(*skeleton, options, &rng_b).SimulateSequence(poses, 1.0 / 30, &rng_b);
+  for (size_t f = 0; f < poses.size(); f += 23) {
+    const ImuDirections truth = ImuDirectionsFromPose(*skeleton, poses[f]);
+    // No drift, no white noise: exactly the fixed tilt (the stationary start is σ_d·… = 0).
+    EXPECT_NEAR(AngleDeg(changed[f].col(2), truth.col(2)), 10.0, 1e-9);
+    for (int b : {0, 1, 3, 4, 5, 6, 7}) {
+      EXPECT_TRUE(changed[f].col(b).isApprox(plain[f].col(b), 1e-15)) << b;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace orpose::sim
