@@ -121,6 +121,19 @@ std::vector<FusionTerm> MakeTerms(const Skeleton& skeleton,
   return terms;
 }
 
+// The value of the pixel nearest to an image point (rounded half to even in
+// heatmap coordinates); 0 outside the map.
+double SampleNearest(const HeatmapStack& heatmaps, int view, int joint,
+                     const Eigen::Vector2d& pixel_in_image) {
+  const Eigen::Vector2d p = heatmaps.ImageToHeatmap(view, pixel_in_image);
+  const double x = std::nearbyint(p.x()), y = std::nearbyint(p.y());
+  if (!(x >= 0 && y >= 0 && x < heatmaps.width() && y < heatmaps.height())) {
+    return 0.0;
+  }
+  return heatmaps.map(view, joint)[static_cast<int>(y) * heatmaps.width() +
+                                   static_cast<int>(x)];
+}
+
 std::vector<double> LogUniformDepths(const FusionOptions& options) {
   std::vector<double> depths(options.depth_samples);
   const double log_ratio =
@@ -282,6 +295,22 @@ absl::StatusOr<FusionOptions> FusionOptions::FromConfig(
   if (node.Has("stride")) {
     ORPOSE_RETURN_IF_ERROR(node.GetInRange("stride", 1, 64, &options.stride));
   }
+  std::string sampling = "bilinear";
+  ORPOSE_RETURN_IF_ERROR(node.GetEnum("sampling", {"bilinear", "nearest"}, &sampling));
+  options.sampling =
+      sampling == "nearest" ? Sampling::kNearest : Sampling::kBilinear;
+  if (node.Has("depths")) {
+    std::string preset;
+    ORPOSE_RETURN_IF_ERROR(node.GetEnum("depths", {"authors"}, &preset));
+    if (node.Has("depth_samples") || node.Has("depth_range_mm")) {
+      return node.Error("depths",
+                        "a preset of depth_samples and depth_range_mm; give "
+                        "either the preset or those two");
+    }
+    options.depth_samples = 100;
+    options.depth_min_mm = std::pow(10.0, 2.7);
+    options.depth_max_mm = std::pow(10.0, 3.9);
+  }
   ORPOSE_RETURN_IF_ERROR(node.CheckNoUnknownKeys());
   return options;
 }
@@ -352,6 +381,7 @@ absl::Status FuseHeatmapsDirect(const FusionOptions& options,
   std::vector<float> term_sum(
       static_cast<size_t>(num_views) * heatmaps->joints() * pixels, 0.0f);
   const bool cross_view = options.type == FusionOptions::Type::kOrnCrossView;
+  const bool nearest = options.sampling == FusionOptions::Sampling::kNearest;
   for (int u = 0; u < num_views; ++u) {
     const Camera& source = cameras[u];
     for (int y = 0; y < height; ++y) {
@@ -381,9 +411,12 @@ absl::Status FuseHeatmapsDirect(const FusionOptions& options,
                       valid_radius2[v] * q_in_cam.z() * q_in_cam.z()) {
                 const std::optional<Eigen::Vector2d> projected =
                     cameras[v].Project(q);
-                if (projected)
-                  value =
-                      original.SampleImage(v, term.source_joint, *projected);
+                if (projected) {
+                  value = nearest ? SampleNearest(original, v, term.source_joint,
+                                                  *projected)
+                                  : original.SampleImage(v, term.source_joint,
+                                                         *projected);
+                }
               }
               best = std::max(best, value);
             }
@@ -680,6 +713,14 @@ float SampleSpanScalar(const fusion_internal::KernelView& view,
       best = std::max(best, 0.0f);
       continue;
     }
+    if (view.nearest) {
+      // The pixel (nearbyint(hx), nearbyint(hy)), at (row + 1, col + 1) of the
+      // padded map; its zero border is "outside".
+      const int col = static_cast<int>(std::nearbyint(hx)) + 1;
+      const int row = static_cast<int>(std::nearbyint(hy)) + 1;
+      best = std::max(best, padded_map[row * stride + col]);
+      continue;
+    }
     // Padded map: index (row + 1, col + 1); hx + 1 > 0 so truncation is floor.
     const float px = hx + 1.0f, py = hy + 1.0f;
     const int cx = static_cast<int>(px), cy = static_cast<int>(py);
@@ -860,6 +901,19 @@ std::vector<Region> NonZeroRegions(const float* map, int width, int height,
 
 }  // namespace
 
+namespace fusion_internal {
+
+void SampleRayReference(const KernelView& view, const float* maps,
+                        const float* depths, const RayTerms& terms,
+                        const int* k0, const int* k1, const int* active,
+                        int num_active, float bx, float by, float bz,
+                        float* best) {
+  SampleRayScalar(view, maps, depths, terms, k0, k1, active, num_active, bx, by,
+                  bz, best);
+}
+
+}  // namespace fusion_internal
+
 struct HeatmapFuser::Impl {
   std::vector<ViewGeometry> views;
   std::vector<float> padded;    // [V][J][(H+2)(W+2)], zero border
@@ -947,6 +1001,8 @@ absl::Status HeatmapFuser::Fuse(const Skeleton& skeleton,
     view.key = key;
     view.target = MakeTargetView(cameras[v], heatmaps->heatmap_from_image(v),
                                  width, height);
+    view.target.kernel.nearest =
+        options_.sampling == FusionOptions::Sampling::kNearest;
     view.ray_x.resize(eval_pixels);
     view.ray_y.resize(eval_pixels);
     view.has_ray.resize(eval_pixels);

@@ -26,7 +26,8 @@ namespace orpose {
 // a ray; P_k = C_u + d_k R_uᵀ (x, y, 1) for K depths d_k (z-depth in camera u)
 // spaced log-uniformly over [depth_min_mm, depth_max_mm]; Q_k = P_k + t is
 // projected into view v (full camera model, then the crop affine) and H2^v is
-// sampled bilinearly (0 outside the map and for points that do not project,
+// sampled bilinearly, or at the nearest pixel with `sampling: nearest` (0 outside
+// the map and for points that do not project,
 // i.e. behind the camera or outside the lens model's valid radius, see
 // docs/orn.md). With
 //   F_v(Y) = max_k H2^v(Y^v_{Q_k}),
@@ -42,6 +43,13 @@ namespace orpose {
 struct FusionOptions {
   enum class Type { kNone, kOrnSameView, kOrnCrossView };
   Type type = Type::kNone;
+  // How H2 is sampled at a projected point h (heatmap pixel centres at integers):
+  // bilinear (the paper's equations, the default), or nearest: the pixel
+  // (nearbyint(h_x), nearbyint(h_y)) — round half to even — and 0 outside the map,
+  // which is what the authors' grid_sample(mode='nearest', align_corners=True,
+  // padding 'zeros') does.
+  enum class Sampling { kBilinear, kNearest };
+  Sampling sampling = Sampling::kBilinear;
   double lambda = 0.5;  // weight of the original heatmap, in [0, 1]
   int depth_samples =
       200;  // K, depths sampled log-uniformly along each ray, >= 2
@@ -64,8 +72,12 @@ struct FusionOptions {
   // Reads the `fusion:` mapping strictly:
   //   {type: none|orn_same_view|orn_cross_view, lambda: 0.5, depth_samples:
   //   200,
-  //    depth_range_mm: [100, 10000], stride: 1}
-  // `type` is required; the others default to the values above.
+  //    depth_range_mm: [100, 10000], stride: 1, sampling: bilinear|nearest,
+  //    depths: authors}
+  // `type` is required; the others default to the values above. `depths:
+  // authors` is the authors' torch.logspace(2.7, 3.9, 100): K = 100 over
+  // [10^2.7, 10^3.9] mm, both ends included (not to be combined with
+  // depth_samples or depth_range_mm).
   static absl::StatusOr<FusionOptions> FromConfig(const ConfigNode& node);
   // Range checks; the message names the offending field.
   absl::Status Validate() const;

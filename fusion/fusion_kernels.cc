@@ -134,8 +134,9 @@ HWY_INLINE void BilinearCorners(DF d, const float* maps, int stride, VI index,
 }
 
 // The values of `count` packed samples (SampleSpanScalar's formulas, lane by
-// lane). Lanes past `count` compute garbage that is not read.
-template <Distortion kDistortion>
+// lane), bilinear or (kNearest) at the nearest pixel. Lanes past `count`
+// compute garbage that is not read.
+template <Distortion kDistortion, bool kNearest>
 HWY_INLINE void SampleLanes(const KernelView& view, const float* maps,
                             PackedSamples* packed, int count) {
   const DF d;
@@ -200,6 +201,20 @@ HWY_INLINE void SampleLanes(const KernelView& view, const float* maps,
     ok =
         hn::And(ok, hn::And(hn::And(hn::Gt(hx, minus_one), hn::Lt(hx, max_x)),
                             hn::And(hn::Gt(hy, minus_one), hn::Lt(hy, max_y))));
+    if constexpr (kNearest) {
+      // The pixel (Round(hx), Round(hy)) — ties to even, as nearbyint — at
+      // (row + 1, column + 1) of the padded map; the index as below.
+      const VF column = hn::IfThenElseZero(ok, hn::Add(hn::Round(hx), one));
+      const VF row = hn::IfThenElseZero(ok, hn::Add(hn::Round(hy), one));
+      const VF cell = hn::Add(
+          hn::Add(hn::Mul(row, vstride), hn::LoadU(d, map_offset_in + i)),
+          column);
+      const VI index = hn::Sub(hn::BitCast(di, hn::Add(cell, two_pow_23)),
+                               hn::Set(di, 0x4b000000));
+      hn::StoreU(hn::IfThenElseZero(ok, hn::GatherIndex(d, maps, index)), d,
+                 value_out + i);
+      continue;
+    }
     // Padded coordinates, > 0 where ok; 0 elsewhere (a safe index). The cell
     // index row · stride + column + map offset is an integer below 2^23, exact
     // in float, and its bits after adding 2^23 are 0x4b000000 + the index.
@@ -230,7 +245,11 @@ HWY_INLINE void SamplePieces(const KernelView& view, const float* maps,
                              float* best) {
   const DF d;
   const int lanes = static_cast<int>(hn::Lanes(d));
-  SampleLanes<kDistortion>(view, maps, packed, count);
+  if (view.nearest) {
+    SampleLanes<kDistortion, true>(view, maps, packed, count);
+  } else {
+    SampleLanes<kDistortion, false>(view, maps, packed, count);
+  }
   const float* HWY_RESTRICT values = packed->value.data();
   const int* HWY_RESTRICT piece_begin = packed->piece_begin.data();
   for (int p = 0; p < num_pieces; ++p) {

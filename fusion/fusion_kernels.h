@@ -34,6 +34,9 @@ struct KernelView {
   float k1 = 0, k2 = 0, k3 = 0, p1 = 0, p2 = 0;
   float valid_radius2 = 0;  // +inf without distortion
   int width = 0, height = 0;
+  // Nearest-pixel sampling (the value of the pixel at the heatmap point rounded half to
+  // even, as the authors' grid_sample(mode='nearest') does) instead of bilinear.
+  bool nearest = false;
 };
 
 // The inputs of the span search for one ray: per (term, box) entry, as
@@ -94,6 +97,15 @@ void SampleRay(const KernelView& view, const float* maps, const float* depths,
                const RayTerms& terms, const int* k0, const int* k1,
                const int* active, int num_active, float bx, float by, float bz,
                PackedSamples* packed, float* best);
+
+// The scalar reference of SampleRay (fusion.cc; `packed` unused): what
+// FusionOptions::scalar_reference runs, exposed for the tests of the sampling
+// rule.
+void SampleRayReference(const KernelView& view, const float* maps,
+                        const float* depths, const RayTerms& terms,
+                        const int* k0, const int* k1, const int* active,
+                        int num_active, float bx, float by, float bz,
+                        float* best);
 
 }  // namespace fusion_internal
 }  // namespace orpose
