@@ -159,7 +159,7 @@ void BM_SequenceRefine(benchmark::State& state) {
   const Clip clip = MakeClip(scene, num_frames);
   SequenceRefineSolver solver{SequenceRefineOptions()};
   const SequenceProblem problem{scene.skeleton, scene.cameras, scene.bone_lengths, clip.frames,
-                                clip.seeds};
+                                clip.seeds,          120.0};
   double total_ms = 0.0, iterations = 0.0, error = 0.0;
   int64_t solves = 0;
   for (auto _ : state) {

@@ -1,6 +1,7 @@
 #include "experiments/experiment.h"
 
 #include <chrono>
+#include <map>
 #include <tuple>
 #include <string>
 #include <vector>
@@ -8,6 +9,7 @@
 #include "absl/strings/str_cat.h"
 #include "core/status_macros.h"
 #include "experiments/experiment_config.h"
+#include "experiments/run_bone_lengths.h"
 #include "experiments/run_outputs.h"
 #include "experiments/run_stages.h"
 #include "experiments/shards.h"
@@ -18,12 +20,13 @@
 namespace orpose {
 namespace {
 
-// The limb-length template the solvers and the fusion share: the dataset's, or a file's.
+// The limb-length template the solvers and the fusion share: the dataset's (also the prior
+// and fallback of `estimate`), or a file's.
 absl::StatusOr<std::vector<double>> ReadBoneLengths(const ExperimentRequest& request,
                                                     const ExperimentConfig& config,
                                                     const DatasetHeader& header,
                                                     const Skeleton& skeleton) {
-  if (config.bone_lengths != "dataset") {
+  if (config.bone_lengths != "dataset" && config.bone_lengths != "estimate") {
     return LoadBoneLengthsFile(skeleton, config.bone_lengths);
   }
   if (!header.bone_length_template_mm.has_value()) {
@@ -90,6 +93,14 @@ absl::StatusOr<ExperimentResult> RunExperiment(const ExperimentRequest& request,
                           ReadBoneLengths(request, config, header, skeleton));
   ORPOSE_ASSIGN_OR_RETURN(std::vector<int64_t> rows,
                           SelectRows(request, config, reader->num_frames()));
+  // bone_lengths: estimate — from every selected frame, before sharding, so shards agree.
+  std::map<std::string, BoneLengthEstimator::Estimate> estimates;
+  std::map<std::string, std::vector<double>> group_bone_lengths;
+  if (config.bone_lengths == "estimate") {
+    ORPOSE_ASSIGN_OR_RETURN(estimates, EstimateRunBoneLengths(skeleton, header.cameras,
+                                                              bone_lengths, reader.get(), rows));
+    for (const auto& [group, estimate] : estimates) group_bone_lengths[group] = estimate.lengths_mm;
+  }
   const bool sharded = request.shard_count > 1;
   ShardInfo shard;
   if (sharded) {
@@ -99,11 +110,13 @@ absl::StatusOr<ExperimentResult> RunExperiment(const ExperimentRequest& request,
     config.output_dir = ShardOutputDir(config.output_dir, shard.index, shard.count);
   }
 
-  const RunContext context{skeleton, header.cameras, bone_lengths};
+  const RunContext context{skeleton, header.cameras, bone_lengths, header.fps.value_or(0.0),
+                           config.bone_lengths == "estimate" ? &group_bone_lengths : nullptr};
   std::vector<FrameObservations> observations;  // for the sequence stages
   ORPOSE_ASSIGN_OR_RETURN(StageOutputs outputs,
                           RunFrameStages(config, context, reader.get(), std::move(rows),
                                          &observations, progress));
+  outputs.estimated_bone_lengths = std::move(estimates);
   ORPOSE_RETURN_IF_ERROR(RunSequenceStages(config, context, observations, &outputs, progress));
   outputs.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -63,7 +63,9 @@ absl::Status CheckOutputSparesInputs(const ConfigNode& root, const ExperimentReq
   };
   std::vector<Input> inputs = {{"the config", request.config_path},
                                {"the dataset", config.dataset_path}};
-  if (config.bone_lengths != "dataset") inputs.push_back({"bone_lengths", config.bone_lengths});
+  if (config.bone_lengths != "dataset" && config.bone_lengths != "estimate") {
+    inputs.push_back({"bone_lengths", config.bone_lengths});
+  }
   for (const Input& input : inputs) {
     if (IsInside(input.path, config.output_dir)) {
       return absl::InvalidArgumentError(
@@ -91,7 +93,7 @@ absl::StatusOr<ExperimentConfig> ReadExperimentConfig(const ConfigNode& root,
   }
   ORPOSE_RETURN_IF_ERROR(ReadFrames(root, &config));
   ORPOSE_RETURN_IF_ERROR(root.Get("bone_lengths", &config.bone_lengths));
-  if (config.bone_lengths != "dataset") {
+  if (config.bone_lengths != "dataset" && config.bone_lengths != "estimate") {
     const absl::StatusOr<std::string> text =
         ReadRegularFile(config.bone_lengths, kMaxConfigBytes, "bone-lengths file");
     if (!text.ok()) return root.Error("bone_lengths", text.status().message());

@@ -31,7 +31,9 @@ struct ExperimentConfig {
   int64_t frame_start = 0;
   int64_t frame_count = -1;  // -1: to the end
   int64_t frame_step = 1;
-  std::string bone_lengths = "dataset";  // "dataset" or a bone-lengths YAML file
+  // "dataset" (its template), "estimate" (per subject from a first pass over the selected
+  // frames, experiments/run_bone_lengths.h) or a bone-lengths YAML file.
+  std::string bone_lengths = "dataset";
   FusionOptions fusion;
   std::vector<SolverStage> stages;  // frame stages first, then sequence stages
   // The stages' config mappings, so that each worker thread builds its own solvers.

@@ -86,8 +86,18 @@ Json DatasetIdentity(const std::string& path, int64_t frames_in_file) {
   return json;
 }
 
-std::string SolverSummaryJson(const ExperimentResult& result, const std::vector<StageLog>& logs,
-                              Json dataset_identity) {
+// Per group, limb lengths keyed by the bone's child joint (as in a bone-lengths file).
+Json BoneLengthsJson(const Skeleton& skeleton, const std::vector<double>& lengths_mm) {
+  Json json = Json::object();
+  for (std::size_t b = 0; b < lengths_mm.size() && b < skeleton.bones.size(); ++b) {
+    json[skeleton.joint_names[skeleton.bones[b].child]] = Number(lengths_mm[b]);
+  }
+  return json;
+}
+
+std::string SolverSummaryJson(const ExperimentResult& result, const Skeleton& skeleton,
+                              const StageOutputs& outputs, Json dataset_identity) {
+  const std::vector<StageLog>& logs = outputs.logs;
   Json stages = Json::array();
   for (std::size_t s = 0; s < result.stages.size(); ++s) {
     const StageFigures& figures = result.stages[s];
@@ -107,10 +117,31 @@ std::string SolverSummaryJson(const ExperimentResult& result, const std::vector<
     stage["mpjpe_mm"] = GroupTableJson(figures.mpjpe_mm);
     stage["pa_mpjpe_mm"] = GroupTableJson(figures.pa_mpjpe_mm);
     stage["first_failures"] = log.first_failures;
+    if (!log.estimated_bone_lengths_mm.empty()) {  // the mean over the stage's solves
+      Json by_subject = Json::object();
+      for (const auto& [subject, sums] : log.estimated_bone_lengths_mm) {
+        std::vector<double> mean = sums.first;
+        for (double& length : mean) length /= static_cast<double>(sums.second);
+        by_subject[subject] = BoneLengthsJson(skeleton, mean);
+      }
+      stage["estimated_bone_lengths_mm"] = by_subject;
+    }
     stages.push_back(stage);
   }
   Json json = Json::object();
   json["dataset"] = std::move(dataset_identity);
+  if (!outputs.estimated_bone_lengths.empty()) {  // bone_lengths: estimate
+    Json groups = Json::object();
+    for (const auto& [group, estimate] : outputs.estimated_bone_lengths) {
+      Json samples = Json::object();
+      for (std::size_t b = 0; b < estimate.samples.size() && b < skeleton.bones.size(); ++b) {
+        samples[skeleton.joint_names[skeleton.bones[b].child]] = estimate.samples[b];
+      }
+      groups[group] = {{"lengths_mm", BoneLengthsJson(skeleton, estimate.lengths_mm)},
+                       {"confident_frames", samples}};
+    }
+    json["estimated_bone_lengths"] = groups;
+  }
   json["stages"] = stages;
   return json.dump(2) + "\n";
 }
@@ -273,7 +304,8 @@ absl::Status WriteOutputFiles(const std::filesystem::path& dir, const Experiment
       WriteTextFileAtomically((dir / "metrics.md").string(), result.metrics_markdown));
   ORPOSE_RETURN_IF_ERROR(WriteTextFileAtomically(
       (dir / "solver_summary.json").string(),
-      SolverSummaryJson(result, outputs.logs, DatasetIdentity(config.dataset_path, frames_in_file))));
+      SolverSummaryJson(result, skeleton, outputs,
+                        DatasetIdentity(config.dataset_path, frames_in_file))));
   return WriteTextFileAtomically((dir / "config.resolved.yaml").string(),
                                  ResolvedConfigYaml(request, config));
 }

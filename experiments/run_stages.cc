@@ -15,6 +15,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/status_macros.h"
+#include "experiments/run_bone_lengths.h"
 #include "fusion/fusion.h"
 
 namespace orpose {
@@ -31,6 +32,13 @@ double ThreadCpuMs() {
   timespec now{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
   return static_cast<double>(now.tv_sec) * 1e3 + static_cast<double>(now.tv_nsec) * 1e-6;
+}
+
+// The limb lengths of a frame: its group's estimate under `bone_lengths: estimate`.
+const std::vector<double>& BoneLengthsOf(const RunContext& context, const FrameInfo& info) {
+  if (context.group_bone_lengths_mm == nullptr) return context.bone_lengths_mm;
+  const auto found = context.group_bone_lengths_mm->find(BoneLengthGroup(info));
+  return found == context.group_bone_lengths_mm->end() ? context.bone_lengths_mm : found->second;
 }
 
 // What one solve leaves for its stage's log; logs are reduced in frame order afterwards.
@@ -153,9 +161,10 @@ void ProcessFrame(const ExperimentConfig& config, const RunContext& context, std
                   Frame* frame, FrameWorker* worker, FrameResult* result,
                   FrameObservations* observations, StageOutputs* outputs) {
   const double fusion_start = ThreadCpuMs();
+  const std::vector<double>& bone_lengths_mm = BoneLengthsOf(context, frame->info);
   if (config.fusion.type != FusionOptions::Type::kNone) {
     result->fusion_status =
-        worker->fuser.Fuse(context.skeleton, context.cameras, context.bone_lengths_mm,
+        worker->fuser.Fuse(context.skeleton, context.cameras, bone_lengths_mm,
                            frame->imu_directions, &frame->heatmaps);
     if (!result->fusion_status.ok()) return;
   }
@@ -169,7 +178,7 @@ void ProcessFrame(const ExperimentConfig& config, const RunContext& context, std
   result->answered.assign(num_stages, 0);
   const PoseEstimate* previous = nullptr;
   for (std::size_t s = 0; s < num_stages; ++s) {
-    const PoseProblem problem{context.skeleton, context.cameras, *frame, context.bone_lengths_mm,
+    const PoseProblem problem{context.skeleton, context.cameras, *frame, bone_lengths_mm,
                               previous};
     SolveRecord& record = result->records[s];
     const double start = ThreadCpuMs();
@@ -204,8 +213,12 @@ void SolveWindow(const RunContext& context, const std::vector<FrameObservations>
                                             observations.begin() + end);
   const std::vector<PoseEstimate> initial(outputs.poses[s - 1].begin() + begin,
                                           outputs.poses[s - 1].begin() + end);
-  const SequenceProblem problem{context.skeleton, context.cameras, context.bone_lengths_mm, clip,
-                                initial};
+  const SequenceProblem problem{context.skeleton,
+                                context.cameras,
+                                BoneLengthsOf(context, clip.front().info),
+                                clip,
+                                initial,
+                                context.frame_rate_hz};
   const double start = ThreadCpuMs();
   absl::StatusOr<std::vector<SolveResult>> results = solver->SolveSequence(problem);
   result->record.cpu_ms = ThreadCpuMs() - start;
@@ -305,6 +318,13 @@ absl::Status RunSequenceStage(const ExperimentConfig& config, const RunContext& 
     }
     for (std::size_t k = first; ok && k < i; ++k) {
       RecordSummary(results[k].record.summary, &log);
+      const std::vector<double>& estimated = results[k].record.summary.estimated_bone_lengths_mm;
+      if (!estimated.empty()) {
+        auto& [sums, solves] = log.estimated_bone_lengths_mm[observations[begin].info.subject];
+        sums.resize(estimated.size(), 0.0);
+        for (std::size_t b = 0; b < estimated.size(); ++b) sums[b] += estimated[b];
+        ++solves;
+      }
       const SequenceWindow& window = tasks[k].window;
       for (std::size_t f = window.keep_begin; f < window.keep_end; ++f) {
         outputs->poses[s][begin + f] = std::move(results[k].poses[f - window.begin]);

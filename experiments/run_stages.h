@@ -7,6 +7,7 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "Eigen/Core"
@@ -16,6 +17,7 @@
 #include "core/skeleton.h"
 #include "experiments/experiment_config.h"
 #include "io/dataset.h"
+#include "solvers/bone_length_estimate.h"
 #include "solvers/pose_solver.h"
 
 namespace orpose {
@@ -30,6 +32,9 @@ struct StageLog {
   long costed = 0;
   std::map<std::string, long> terminations;
   std::vector<std::string> first_failures;  // a few messages, in frame order
+  // Per subject (FrameInfo::subject): the sums of the limb lengths the stage estimated
+  // (SolveSummary::estimated_bone_lengths_mm, one per solve) and the number of solves.
+  std::map<std::string, std::pair<std::vector<double>, long>> estimated_bone_lengths_mm;
 };
 
 // PCKh as counts per joint (core/metrics.h defines PCKh): `counted[j]` views where joint j's
@@ -59,6 +64,8 @@ struct StageOutputs {
   std::array<GroupTable, 3> pckh{};              // the same as tables
   int threads = 1;                               // worker threads
   double wall_time_s = 0.0;                      // the run, from the config read to the end
+  // bone_lengths: estimate — the first pass's lengths per BoneLengthGroup; empty otherwise.
+  std::map<std::string, BoneLengthEstimator::Estimate> estimated_bone_lengths;
 };
 
 // What every stage of a run shares.
@@ -66,6 +73,10 @@ struct RunContext {
   const Skeleton& skeleton;
   const std::vector<Camera>& cameras;
   const std::vector<double>& bone_lengths_mm;
+  double frame_rate_hz = 0.0;  // frames per second of frame_in_sequence; 0 = unknown
+  // bone_lengths: estimate — lengths per BoneLengthGroup(); a frame of another group, or
+  // every frame when null, takes bone_lengths_mm.
+  const std::map<std::string, std::vector<double>>* group_bone_lengths_mm = nullptr;
 };
 
 // Reads the frames `rows` in order on the calling thread (the only one touching HDF5),

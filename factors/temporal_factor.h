@@ -5,10 +5,11 @@
 
 namespace orpose {
 
-// A joint's velocity between consecutive frames, per frame:
+// A joint's displacement between consecutive frames:
 //
-//   r = (X_t − X_{t−1}) / σ      (3 residuals, σ in mm per frame)
+//   r = (X_t − X_{t−1}) / σ      (3 residuals, σ in mm)
 //
+// As a velocity prior of σ_v mm/s over frames Δt seconds apart, σ = σ_v Δt.
 // Parameters: the joint at t−1 and at t (3 each, world mm).
 class VelocityFactor {
  public:
@@ -28,11 +29,12 @@ class VelocityFactor {
   const double inverse_sigma_;
 };
 
-// A joint's acceleration over three consecutive frames, per frame²:
+// A joint's second difference over three equally spaced frames:
 //
-//   r = (X_{t+1} − 2 X_t + X_{t−1}) / σ      (3 residuals, σ in mm per frame²)
+//   r = (X_{t+1} − 2 X_t + X_{t−1}) / σ      (3 residuals, σ in mm)
 //
-// Zero for any motion at constant velocity. Parameters: the joint at t−1, t, t+1.
+// As an acceleration prior of σ_a mm/s² over frames Δt seconds apart, σ = σ_a Δt². Zero for
+// any motion at constant velocity. Parameters: the joint at t−1, t, t+1.
 class AccelerationFactor {
  public:
   explicit AccelerationFactor(double sigma_mm) : inverse_sigma_(1.0 / sigma_mm) {}

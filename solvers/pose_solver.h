@@ -27,6 +27,9 @@ struct SolveSummary {
   double initial_cost = std::numeric_limits<double>::quiet_NaN();
   double final_cost = std::numeric_limits<double>::quiet_NaN();
   std::string termination;  // e.g. "CONVERGENCE"; empty when not applicable
+  // The limb lengths (mm, one per bone) the solve estimated for this frame's subject
+  // (sequence_refine with limb_length.estimate); empty when it used the given lengths.
+  std::vector<double> estimated_bone_lengths_mm;
 };
 
 struct SolveResult {
@@ -87,6 +90,7 @@ struct SequenceProblem {
   const std::vector<double>& bone_lengths_mm;
   const std::vector<FrameObservations>& frames;  // one clip, in time order
   const std::vector<PoseEstimate>& initial;      // the previous stage's poses, one per frame
+  double frame_rate_hz = 0.0;  // frames per second of FrameInfo::frame_in_sequence; 0 = unknown
 };
 
 // A solver of a whole clip (e.g. with temporal terms); returns one result per frame.

@@ -1,5 +1,6 @@
 #include "solvers/sequence_refine_solver.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -92,6 +93,32 @@ int64_t FrameGap(const FrameInfo& previous, const FrameInfo& current) {
   return gap > 0 ? gap : 0;
 }
 
+// The model of a `temporal:` mapping: sets it with its default σ and returns its σ key. The
+// per-frame key of old configs and the other model's key are errors.
+absl::StatusOr<const char*> ReadTemporalModel(const ConfigNode& term,
+                                              SequenceRefineOptions* options) {
+  using Model = SequenceRefineOptions::TemporalModel;
+  std::string model = "acceleration";
+  ORPOSE_RETURN_IF_ERROR(term.GetEnum("model", {"velocity", "acceleration"}, &model));
+  const bool velocity = model == "velocity";
+  if (term.Has("sigma_mm")) {
+    return term.Error("sigma_mm",
+                      "the temporal prior is stated per second now: sigma_mm_per_s2 "
+                      "(acceleration, mm/s²) or sigma_mm_per_s (velocity, mm/s); σ mm/frame² "
+                      "at R frames/s is σ·R² mm/s², σ mm/frame is σ·R mm/s");
+  }
+  const char* key = velocity ? "sigma_mm_per_s" : "sigma_mm_per_s2";
+  const char* other = velocity ? "sigma_mm_per_s2" : "sigma_mm_per_s";
+  if (term.Has(other)) {
+    return term.Error(other, absl::StrCat("is the σ of the ", velocity ? "acceleration" : "velocity",
+                                          " model; model ", model, " takes ", key));
+  }
+  options->temporal_model = velocity ? Model::kVelocity : Model::kAcceleration;
+  options->temporal.sigma = velocity ? SequenceRefineOptions::kDefaultVelocitySigma
+                                     : SequenceRefineOptions::kDefaultAccelerationSigma;
+  return key;
+}
+
 }  // namespace
 
 SequenceRefineOptions::SequenceRefineOptions() {
@@ -112,19 +139,27 @@ absl::StatusOr<SequenceRefineOptions> SequenceRefineOptions::FromConfig(const Co
       &observations));
   ORPOSE_ASSIGN_OR_RETURN(options.observations, ParseObservationSource(observations));
   ORPOSE_RETURN_IF_ERROR(node.GetInRange("min_confidence", 0.0, 1e12, &options.min_confidence));
-  ORPOSE_RETURN_IF_ERROR(ReadTermOptions(node, "limb_length", "sigma_mm", &options.limb_length));
+  ORPOSE_RETURN_IF_ERROR(ReadTermOptions(
+      node, "limb_length", "sigma_mm", &options.limb_length, [&options](const ConfigNode& term) {
+        ORPOSE_RETURN_IF_ERROR(term.Get("estimate", &options.estimate_limb_lengths));
+        return term.GetInRange("template_sigma_mm", 1e-6, 1e6,
+                               &options.limb_length_template_sigma_mm);
+      }));
   options.imu_orientation.sigma /= kRadiansPerDegree;
   ORPOSE_RETURN_IF_ERROR(
       ReadTermOptions(node, "imu_orientation", "sigma_deg", &options.imu_orientation));
   options.imu_orientation.sigma *= kRadiansPerDegree;
-  ORPOSE_RETURN_IF_ERROR(ReadTermOptions(
-      node, "temporal", "sigma_mm", &options.temporal, [&options](const ConfigNode& term) {
-        std::string model = "acceleration";
-        ORPOSE_RETURN_IF_ERROR(term.GetEnum("model", {"velocity", "acceleration"}, &model));
-        options.temporal_model =
-            model == "velocity" ? TemporalModel::kVelocity : TemporalModel::kAcceleration;
-        return absl::OkStatus();
-      }));
+  const char* temporal_sigma_key = "sigma_mm_per_s2";
+  if (node.Has("temporal")) {
+    ORPOSE_ASSIGN_OR_RETURN(const ConfigNode term, node.Child("temporal"));
+    ORPOSE_ASSIGN_OR_RETURN(temporal_sigma_key, ReadTemporalModel(term, &options));
+  }
+  ORPOSE_RETURN_IF_ERROR(ReadTermOptions(node, "temporal", temporal_sigma_key, &options.temporal,
+                                         [](const ConfigNode& term) {
+                                           std::string model = "acceleration";  // read above
+                                           return term.GetEnum(
+                                               "model", {"velocity", "acceleration"}, &model);
+                                         }));
   if (node.Has("imu_offset")) {
     ORPOSE_ASSIGN_OR_RETURN(const ConfigNode offset, node.Child("imu_offset"));
     ORPOSE_RETURN_IF_ERROR(offset.Get("enabled", &options.estimate_imu_offsets));
@@ -144,6 +179,14 @@ absl::StatusOr<std::vector<SolveResult>> SequenceRefineSolver::SolveSequence(
   ORPOSE_ASSIGN_OR_RETURN(const std::vector<const PeakTable*> peaks,
                           SelectPeaks(problem, options_.observations));
   ORPOSE_RETURN_IF_ERROR(ValidateSequence(problem, peaks));
+  const bool temporal = options_.temporal.weight > 0.0;
+  if (temporal && !(problem.frame_rate_hz > 0.0 && std::isfinite(problem.frame_rate_hz))) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "sequence_refine: frame_rate_hz is %g (unknown); the temporal prior is per second, so "
+        "it needs the frames per second of frame_in_sequence: give it with "
+        "--set dataset.frame_rate_hz=<Hz>, or drop the prior with temporal.weight: 0",
+        problem.frame_rate_hz));
+  }
   imu_offsets_.clear();
   const Skeleton& skeleton = problem.skeleton;
   const int num_joints = skeleton.num_joints();
@@ -170,6 +213,31 @@ absl::StatusOr<std::vector<SolveResult>> SequenceRefineSolver::SolveSequence(
     ceres_problem.AddParameterBlock(offset.data(), 4, &quaternion_manifold);
     ceres_problem.AddResidualBlock(RotationPriorFactor::Create(options_.imu_offset_prior_sigma),
                                    nullptr, offset.data());
+  }
+
+  // Per subject of the call one length per bone, seeded by and tied to the given lengths.
+  std::vector<std::string> subjects;
+  std::vector<int> subject_of_frame(num_frames, 0);
+  std::vector<std::vector<double>> lengths;
+  if (options_.estimate_limb_lengths) {
+    for (int t = 0; t < num_frames; ++t) {
+      const std::string& subject = problem.frames[t].info.subject;
+      const auto found = std::find(subjects.begin(), subjects.end(), subject);
+      subject_of_frame[t] = static_cast<int>(found - subjects.begin());
+      if (found == subjects.end()) subjects.push_back(subject);
+    }
+    lengths.assign(subjects.size(), problem.bone_lengths_mm);
+    for (std::vector<double>& subject_lengths : lengths) {
+      for (int b = 0; b < skeleton.num_bones(); ++b) {
+        double* length = &subject_lengths[b];
+        ceres_problem.AddParameterBlock(length, 1);
+        ceres_problem.SetParameterLowerBound(length, 0, 1.0);  // mm
+        ceres_problem.AddResidualBlock(
+            LimbLengthPriorFactor::Create(problem.bone_lengths_mm[b],
+                                          options_.limb_length_template_sigma_mm),
+            nullptr, length);
+      }
+    }
   }
 
   ceres::LossFunction* limb_loss =
@@ -199,9 +267,17 @@ absl::StatusOr<std::vector<SolveResult>> SequenceRefineSolver::SolveSequence(
     if (options_.limb_length.weight > 0.0) {
       for (int b = 0; b < skeleton.num_bones(); ++b) {
         const Bone& bone = skeleton.bones[b];
-        ceres_problem.AddResidualBlock(
-            LimbLengthFactor::Create(problem.bone_lengths_mm[b], options_.limb_length.sigma),
-            limb_loss, pose.col(bone.parent).data(), pose.col(bone.child).data());
+        double* parent = pose.col(bone.parent).data();
+        double* child = pose.col(bone.child).data();
+        if (options_.estimate_limb_lengths) {
+          ceres_problem.AddResidualBlock(
+              SharedLimbLengthFactor::Create(options_.limb_length.sigma), limb_loss, parent,
+              child, &lengths[subject_of_frame[t]][b]);
+        } else {
+          ceres_problem.AddResidualBlock(
+              LimbLengthFactor::Create(problem.bone_lengths_mm[b], options_.limb_length.sigma),
+              limb_loss, parent, child);
+        }
       }
     }
     if (options_.imu_orientation.weight > 0.0 && frame.imu_directions.cols() > 0) {
@@ -225,16 +301,17 @@ absl::StatusOr<std::vector<SolveResult>> SequenceRefineSolver::SolveSequence(
     }
   }
 
-  // Temporal terms.
-  if (options_.temporal.weight > 0.0) {
+  // Temporal terms: σ_v Δt and σ_a Δt² in mm, Δt = gap / rate seconds.
+  if (temporal) {
     ceres::LossFunction* loss = losses.Get(options_.temporal.loss, options_.temporal.weight);
     for (int t = 1; t < num_frames; ++t) {
       const int64_t gap = FrameGap(problem.frames[t - 1].info, problem.frames[t].info);
       if (gap == 0) continue;
+      const double dt_s = static_cast<double>(gap) / problem.frame_rate_hz;
       if (options_.temporal_model == SequenceRefineOptions::TemporalModel::kVelocity) {
         for (int j = 0; j < num_joints; ++j) {
           ceres_problem.AddResidualBlock(
-              VelocityFactor::Create(options_.temporal.sigma * gap), loss,
+              VelocityFactor::Create(options_.temporal.sigma * dt_s), loss,
               poses[t - 1].col(j).data(), poses[t].col(j).data());
         }
         continue;
@@ -244,7 +321,7 @@ absl::StatusOr<std::vector<SolveResult>> SequenceRefineSolver::SolveSequence(
       if (next_gap != gap) continue;
       for (int j = 0; j < num_joints; ++j) {
         ceres_problem.AddResidualBlock(
-            AccelerationFactor::Create(options_.temporal.sigma * gap * gap), loss,
+            AccelerationFactor::Create(options_.temporal.sigma * dt_s * dt_s), loss,
             poses[t - 1].col(j).data(), poses[t].col(j).data(), poses[t + 1].col(j).data());
       }
     }
@@ -280,6 +357,9 @@ absl::StatusOr<std::vector<SolveResult>> SequenceRefineSolver::SolveSequence(
       result.pose.confidence[j] = num_views > 0 ? sum / num_views : 0.0;
     }
     result.summary = shared;
+    if (options_.estimate_limb_lengths) {
+      result.summary.estimated_bone_lengths_mm = lengths[subject_of_frame[t]];
+    }
   }
   return results;
 }

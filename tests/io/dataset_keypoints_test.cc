@@ -255,7 +255,7 @@ TEST_F(KeypointDatasetTest, SequenceRefineUsesTheKeypoints) {
   const std::vector<double>& bones = *header_.bone_length_template_mm;
   auto solver = CreateSequenceRefineSolver(*Options("{}"));
   ASSERT_TRUE(solver.ok());
-  const SequenceProblem problem{skeleton_, header_.cameras, bones, observations, initial};
+  const SequenceProblem problem{skeleton_, header_.cameras, bones, observations, initial, 30.0};
   absl::StatusOr<std::vector<SolveResult>> results = (*solver)->SolveSequence(problem);
   ASSERT_TRUE(results.ok()) << results.status();
   for (int f = 0; f < kFrames; ++f) {

@@ -62,7 +62,7 @@ TEST_P(RegistrySolverTest, RecoversTheSceneFromNoiseFreeHeatmaps) {
   } else {
     std::vector<FrameObservations> observations;
     for (const Frame& frame : frames) observations.push_back(ExtractObservations(frame));
-    const SequenceProblem problem{*skeleton, cameras, *lengths, observations, seeds};
+    const SequenceProblem problem{*skeleton, cameras, *lengths, observations, seeds, 30.0};
     absl::StatusOr<std::vector<SolveResult>> results =
         stage->sequence_solver->SolveSequence(problem);
     ASSERT_TRUE(results.ok()) << results.status();

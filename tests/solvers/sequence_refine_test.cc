@@ -25,6 +25,9 @@ absl::StatusOr<std::unique_ptr<SequenceSolver>> FromYaml(const std::string& yaml
   return CreateSequenceRefineSolver(*node);
 }
 
+// The clip's frames per second: σ of a per-frame prior × 30² (mm/s²) or × 30 (mm/s).
+constexpr double kFrameRateHz = 30.0;
+
 // A smoothly moving clip with noisy 2D peaks (σ 3 px), exact IMU directions optionally rotated
 // by a constant offset, and a per-frame seed with 25 mm of independent noise.
 class SequenceRefineTest : public ::testing::Test {
@@ -74,7 +77,7 @@ class SequenceRefineTest : public ::testing::Test {
   }
 
   SequenceProblem Problem() const {
-    return SequenceProblem{skeleton_, cameras_, bone_lengths_, frames_, seeds_};
+    return SequenceProblem{skeleton_, cameras_, bone_lengths_, frames_, seeds_, kFrameRateHz};
   }
 
   double Mpjpe(const std::vector<Eigen::Matrix3Xd>& poses) const {
@@ -103,9 +106,9 @@ TEST_F(SequenceRefineTest, LowersTheErrorAndTheTemporalTermHelps) {
   for (const PoseEstimate& seed : seeds_) seed_poses.push_back(seed.joints);
   const double seed_error = Mpjpe(seed_poses);
 
-  auto smooth = FromYaml("temporal: {model: acceleration, sigma_mm: 5}");
+  auto smooth = FromYaml("temporal: {model: acceleration, sigma_mm_per_s2: 4500}");
   auto static_frames = FromYaml("temporal: {weight: 0}");
-  auto velocity = FromYaml("temporal: {model: velocity, sigma_mm: 40}");
+  auto velocity = FromYaml("temporal: {model: velocity, sigma_mm_per_s: 1200}");
   ASSERT_TRUE(smooth.ok() && static_frames.ok() && velocity.ok());
   auto smooth_result = (*smooth)->SolveSequence(Problem());
   auto static_result = (*static_frames)->SolveSequence(Problem());
@@ -161,7 +164,7 @@ TEST_F(SequenceRefineTest, SequenceBoundariesBreakTheTemporalChain) {
     frames_[t].info.sequence = "other";
     frames_[t].info.frame_in_sequence = t - 10;
   }
-  auto solver = FromYaml("temporal: {model: velocity, sigma_mm: 0.01}");
+  auto solver = FromYaml("temporal: {model: velocity, sigma_mm_per_s: 0.3}");
   ASSERT_TRUE(solver.ok());
   auto result = (*solver)->SolveSequence(Problem());
   ASSERT_TRUE(result.ok()) << result.status();
@@ -192,7 +195,11 @@ TEST_F(SequenceRefineTest, RejectsMismatchedSeedsAndPeaks) {
 TEST(SequenceRefineOptionsTest, BadOptionsNameTheirKey) {
   for (const auto& [yaml, key] : std::vector<std::pair<std::string, std::string>>{
            {"temporal: {model: jerk}", "temporal.model"},
-           {"temporal: {sigma_mm: 0}", "temporal.sigma_mm"},
+           {"temporal: {sigma_mm_per_s2: 0}", "temporal.sigma_mm_per_s2"},
+           {"temporal: {sigma_mm: 10}", "per second"},
+           {"temporal: {model: velocity, sigma_mm_per_s2: 10}", "temporal.sigma_mm_per_s2"},
+           {"limb_length: {estimate: 3}", "limb_length.estimate"},
+           {"limb_length: {template_sigma_mm: 0}", "limb_length.template_sigma_mm"},
            {"imu_offset: {enabled: yes please}", "imu_offset.enabled"},
            {"imu_offset: {prior_sigma: 3}", "imu_offset.prior_sigma"},
            {"ceres: {linear_solver: FOO}", "ceres.linear_solver"},
