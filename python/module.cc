@@ -513,10 +513,11 @@ py::dict ResultToDict(const std::vector<StageOutcome>& outcomes,
 class Pipeline {
  public:
   Pipeline(const py::object& config, const Skeleton& skeleton, const std::vector<Camera>& cameras,
-           const std::vector<double>& bone_lengths)
+           const std::vector<double>& bone_lengths, double frame_rate_hz)
       : skeleton_(skeleton),
         cameras_(cameras),
-        bone_lengths_(ToBoneLengths(bone_lengths, skeleton)) {
+        bone_lengths_(ToBoneLengths(bone_lengths, skeleton)),
+        frame_rate_hz_(frame_rate_hz) {
     CheckCameras(cameras_);
     Check(ReadPipeline(ToPipelineConfig(config), &stages_));
   }
@@ -641,7 +642,8 @@ class Pipeline {
     if (!seeded) {
       failure = absl::FailedPreconditionError("the previous stage failed on some of the frames");
     } else {
-      const SequenceProblem problem{skeleton_, cameras_, lengths, observations, initial};
+      const SequenceProblem problem{skeleton_, cameras_,     lengths,
+                                    observations, initial, frame_rate_hz_};
       const Clock::time_point start = Clock::now();
       const double cpu_start = ThreadCpuMs();
       absl::StatusOr<std::vector<SolveResult>> results =
@@ -674,6 +676,7 @@ class Pipeline {
   const Skeleton skeleton_;
   const std::vector<Camera> cameras_;
   const std::vector<double> bone_lengths_;
+  const double frame_rate_hz_;  // frames per second of frame_in_sequence; 0 = unknown
   std::vector<SolverStage> stages_;
   std::vector<Frame> scratch_;  // the converted frames of the last call (buffers reused)
   std::mutex mutex_;            // the solvers keep buffers between frames: one call at a time
@@ -959,8 +962,9 @@ PYBIND11_MODULE(_orpose, m) {
 
   py::class_<Pipeline>(m, "_Pipeline")
       .def(py::init<const py::object&, const Skeleton&, const std::vector<Camera>&,
-                    const std::vector<double>&>(),
-           py::arg("config"), py::arg("skeleton"), py::arg("cameras"), py::arg("bone_lengths"))
+                    const std::vector<double>&, double>(),
+           py::arg("config"), py::arg("skeleton"), py::arg("cameras"), py::arg("bone_lengths"),
+           py::arg("frame_rate_hz") = 0.0)
       .def_property_readonly("stage_types", &Pipeline::stage_types)
       .def_property_readonly("skeleton", &Pipeline::skeleton)
       .def_property_readonly("cameras", &Pipeline::cameras)
@@ -988,6 +992,7 @@ PYBIND11_MODULE(_orpose, m) {
                              [](const Dataset& d) { return d.header().has_ground_truth; })
       .def_property_readonly("bone_length_template",
                              [](const Dataset& d) { return d.header().bone_length_template_mm; })
+      .def_property_readonly("fps", [](const Dataset& d) { return d.header().fps; })
       .def_property_readonly("generator_config",
                              [](const Dataset& d) { return d.header().generator_config; });
 

@@ -84,17 +84,21 @@ class Pipeline:
     why), as `orpose run` does; a frame no stage answers has NaN joints and has_pose False.
     """
 
-    def __init__(self, config, *, skeleton, cameras, bone_lengths):
-        self._pipeline = _orpose._Pipeline(config, skeleton, list(cameras), list(bone_lengths))
+    def __init__(self, config, *, skeleton, cameras, bone_lengths, frame_rate_hz=0.0):
+        """frame_rate_hz: frames per second of the frames' frame_in_sequence, which the
+        temporal prior of sequence stages needs (0: unknown)."""
+        self._pipeline = _orpose._Pipeline(config, skeleton, list(cameras), list(bone_lengths),
+                                           frame_rate_hz)
 
     @classmethod
     def for_dataset(cls, config, dataset, bone_lengths=None):
-        """A pipeline for the cameras, skeleton and limb-length template of a Dataset."""
+        """A pipeline for the cameras, skeleton, limb-length template and frame rate of a
+        Dataset."""
         lengths = dataset.bone_length_template if bone_lengths is None else bone_lengths
         if lengths is None:
             raise ValueError(f"{dataset.path}: no bone-length template; pass bone_lengths")
         return cls(config, skeleton=dataset.skeleton, cameras=dataset.cameras,
-                   bone_lengths=lengths)
+                   bone_lengths=lengths, frame_rate_hz=dataset.fps or 0.0)
 
     @property
     def stages(self):

@@ -61,6 +61,7 @@ class RunScaleTest : public ::testing::Test {
     header.cameras = testing::RingCameras(4);
     header.heatmap_height = header.heatmap_width = 64;
     header.has_ground_truth = true;
+    header.fps = 30.0;  // sequence_refine's temporal prior is per second
     std::vector<Eigen::Matrix3Xd> poses;
     for (int f = 0; f < 18; ++f) {
       poses.push_back(
