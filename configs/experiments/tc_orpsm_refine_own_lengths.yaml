@@ -1,0 +1,24 @@
+# As tc_orpsm_refine.yaml, with the subject's own limb lengths: bone_lengths: estimate takes,
+# per subject, the median triangulated length of each bone over its confident frames (a first
+# pass; docs/refinement.md, "The subject's own bone lengths"). Every stage and ORN use them.
+# Total Capture-like simulation (simulated IMUs): orpsm (paper settings, honest protocol, as
+# configs/experiments/tc_orpsm.yaml), then ceres_refine with the heatmap term: the continuous
+# version of the same three potentials, seeded by the grid's answer (docs/refinement.md).
+# outside: extrapolate continues the blobs cut by the crop border (the ankles sit at its lower
+# edge); the solver default is zero, as DESIGN.md samples heatmaps.
+dataset: data/tc_like.h5
+frames: {start: 0, count: -1, step: 1}
+bone_lengths: estimate
+fusion: {type: none}
+pipeline:
+  - {type: triangulate}
+  - {type: orpsm, grid_size_mm: 2000, bins: 16, limb_tolerance_mm: 150, recursive_levels: 10, recursive_bins: 2}
+  - type: ceres_refine
+    data_term: heatmap
+    heatmap: {weight: 1.0, sigma: 1.0, floor: 0.001, outside: extrapolate, loss: none}
+    limb_length: {weight: 1.0, sigma_mm: 20, loss: none}
+    imu_orientation: {weight: 1.0, sigma_deg: 10, loss: cauchy, loss_scale: 2.0}
+    ceres: {linear_solver: DENSE_NORMAL_CHOLESKY, trust_region_strategy: LEVENBERG_MARQUARDT,
+            max_iterations: 15, function_tolerance: 1.0e-4, parameter_tolerance: 1.0e-6,
+            num_threads: 1}
+outputs: {dir: results/tc_orpsm_refine_own_lengths}
