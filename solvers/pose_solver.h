@@ -27,6 +27,9 @@ struct SolveSummary {
   double initial_cost = std::numeric_limits<double>::quiet_NaN();
   double final_cost = std::numeric_limits<double>::quiet_NaN();
   std::string termination;  // e.g. "CONVERGENCE"; empty when not applicable
+  // The limb lengths (mm, one per bone) the solve estimated for this frame's subject
+  // (sequence_refine with limb_length.estimate); empty when it used the given lengths.
+  std::vector<double> estimated_bone_lengths_mm;
 };
 
 struct SolveResult {
