@@ -77,33 +77,81 @@ void PoseErrorAccumulator::Add(const Eigen::Matrix3Xd& predicted, const Eigen::M
   ++frames_;
 }
 
-PckhAccumulator::PckhAccumulator(const Skeleton& skeleton)
-    : detected_{GroupMean(skeleton), GroupMean(skeleton), GroupMean(skeleton)} {}
+void PckhCounts::Add(const PckhCounts& other) {
+  if (counted.empty()) {
+    *this = other;
+    return;
+  }
+  CheckShape(other.counted.size() == counted.size(), "PCKh counts differ in joint count");
+  for (std::size_t j = 0; j < counted.size(); ++j) {
+    counted[j] += other.counted[j];
+    outside_crop[j] += other.outside_crop[j];
+    for (std::size_t t = 0; t < detected.size(); ++t) detected[t][j] += other.detected[t][j];
+  }
+}
 
-void PckhAccumulator::Add(const HeatmapStack& heatmaps, const std::vector<Camera>& cameras,
-                          const Eigen::Matrix3Xd& truth) {
+PckhCounts CountPckh(const HeatmapStack& heatmaps, const std::vector<Camera>& cameras,
+                     const Eigen::Matrix3Xd& truth) {
   CheckShape(heatmaps.views() == static_cast<int>(cameras.size()),
              "PCKh: heatmap views and cameras differ in count");
   CheckShape(heatmaps.joints() == truth.cols(), "PCKh: heatmap joints and truth differ in count");
+  PckhCounts counts;
+  counts.counted.assign(heatmaps.joints(), 0);
+  counts.outside_crop.assign(heatmaps.joints(), 0);
+  for (std::vector<long>& detected : counts.detected) detected.assign(heatmaps.joints(), 0);
   const double width = heatmaps.width();
   for (int v = 0; v < heatmaps.views(); ++v) {
     for (int j = 0; j < heatmaps.joints(); ++j) {
       const std::optional<Eigen::Vector2d> pixel = cameras[v].Project(truth.col(j));
       if (!pixel || !cameras[v].IsInImage(*pixel)) continue;
       const Eigen::Vector2d truth_in_heatmap = heatmaps.ImageToHeatmap(v, *pixel);
-      const HeatmapPeak peak = FindPeak(heatmaps, v, j);
+      ++counts.counted[j];
+      if (OutsideHeatmap(truth_in_heatmap, heatmaps.width(), heatmaps.height())) {
+        ++counts.outside_crop[j];
+      }
       // Normalised by the crop's side: the heatmap width stands for 2000 mm, 300 mm = 0.15.
-      const double error = (peak.pixel_in_heatmap - truth_in_heatmap).norm() / width;
-      for (int t = 0; t < 3; ++t) {
-        detected_[t].Add(j, error <= kPckhThresholds[t] * 0.15 ? 100.0 : 0.0);
+      const double error =
+          (FindPeak(heatmaps, v, j).pixel_in_heatmap - truth_in_heatmap).norm() / width;
+      for (std::size_t t = 0; t < kPckhThresholds.size(); ++t) {
+        if (error <= kPckhThresholds[t] * 0.15) ++counts.detected[t][j];
       }
     }
   }
+  return counts;
+}
+
+namespace {
+
+// Percent of `counted` that `hits` are, per group (sums of 0 and 100 are exact, so the order
+// of adding is free).
+GroupTable PercentTable(const Skeleton& skeleton, const std::vector<long>& counted,
+                        const std::vector<long>& hits) {
+  GroupMean mean(skeleton);
+  for (std::size_t j = 0; j < counted.size(); ++j) {
+    for (long k = 0; k < counted[j]; ++k) {
+      mean.Add(static_cast<int>(j), k < hits[j] ? 100.0 : 0.0);
+    }
+  }
+  return mean.Table();
+}
+
+}  // namespace
+
+std::array<GroupTable, 3> PckhTables(const Skeleton& skeleton, const PckhCounts& counts) {
+  std::array<GroupTable, 3> tables;
+  for (std::size_t t = 0; t < tables.size(); ++t) {
+    tables[t] = PercentTable(skeleton, counts.counted, counts.detected[t]);
+  }
+  return tables;
+}
+
+GroupTable OutsideCropTable(const Skeleton& skeleton, const PckhCounts& counts) {
+  return PercentTable(skeleton, counts.counted, counts.outside_crop);
 }
 
 GroupTable PckhAccumulator::Table(int threshold_index) const {
   CheckShape(threshold_index >= 0 && threshold_index < 3, "PCKh threshold index out of range");
-  return detected_[threshold_index].Table();
+  return PckhTables(skeleton_, counts_)[threshold_index];
 }
 
 }  // namespace orpose

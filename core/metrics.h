@@ -60,15 +60,46 @@ class PoseErrorAccumulator {
 inline constexpr std::array<double, 3> kPckhThresholds = {1.0 / 2, 1.0 / 6, 1.0 / 12};
 inline constexpr std::array<std::string_view, 3> kPckhThresholdNames = {"1/2", "1/6", "1/12"};
 
+// True when a heatmap point lies beyond the map's pixel edges (x or y outside
+// [−0.5, size − 0.5]): a joint the crop cut off.
+inline bool OutsideHeatmap(const Eigen::Vector2d& point_in_heatmap, int width, int height) {
+  return !(point_in_heatmap.x() >= -0.5 && point_in_heatmap.x() <= width - 0.5 &&
+           point_in_heatmap.y() >= -0.5 && point_in_heatmap.y() <= height - 0.5);
+}
+
+// PCKh as counts per joint: `counted[j]` views where joint j's truth is in the image,
+// `detected[t][j]` of those within threshold t, `outside_crop[j]` of those whose truth lies
+// outside the heatmap (OutsideHeatmap): joints the crop cut off, which PCKh still counts (as misses, unless a peak at the map's border is
+// close enough). Integer counts add up the same in any order, so threads and shards can each
+// keep their own.
+struct PckhCounts {
+  std::vector<long> counted;
+  std::array<std::vector<long>, 3> detected;
+  std::vector<long> outside_crop;
+  void Add(const PckhCounts& other);
+};
+PckhCounts CountPckh(const HeatmapStack& heatmaps, const std::vector<Camera>& cameras,
+                     const Eigen::Matrix3Xd& truth);
+// The PCKh tables (percent; 0: @1/2, 1: @1/6, 2: @1/12) of `counts`.
+std::array<GroupTable, 3> PckhTables(const Skeleton& skeleton, const PckhCounts& counts);
+// The share (percent) of the counted joints that lie outside the crop, per group.
+GroupTable OutsideCropTable(const Skeleton& skeleton, const PckhCounts& counts);
+
+// CountPckh accumulated over frames.
 class PckhAccumulator {
  public:
-  explicit PckhAccumulator(const Skeleton& skeleton);
+  explicit PckhAccumulator(const Skeleton& skeleton) : skeleton_(skeleton) {}
   void Add(const HeatmapStack& heatmaps, const std::vector<Camera>& cameras,
-           const Eigen::Matrix3Xd& truth);
+           const Eigen::Matrix3Xd& truth) {
+    counts_.Add(CountPckh(heatmaps, cameras, truth));
+  }
   GroupTable Table(int threshold_index) const;  // 0: @1/2, 1: @1/6, 2: @1/12
+  GroupTable OutsideCrop() const { return OutsideCropTable(skeleton_, counts_); }
+  const PckhCounts& counts() const { return counts_; }
 
  private:
-  std::array<GroupMean, 3> detected_;
+  Skeleton skeleton_;
+  PckhCounts counts_;
 };
 
 }  // namespace orpose

@@ -25,6 +25,7 @@ struct ExperimentResult {
   long frames = 0;
   std::vector<StageFigures> stages;         // in pipeline order
   std::array<GroupTable, 3> pckh{};         // of the heatmaps entering the solvers
+  GroupTable outside_crop{};                // percent of PCKh's joints outside the crop
   double read_time_ms_per_frame = 0.0;      // reading and decompressing a frame
   double fusion_time_ms_per_frame = 0.0;
   double total_time_ms_per_frame = 0.0;     // read + fusion + every stage (CPU)

@@ -67,6 +67,7 @@ std::string MetricsJson(const ExperimentResult& result) {
   json["mpjpe_mm"] = GroupTableJson(last.mpjpe_mm);
   json["pa_mpjpe_mm"] = GroupTableJson(last.pa_mpjpe_mm);
   json["pckh"] = pckh;
+  json["outside_crop_share"] = GroupTableJson(result.outside_crop);
   json["time_ms_per_frame"] = times;
   json["threads"] = result.threads;
   json["wall_time_s"] = Number(result.wall_time_s);
@@ -152,6 +153,9 @@ std::string MetricsMarkdown(const ExperimentResult& result, const std::string& c
   for (std::size_t t = 0; t < kPckhThresholdNames.size(); ++t) {
     md += MarkdownRow(absl::StrCat("@", std::string(kPckhThresholdNames[t])), result.pckh[t]);
   }
+  md += MarkdownRow("outside crop", result.outside_crop);
+  md += "\n\"outside crop\": % of the counted joints (truth in the image) whose truth lies outside the "
+        "heatmap; PCKh counts them.\n";
   absl::StrAppend(&md, "\n## Time (CPU ms per frame)\n\n| stage | ms | failed frames |\n|---|---|---|\n",
                   absl::StrFormat("| read | %.2f | 0 |\n", result.read_time_ms_per_frame),
                   absl::StrFormat("| fusion (%s) | %.2f | 0 |\n", fusion_name,
@@ -237,6 +241,7 @@ ExperimentResult SummarizeRun(const ExperimentRequest& request, const Experiment
     result.stages.push_back(figures);
   }
   result.pckh = outputs.pckh;
+  result.outside_crop = OutsideCropTable(skeleton, outputs.pckh_counts);
   result.metrics_markdown = MetricsMarkdown(result, request.config_path, config.dataset_path,
                                             config.fusion.TypeName());
   return result;

@@ -323,54 +323,6 @@ absl::Status RunSequenceStage(const ExperimentConfig& config, const RunContext& 
 
 }  // namespace
 
-void PckhCounts::Add(const PckhCounts& other) {
-  if (counted.empty()) {
-    *this = other;
-    return;
-  }
-  for (std::size_t j = 0; j < other.counted.size() && j < counted.size(); ++j) {
-    counted[j] += other.counted[j];
-    for (std::size_t t = 0; t < detected.size(); ++t) detected[t][j] += other.detected[t][j];
-  }
-}
-
-PckhCounts CountPckh(const HeatmapStack& heatmaps, const std::vector<Camera>& cameras,
-                     const Eigen::Matrix3Xd& truth) {
-  PckhCounts counts;
-  counts.counted.assign(heatmaps.joints(), 0);
-  for (std::vector<long>& detected : counts.detected) detected.assign(heatmaps.joints(), 0);
-  const double width = heatmaps.width();
-  for (int v = 0; v < heatmaps.views(); ++v) {
-    for (int j = 0; j < heatmaps.joints(); ++j) {
-      const std::optional<Eigen::Vector2d> pixel = cameras[v].Project(truth.col(j));
-      if (!pixel || !cameras[v].IsInImage(*pixel)) continue;
-      const Eigen::Vector2d truth_in_heatmap = heatmaps.ImageToHeatmap(v, *pixel);
-      // Normalised by the crop's side: the heatmap width stands for 2000 mm, 300 mm = 0.15.
-      const double error = (FindPeak(heatmaps, v, j).pixel_in_heatmap - truth_in_heatmap).norm() /
-                           width;
-      ++counts.counted[j];
-      for (std::size_t t = 0; t < kPckhThresholds.size(); ++t) {
-        if (error <= kPckhThresholds[t] * 0.15) ++counts.detected[t][j];
-      }
-    }
-  }
-  return counts;
-}
-
-std::array<GroupTable, 3> PckhTables(const Skeleton& skeleton, const PckhCounts& counts) {
-  std::array<GroupTable, 3> tables;
-  for (std::size_t t = 0; t < tables.size(); ++t) {
-    GroupMean mean(skeleton);  // sums of 0 and 100 are exact, so the order of adding is free
-    for (std::size_t j = 0; j < counts.counted.size(); ++j) {
-      for (long k = 0; k < counts.counted[j]; ++k) {
-        mean.Add(static_cast<int>(j), k < counts.detected[t][j] ? 100.0 : 0.0);
-      }
-    }
-    tables[t] = mean.Table();
-  }
-  return tables;
-}
-
 std::vector<SequenceWindow> SequenceWindows(std::size_t length, int window, int overlap) {
   const std::size_t w = static_cast<std::size_t>(std::max(window, 0));
   if (w == 0 || length <= w) return {{0, length, 0, length}};

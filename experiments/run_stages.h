@@ -32,19 +32,6 @@ struct StageLog {
   std::vector<std::string> first_failures;  // a few messages, in frame order
 };
 
-// PCKh as counts per joint (core/metrics.h defines PCKh): `counted[j]` views where joint j's
-// truth is in the image, `detected[t][j]` of those within threshold t. Integer counts add up
-// the same in any order, so threads and shards can each keep their own.
-struct PckhCounts {
-  std::vector<long> counted;
-  std::array<std::vector<long>, 3> detected;
-  void Add(const PckhCounts& other);
-};
-PckhCounts CountPckh(const HeatmapStack& heatmaps, const std::vector<Camera>& cameras,
-                     const Eigen::Matrix3Xd& truth);
-// The tables PckhAccumulator gives for the same samples.
-std::array<GroupTable, 3> PckhTables(const Skeleton& skeleton, const PckhCounts& counts);
-
 // What the 2D stage and the pipeline produced for the selected frames.
 struct StageOutputs {
   std::vector<int64_t> rows;                    // the dataset rows read, in order

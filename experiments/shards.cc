@@ -237,7 +237,8 @@ absl::Status WriteShardRecord(const std::string& dir, const ExperimentRequest& r
   json["read_ms"] = outputs.read_ms;
   json["fusion_ms"] = outputs.fusion_ms;
   json["pckh"] = {{"counted", outputs.pckh_counts.counted},
-                  {"detected", outputs.pckh_counts.detected}};
+                  {"detected", outputs.pckh_counts.detected},
+                  {"outside_crop", outputs.pckh_counts.outside_crop}};
   json["logs"] = logs;
   return WriteTextFileAtomically((std::filesystem::path(dir) / kShardFile).string(),
                                  json.dump(2) + "\n");
@@ -277,6 +278,7 @@ absl::StatusOr<ExperimentResult> MergeShards(const std::string& output_dir,
       counts.counted = record.at("pckh").at("counted").get<std::vector<long>>();
       counts.detected =
           record.at("pckh").at("detected").get<std::array<std::vector<long>, 3>>();
+      counts.outside_crop = record.at("pckh").at("outside_crop").get<std::vector<long>>();
       outputs.pckh_counts.Add(counts);
       outputs.read_ms += record.at("read_ms").get<double>();
       outputs.fusion_ms += record.at("fusion_ms").get<double>();

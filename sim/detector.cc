@@ -46,6 +46,10 @@ DetectorOptions DefaultDetectorOptions() {
 }
 
 absl::Status ParseCropOptions(const ConfigNode& node, CropOptions* options) {
+  std::string mode = options->mode == CropOptions::Mode::kJoints ? "joints" : "root_box";
+  ORPOSE_RETURN_IF_ERROR(node.GetEnum("mode", {"joints", "root_box"}, &mode));
+  options->mode = mode == "joints" ? CropOptions::Mode::kJoints : CropOptions::Mode::kRootBox;
+  ORPOSE_RETURN_IF_ERROR(node.GetInRange("margin", 0.0, 2.0, &options->margin));
   ORPOSE_RETURN_IF_ERROR(node.GetInRange("half_width_mm", 1.0, 1e5, &options->half_width_mm));
   ORPOSE_RETURN_IF_ERROR(node.GetInRange("below_mm", -1e5, 1e5, &options->below_mm));
   ORPOSE_RETURN_IF_ERROR(node.GetInRange("above_mm", -1e5, 1e5, &options->above_mm));
@@ -61,6 +65,8 @@ absl::Status ParseCropOptions(const ConfigNode& node, CropOptions* options) {
 
 YAML::Node CropOptionsToYaml(const CropOptions& options) {
   YAML::Node node;
+  node["mode"] = options.mode == CropOptions::Mode::kJoints ? "joints" : "root_box";
+  node["margin"] = options.margin;
   node["half_width_mm"] = options.half_width_mm;
   node["below_mm"] = options.below_mm;
   node["above_mm"] = options.above_mm;
@@ -165,51 +171,75 @@ YAML::Node DetectorOptionsToYaml(const DetectorOptions& options) {
   return node;
 }
 
-Affine2d CropAffine(const Camera& camera, const Eigen::Vector3d& root_in_world,
-                    const CropOptions& options, std::mt19937_64* rng) {
-  const int size = options.heatmap_size;
+namespace {
+
+// The projected root box of CropOptions (root_box mode) as its bounding square; false when
+// the root is behind or at the camera or a corner does not project.
+bool RootBoxSquare(const Camera& camera, const Eigen::Vector3d& root_in_world,
+                   const CropOptions& options, double* cu, double* cv, double* side) {
   const Eigen::Vector3d root_in_cam = camera.PointInCam(root_in_world);
-  double left = 0.0, top = 0.0, side = 0.0;
-  bool ok = root_in_cam.z() > 10.0 * Camera::kMinDepthMm;
-  if (ok) {
-    // Corners of the box in the camera frame (y points down in the image).
-    const Eigen::Matrix3d world_from_cam = camera.cam_from_world.transpose();
-    double u_min = 1e300, u_max = -1e300, v_min = 1e300, v_max = -1e300;
-    for (double dx : {-options.half_width_mm, options.half_width_mm}) {
-      for (double dy : {options.below_mm, -options.above_mm}) {
-        const Eigen::Vector3d corner_in_cam = root_in_cam + Eigen::Vector3d(dx, dy, 0.0);
-        const Eigen::Vector3d corner = world_from_cam * corner_in_cam + camera.center_in_world;
-        const std::optional<Eigen::Vector2d> pixel = camera.Project(corner);
-        if (!pixel || !pixel->allFinite()) {
-          ok = false;
-          continue;
-        }
-        u_min = std::min(u_min, pixel->x());
-        u_max = std::max(u_max, pixel->x());
-        v_min = std::min(v_min, pixel->y());
-        v_max = std::max(v_max, pixel->y());
-      }
-    }
-    side = std::max(u_max - u_min, v_max - v_min);
-    ok = ok && side > 1.0;
-    if (ok) {
-      double cu = 0.5 * (u_min + u_max), cv = 0.5 * (v_min + v_max);
-      if (rng != nullptr && (options.jitter_shift > 0 || options.jitter_scale > 0)) {
-        std::uniform_real_distribution<double> unit(-1.0, 1.0);
-        cu += options.jitter_shift * side * unit(*rng);
-        cv += options.jitter_shift * side * unit(*rng);
-        side *= 1.0 + options.jitter_scale * unit(*rng);
-      }
-      left = cu - 0.5 * side;
-      top = cv - 0.5 * side;
+  if (!(root_in_cam.z() > 10.0 * Camera::kMinDepthMm)) return false;
+  // Corners of the box in the camera frame (y points down in the image).
+  const Eigen::Matrix3d world_from_cam = camera.cam_from_world.transpose();
+  Eigen::AlignedBox2d box;
+  for (double dx : {-options.half_width_mm, options.half_width_mm}) {
+    for (double dy : {options.below_mm, -options.above_mm}) {
+      const Eigen::Vector3d corner_in_cam = root_in_cam + Eigen::Vector3d(dx, dy, 0.0);
+      const Eigen::Vector3d corner = world_from_cam * corner_in_cam + camera.center_in_world;
+      const std::optional<Eigen::Vector2d> pixel = camera.Project(corner);
+      if (!pixel || !pixel->allFinite()) return false;
+      box.extend(*pixel);
     }
   }
-  if (!ok) {  // the whole image, centred
+  *side = box.sizes().maxCoeff();
+  *cu = box.center().x();
+  *cv = box.center().y();
+  return *side > 1.0;
+}
+
+// The bounding square of the projected joints, grown by the margin (joints mode); false when
+// fewer than two joints project or their box has no extent.
+bool JointsSquare(const Camera& camera, const Eigen::Matrix3Xd& joints_in_world,
+                  const CropOptions& options, double* cu, double* cv, double* side) {
+  Eigen::AlignedBox2d box;
+  int projected = 0;
+  for (int j = 0; j < joints_in_world.cols(); ++j) {
+    const std::optional<Eigen::Vector2d> pixel = camera.Project(joints_in_world.col(j));
+    if (!pixel || !pixel->allFinite()) continue;
+    box.extend(*pixel);
+    ++projected;
+  }
+  if (projected < 2) return false;
+  *side = (1.0 + 2.0 * options.margin) * box.sizes().maxCoeff();
+  *cu = box.center().x();
+  *cv = box.center().y();
+  return *side > 1.0;
+}
+
+}  // namespace
+
+Affine2d CropAffine(const Camera& camera, const Eigen::Matrix3Xd& joints_in_world,
+                    const CropOptions& options, std::mt19937_64* rng) {
+  double cu = 0.0, cv = 0.0, side = 0.0, left = 0.0, top = 0.0;
+  const bool ok = joints_in_world.cols() > 0 &&
+                  (options.mode == CropOptions::Mode::kJoints
+                       ? JointsSquare(camera, joints_in_world, options, &cu, &cv, &side)
+                       : RootBoxSquare(camera, joints_in_world.col(0), options, &cu, &cv, &side));
+  if (ok) {
+    if (rng != nullptr && (options.jitter_shift > 0 || options.jitter_scale > 0)) {
+      std::uniform_real_distribution<double> unit(-1.0, 1.0);
+      cu += options.jitter_shift * side * unit(*rng);
+      cv += options.jitter_shift * side * unit(*rng);
+      side *= 1.0 + options.jitter_scale * unit(*rng);
+    }
+    left = cu - 0.5 * side;
+    top = cv - 0.5 * side;
+  } else {  // the whole image, centred
     side = std::max(camera.width, camera.height);
     left = 0.5 * (camera.width - side);
     top = 0.5 * (camera.height - side);
   }
-  const double scale = size / side;
+  const double scale = options.heatmap_size / side;
   Affine2d affine;
   affine << scale, 0.0, -left * scale - 0.5, 0.0, scale, -top * scale - 0.5;
   return affine;
@@ -410,6 +440,14 @@ Eigen::Matrix3Xd DetectorModel::DrawLabelBias(std::mt19937_64* rng) const {
   return bias;
 }
 
+std::vector<Affine2d> DetectorModel::Crops(const std::vector<Camera>& cameras,
+                                           const Eigen::Matrix3Xd& joints,
+                                           std::mt19937_64* rng) const {
+  std::vector<Affine2d> crops;
+  for (const Camera& camera : cameras) crops.push_back(CropAffine(camera, joints, crop_, rng));
+  return crops;
+}
+
 DetectorModel::Output DetectorModel::Render(const std::vector<Camera>& cameras,
                                             const Eigen::Matrix3Xd& true_joints,
                                             const Eigen::Matrix3Xd& label_bias,
@@ -417,6 +455,7 @@ DetectorModel::Output DetectorModel::Render(const std::vector<Camera>& cameras,
   const int num_views = static_cast<int>(cameras.size());
   const int num_joints = skeleton_.num_joints();
   const int size = crop_.heatmap_size;
+  const std::vector<Affine2d> crops = Crops(cameras, true_joints, rng);
   Output output;
   output.heatmaps = HeatmapStack(num_views, num_joints, size, size);
   output.occlusion = Eigen::MatrixXd::Zero(num_views, num_joints);
@@ -438,7 +477,7 @@ DetectorModel::Output DetectorModel::Render(const std::vector<Camera>& cameras,
   const double sigma = detector_.blob_sigma_px;
   for (int v = 0; v < num_views; ++v) {
     const Camera& camera = cameras[v];
-    const Affine2d affine = CropAffine(camera, true_joints.col(0), crop_, rng);
+    const Affine2d& affine = crops[v];
     output.heatmaps.set_heatmap_from_image(v, affine);
     auto to_heatmap = [&](const Eigen::Vector3d& point) -> std::optional<Eigen::Vector2d> {
       const std::optional<Eigen::Vector2d> pixel = camera.Project(point);

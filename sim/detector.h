@@ -21,24 +21,34 @@ inline constexpr int kNumGroups = 7;  // JointGroup order: hip, knee, ankle, sho
 inline constexpr std::array<const char*, kNumGroups> kGroupKeys = {
     "hip", "knee", "ankle", "shoulder", "elbow", "wrist", "other"};
 
-// The crop of the Total Capture toolbox: a square box around the root in the camera frame
-// (±half_width_mm horizontally, below_mm under and above_mm over the root, at the root's
-// depth), projected; the square around the projected box's centre with the larger side is
-// the crop, mapped to crop_size² pixels and then to heatmap_size² heatmap pixels (box edges
-// on pixel edges, so heatmap x = (u − left) · W / side − 0.5).
+// The crop of one view: a square in the image, mapped to crop_size² pixels and then to
+// heatmap_size² heatmap pixels (box edges on pixel edges, so heatmap x = (u − left) · W / side
+// − 0.5).
+// - `joints` (default), as a 2D detector's box: the bounding box of the projected joints
+//   (those in front of the camera), its larger side grown by `margin` of it on each side,
+//   side = (1 + 2 margin) · max(width, height), centred on the box.
+// - `root_box`, as the Total Capture toolbox: a box around the root in the camera frame
+//   (±half_width_mm horizontally, below_mm under and above_mm over the root, at the root's
+//   depth), projected; the square around the projected box's centre with the larger side.
+// Then the jitter, if any, moves the centre and scales the side.
 struct CropOptions {
-  double half_width_mm = 1000.0;  // horizontal half size of the box, mm
-  double below_mm = 900.0;        // box extent below the root, mm
-  double above_mm = 1100.0;       // box extent above the root, mm
+  enum class Mode { kJoints, kRootBox };
+  Mode mode = Mode::kJoints;      // `mode: joints | root_box`
+  double margin = 0.15;           // joints: extra side on each side, fraction of the box's side
+  double half_width_mm = 1000.0;  // root_box: horizontal half size of the box, mm
+  double below_mm = 900.0;        // root_box: box extent below the root, mm
+  double above_mm = 1100.0;       // root_box: box extent above the root, mm
   int crop_size = 256;            // side of the network input crop, px
   int heatmap_size = 64;          // side of the heatmaps, px
   double jitter_shift = 0.0;      // centre shift, uniform in ±jitter_shift · side (0: none)
   double jitter_scale = 0.0;      // side scaled by 1 + uniform in ±jitter_scale (0: none)
 };
 
-// heatmap_from_image of one view (see CropOptions); a root behind or at the camera gives the
-// whole image fitted into the heatmap.
-Affine2d CropAffine(const Camera& camera, const Eigen::Vector3d& root_in_world,
+// heatmap_from_image of one view (see CropOptions) for the true joints (3 × J, mm, world;
+// joint 0 is the root). When no square can be formed (root behind or at the camera in
+// root_box mode; fewer than two joints in front of it, or all at one pixel, in joints mode)
+// the whole image is fitted into the heatmap. Draws from `rng` only when there is jitter.
+Affine2d CropAffine(const Camera& camera, const Eigen::Matrix3Xd& joints_in_world,
                     const CropOptions& options, std::mt19937_64* rng);
 
 // The simulated 2D detector of one joint group. A joint's occlusion degree d in [0, 1]
@@ -146,7 +156,11 @@ class DetectorModel {
   };
   // The per-sequence label bias (3 × J, mm, heading frame) drawn from label_bias_mm.
   Eigen::Matrix3Xd DrawLabelBias(std::mt19937_64* rng) const;
-  // `joints`: 3 × J ground truth (mm, world); joint 0 is the root the crop centres on.
+  // The heatmap_from_image of every view for the true `joints` (CropAffine); Render's first
+  // use of `rng`, so the same stream gives Render's crops.
+  std::vector<Affine2d> Crops(const std::vector<Camera>& cameras, const Eigen::Matrix3Xd& joints,
+                              std::mt19937_64* rng) const;
+  // `joints`: 3 × J ground truth (mm, world); the crop is made from them (CropOptions).
   // `label_bias`: from DrawLabelBias, or empty for none.
   Output Render(const std::vector<Camera>& cameras, const Eigen::Matrix3Xd& joints,
                 const Eigen::Matrix3Xd& label_bias, std::mt19937_64* rng) const;

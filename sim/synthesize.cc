@@ -131,6 +131,9 @@ class SimulationImpl : public Simulation {
                    std::vector<DetectorModel::Output>* outputs) const;
   template <typename Consumer>
   void ForEachRendered(const DetectorModel& model, Consumer consume) const;
+  // The outside-crop counts of every frame's crops (the crops Render makes, from the same
+  // streams), without rendering.
+  PckhCounts CropCounts(const DetectorModel& model) const;
 
   std::string config_path_;
   YAML::Node root_;
@@ -380,6 +383,30 @@ void SimulationImpl::ForEachRendered(const DetectorModel& model, Consumer consum
   }
 }
 
+PckhCounts SimulationImpl::CropCounts(const DetectorModel& model) const {
+  PckhCounts counts;
+  const int num_joints = skeleton_.num_joints(), size = crop_.heatmap_size;
+  counts.counted.assign(num_joints, 0);
+  counts.outside_crop.assign(num_joints, 0);
+  for (std::vector<long>& detected : counts.detected) detected.assign(num_joints, 0);
+  for (size_t i = 0; i < frames_.size(); ++i) {
+    const auto& [s, f] = frames_[i];
+    const Eigen::Matrix3Xd& joints = sequences_[s].poses[f];
+    std::mt19937_64 rng(MixSeed(seed_, kStreamDetector, static_cast<uint64_t>(i)));
+    const std::vector<Affine2d> crops = model.Crops(cameras_, joints, &rng);
+    for (size_t v = 0; v < cameras_.size(); ++v) {
+      for (int j = 0; j < num_joints; ++j) {
+        const std::optional<Eigen::Vector2d> pixel = cameras_[v].Project(joints.col(j));
+        if (!pixel || !cameras_[v].IsInImage(*pixel)) continue;
+        ++counts.counted[j];
+        const Eigen::Vector2d in_heatmap = crops[v].leftCols<2>() * *pixel + crops[v].col(2);
+        if (OutsideHeatmap(in_heatmap, size, size)) ++counts.outside_crop[j];
+      }
+    }
+  }
+  return counts;
+}
+
 SynthesisSummary SimulationImpl::EvaluateDetector(const DetectorOptions& detector) const {
   const DetectorModel model(skeleton_, detector, crop_);
   PckhAccumulator pckh(skeleton_);
@@ -402,6 +429,8 @@ SynthesisSummary SimulationImpl::EvaluateDetector(const DetectorOptions& detecto
   for (int g = 0; g < kNumGroups; ++g) {
     summary.occluded_share[g] = counted[g] > 0 ? occluded[g] / counted[g] : NAN;
   }
+  summary.outside_crop = pckh.OutsideCrop();
+  summary.skeleton_name = skeleton_.name;
   return summary;
 }
 
@@ -459,6 +488,11 @@ absl::StatusOr<SynthesisSummary> SimulationImpl::Run(const std::string& out_path
   resolved["detector"] = DetectorOptionsToYaml(detector_);
   resolved["imu"] = ImuNoiseOptionsToYaml(imu_);
   resolved["bone_length_template_source"] = template_source;
+  const DetectorModel model(skeleton_, detector_, crop_);
+  const GroupTable outside_crop = OutsideCropTable(skeleton_, CropCounts(model));
+  for (size_t c = 0; c < kGroupColumns.size(); ++c) {
+    resolved["outside_crop_share_pct"][std::string(kGroupColumns[c])] = outside_crop[c];
+  }
   YAML::Emitter emitter;
   emitter << resolved;
 
@@ -477,7 +511,6 @@ absl::StatusOr<SynthesisSummary> SimulationImpl::Run(const std::string& out_path
     header.generator_config = emitter.c_str();
     ORPOSE_ASSIGN_OR_RETURN(writer, DatasetWriter::Create(out_path, header));
   }
-  const DetectorModel model(skeleton_, detector_, crop_);
   PckhAccumulator pckh(skeleton_);
   std::array<double, kNumGroups> occluded{}, counted{};
   absl::Status write_status = absl::OkStatus();
@@ -519,12 +552,18 @@ absl::StatusOr<SynthesisSummary> SimulationImpl::Run(const std::string& out_path
     summary.imu_mean_error_deg.push_back(error_count[b] > 0 ? error_sum[b] / error_count[b] : NAN);
   }
   summary.template_source = template_source;
+  summary.outside_crop = pckh.OutsideCrop();  // equal to outside_crop: the same crops
+  summary.skeleton_name = skeleton_.name;
   return summary;
 }
 
 }  // namespace
 
 const std::array<GroupTable, 3>& PaperSimpleNetPckh() { return kPaper; }
+
+const std::array<GroupTable, 3>* PaperPckhFor(const std::string& skeleton_name) {
+  return skeleton_name == "totalcapture16" ? &kPaper : nullptr;
+}
 
 absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Load(
     const std::string& config_path, const std::vector<std::string>& overrides) {
@@ -534,23 +573,41 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Load(
 }
 
 void PrintPckhReport(const SynthesisSummary& summary, std::ostream& out) {
-  out << absl::StrFormat("PCKh of the simulated SN heatmaps (%d frames, %d sequences): "
-                         "measured / paper SimpleNet (Total Capture, Table 1) / difference\n",
-                         summary.frames, summary.sequences);
+  const std::array<GroupTable, 3>* paper = PaperPckhFor(summary.skeleton_name);
+  if (paper != nullptr) {
+    out << absl::StrFormat("PCKh of the simulated SN heatmaps (%d frames, %d sequences): "
+                           "measured / paper SimpleNet (Total Capture, Table 1) / difference\n",
+                           summary.frames, summary.sequences);
+  } else {
+    out << absl::StrFormat("PCKh of the simulated SN heatmaps (%d frames, %d sequences), "
+                           "measured; skeleton %s: the paper has no PCKh row for it (its PCKh "
+                           "table is Total Capture's, totalcapture16)\n",
+                           summary.frames, summary.sequences, summary.skeleton_name);
+  }
+  const int width = paper != nullptr ? 17 : 5;
   out << absl::StrFormat("%-7s", "PCKh@");
   for (const auto& column : kGroupColumns) {
-    out << absl::StrFormat(" | %-17s", std::string(column));
+    out << absl::StrFormat(" | %-*s", width, std::string(column));
   }
   out << "\n";
   for (int t = 0; t < 3; ++t) {
     out << absl::StrFormat("%-7s", std::string(kPckhThresholdNames[t]));
     for (size_t c = 0; c < kGroupColumns.size(); ++c) {
-      const double measured = summary.pckh[t][c], paper = kPaper[t][c];
-      out << absl::StrFormat(" | %5.1f %5.1f %+5.1f", measured, paper, measured - paper);
+      const double measured = summary.pckh[t][c];
+      if (paper == nullptr) {
+        out << absl::StrFormat(" | %5.1f", measured);
+        continue;
+      }
+      const double target = (*paper)[t][c];
+      out << absl::StrFormat(" | %5.1f %5.1f %+5.1f", measured, target, measured - target);
     }
     out << "\n";
   }
-  out << "occluded share of (view, joint) samples:";
+  out << "truth outside the heatmap (% of the joints in the image, counted by PCKh):";
+  for (size_t c = 0; c < kGroupColumns.size(); ++c) {
+    out << absl::StrFormat(" %s %.2f%%", std::string(kGroupColumns[c]), summary.outside_crop[c]);
+  }
+  out << "\noccluded share of (view, joint) samples:";
   for (int g = 0; g < kNumGroups; ++g) {
     out << absl::StrFormat(" %s %.1f%%", kGroupKeys[g], 100.0 * summary.occluded_share[g]);
   }
@@ -584,10 +641,18 @@ absl::Status Synthesize(const std::string& config_path, const std::vector<std::s
 DetectorOptions FitDetectorToPaper(const Simulation& simulation, int iterations,
                                    std::ostream& log) {
   DetectorOptions options = simulation.detector_options();
+  const SynthesisSummary first = simulation.EvaluateDetector(options);
+  const std::array<GroupTable, 3>* paper = PaperPckhFor(first.skeleton_name);
+  if (paper == nullptr) {
+    PrintPckhReport(first, log);
+    log << "nothing to fit: the paper has no SimpleNet PCKh row for skeleton "
+        << first.skeleton_name << "\n";
+    return options;
+  }
   // Table column of each group.
   constexpr std::array<int, kNumGroups> kColumn = {0, 1, 2, 3, 4, 5, 7};
   for (int it = 0; it <= iterations; ++it) {
-    const SynthesisSummary summary = simulation.EvaluateDetector(options);
+    const SynthesisSummary summary = it == 0 ? first : simulation.EvaluateDetector(options);
     log << "iteration " << it << "\n";
     PrintPckhReport(summary, log);
     if (it == iterations) break;
@@ -595,7 +660,7 @@ DetectorOptions FitDetectorToPaper(const Simulation& simulation, int iterations,
       GroupDetectorOptions& o = options.groups[g];
       const int c = kColumn[g];
       auto miss = [&](int t) { return std::max(0.05, 100.0 - summary.pckh[t][c]); };
-      auto target = [&](int t) { return std::max(0.05, 100.0 - kPaper[t][c]); };
+      auto target = [&](int t) { return std::max(0.05, 100.0 - (*paper)[t][c]); };
       // Misses scale roughly like σ² for Gaussian tails: σ ← σ (target / miss)^½.
       auto ratio = [&](int t, double power) {
         return std::clamp(std::pow(target(t) / miss(t), power), 0.6, 1.6);

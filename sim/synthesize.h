@@ -24,6 +24,10 @@ absl::Status Synthesize(const std::string& config_path, const std::vector<std::s
 // The paper's SimpleNet PCKh rows on Total Capture (Table 1), per threshold (1/2, 1/6, 1/12),
 // in the kGroupColumns layout, percent.
 const std::array<GroupTable, 3>& PaperSimpleNetPckh();
+// The paper's SimpleNet PCKh rows for what a simulation with skeleton preset `skeleton_name`
+// stands for: Total Capture's (Table 1) for `totalcapture16`; none otherwise (the paper gives
+// PCKh only on Total Capture; for Human3.6M, `h36m17`, it reports 3D errors only).
+const std::array<GroupTable, 3>* PaperPckhFor(const std::string& skeleton_name);
 
 // What a synthesis measured.
 struct SynthesisSummary {
@@ -31,6 +35,10 @@ struct SynthesisSummary {
   int sequences = 0;
   std::array<GroupTable, 3> pckh{};               // percent, per threshold
   std::array<double, kNumGroups> occluded_share{};  // share of (view, joint) with degree > 0
+  // Percent of the (view, joint) samples whose truth is in the image (those PCKh counts) that
+  // lie outside the heatmap (core/metrics.h OutsideHeatmap).
+  GroupTable outside_crop{};
+  std::string skeleton_name;               // the preset: which paper row applies
   std::vector<std::string> imu_limb_names;
   std::vector<double> imu_mean_error_deg;  // per sensor, mean angle to the truth
   std::string template_source;             // where bone_length_template_mm came from
@@ -53,13 +61,16 @@ class Simulation {
   virtual SynthesisSummary EvaluateDetector(const DetectorOptions& detector) const = 0;
 };
 
-// Prints the measured PCKh table beside the paper's (and the differences).
+// Prints the measured PCKh table beside the paper's row for the skeleton (and the
+// differences), or alone with a sentence saying the paper has none; then the outside-crop
+// and occlusion shares.
 void PrintPckhReport(const SynthesisSummary& summary, std::ostream& out);
 void PrintImuReport(const SynthesisSummary& summary, std::ostream& out);
 
 // The calibration loop: adjusts each group's noise_visible_px (for @1/12), noise_occluded_px
 // (for @1/6) and the wrong-peak probabilities (for @1/2) towards the paper's SimpleNet row,
-// `iterations` times, printing each step; returns the fitted options.
+// `iterations` times, printing each step; returns the fitted options (unchanged, with a
+// sentence in `log`, when the paper has no row for the simulation's skeleton).
 DetectorOptions FitDetectorToPaper(const Simulation& simulation, int iterations,
                                    std::ostream& log);
 

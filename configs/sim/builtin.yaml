@@ -9,6 +9,9 @@ threads: 2
 rig:
   file: ../rigs/totalcapture_ring.yaml
   cameras: [cam1, cam3, cam5, cam7]
+# The Total Capture toolbox crop (as the calibration of docs/simulator.md); new configs default
+# to `mode: joints` (a detector-style box).
+crop: {mode: root_box}
 motion:
   subsample: 2
   recenter: false

@@ -122,8 +122,9 @@ TEST(MirrorTest, PairsLeftAndRight) {
 
 TEST(CropTest, BoxAroundTheRootMapsToTheHeatmap) {
   const Camera camera = MakeCamera(Eigen::Vector3d(0, -5400, 1000), Eigen::Vector3d(0, 0, 1000));
-  const Eigen::Vector3d root(0, 0, 1000);
+  const Eigen::Matrix3Xd root = Eigen::Vector3d(0, 0, 1000);
   CropOptions options;
+  options.mode = CropOptions::Mode::kRootBox;
   const Affine2d affine = CropAffine(camera, root, options, nullptr);
   // Horizontal box edges at ±1000 mm: u = 959.5 ± 1285 · 1000 / 5400.
   const double half = 1285.0 * 1000.0 / 5400.0;
@@ -133,7 +134,7 @@ TEST(CropTest, BoxAroundTheRootMapsToTheHeatmap) {
   // Vertical: the root sits 1100 of 2000 mm from the top.
   EXPECT_NEAR(map(959.5, 539.5).y(), -0.5 + 64.0 * 1100.0 / 2000.0, 1e-9);
   // Behind the camera: the whole image.
-  const Affine2d fallback = CropAffine(camera, Eigen::Vector3d(0, -9000, 1000), options, nullptr);
+  const Affine2d fallback = CropAffine(camera, Eigen::Matrix3Xd(Eigen::Vector3d(0, -9000, 1000)), options, nullptr);
   EXPECT_NEAR(fallback(0, 0), 64.0 / 1920.0, 1e-12);
 }
 
