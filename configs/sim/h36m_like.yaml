@@ -9,7 +9,7 @@ threads: 2
 rig:
   file: ../rigs/h36m_like.yaml
   cameras: [c1, c2, c3, c4]
-crop: {mode: root_box, half_width_mm: 1000, below_mm: 900, above_mm: 1100, crop_size: 256, heatmap_size: 64}
+crop: {mode: joints, margin: 0.15, crop_size: 256, heatmap_size: 64}
 motion:
   subsample: 10
   recenter: true

@@ -67,10 +67,10 @@ TEST_F(CliTest, RunWritesEveryOutputWithTheDocumentedKeys) {
   EXPECT_EQ(json["frames"], 6);
   EXPECT_EQ(json["pipeline"], nlohmann::ordered_json::array({"triangulate"}));
   for (const char* key : {"frames", "pipeline", "mpjpe_mm", "pa_mpjpe_mm", "pckh",
-                          "time_ms_per_frame", "threads", "wall_time_s"}) {
+                          "outside_crop_share", "time_ms_per_frame", "threads", "wall_time_s"}) {
     EXPECT_TRUE(json.contains(key)) << key;
   }
-  EXPECT_EQ(json.size(), 8u);
+  EXPECT_EQ(json.size(), 9u);
   for (const char* threshold : {"1/2", "1/6", "1/12"}) {
     EXPECT_TRUE(json["pckh"].contains(threshold)) << threshold;
     EXPECT_TRUE(json["pckh"][threshold].contains("Mean (Six)")) << threshold;
