@@ -78,6 +78,7 @@ void PoseErrorAccumulator::Add(const Eigen::Matrix3Xd& predicted, const Eigen::M
 }
 
 void PckhCounts::Add(const PckhCounts& other) {
+  if (other.counted.empty()) return;  // e.g. a worker that saw no frame with ground truth
   if (counted.empty()) {
     *this = other;
     return;

@@ -90,6 +90,12 @@ TEST_F(PckhCountsTest, TheAccumulatorSumsCountsInAnyOrder) {
     for (std::size_t c = 0; c < a.size(); ++c) EXPECT_EQ(a[c], b[c]);
   }
   EXPECT_EQ(accumulator.OutsideCrop(), OutsideCropTable(skeleton_, summed));
+  // Empty counts (a worker without frames with ground truth) add nothing, either side.
+  PckhCounts empty, copy = summed;
+  copy.Add(empty);
+  empty.Add(summed);
+  EXPECT_EQ(copy.outside_crop, summed.outside_crop);
+  EXPECT_EQ(empty.detected, summed.detected);
 }
 
 TEST(OutsideHeatmapTest, PixelEdgesBound) {
