@@ -230,6 +230,7 @@ absl::StatusOr<std::vector<SolveResult>> SequenceRefineSolver::SolveSequence(
     for (std::vector<double>& subject_lengths : lengths) {
       for (int b = 0; b < skeleton.num_bones(); ++b) {
         double* length = &subject_lengths[b];
+        *length = std::max(*length, 1.0);  // inside the bound below
         ceres_problem.AddParameterBlock(length, 1);
         ceres_problem.SetParameterLowerBound(length, 0, 1.0);  // mm
         ceres_problem.AddResidualBlock(

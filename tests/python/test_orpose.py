@@ -131,6 +131,14 @@ def test_pipeline_from_dict_and_yaml_mapping_agree(dataset_path):
 
 
 def test_solve_clip_with_a_sequence_stage_equals_orpose_run(dataset_path, workdir):
+    # The temporal prior is per second: a dataset without a frame rate gets one (builtin.yaml's
+    # 30 Hz motion).
+    with open(dataset_path, "rb") as source, open(workdir / "timed.h5", "wb") as copy:
+        copy.write(source.read())
+    dataset_path = workdir / "timed.h5"
+    with h5py.File(dataset_path, "a") as f:
+        if "fps" not in f.attrs:
+            f.attrs["fps"] = 30.0
     run = run_cli(workdir, dataset_path, "configs/experiments/demo.yaml", "sequence",
                   "pipeline=[{type: triangulate}, {type: sequence_refine}]")
     stages, joints, _, rows = predictions(run)
