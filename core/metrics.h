@@ -69,9 +69,9 @@ inline bool OutsideHeatmap(const Eigen::Vector2d& point_in_heatmap, int width, i
 
 // PCKh as counts per joint: `counted[j]` views where joint j's truth is in the image,
 // `detected[t][j]` of those within threshold t, `outside_crop[j]` of those whose truth lies
-// outside the heatmap (OutsideHeatmap): joints the crop cut off, which PCKh still counts (as misses, unless a peak at the map's border is
-// close enough). Integer counts add up the same in any order, so threads and shards can each
-// keep their own.
+// outside the heatmap (OutsideHeatmap): joints the crop cut off, which PCKh still counts (as
+// misses, unless a peak at the map's border is close enough). Integer counts add up the same in
+// any order, so threads and shards can each keep their own.
 struct PckhCounts {
   std::vector<long> counted;
   std::array<std::vector<long>, 3> detected;

@@ -154,8 +154,9 @@ std::string MetricsMarkdown(const ExperimentResult& result, const std::string& c
     md += MarkdownRow(absl::StrCat("@", std::string(kPckhThresholdNames[t])), result.pckh[t]);
   }
   md += MarkdownRow("outside crop", result.outside_crop);
-  md += "\n\"outside crop\": % of the counted joints (truth in the image) whose truth lies outside the "
-        "heatmap; PCKh counts them.\n";
+  md +=
+      "\n\"outside crop\": % of the counted joints (truth in the image) whose truth lies "
+      "outside the heatmap; PCKh counts them.\n";
   absl::StrAppend(&md, "\n## Time (CPU ms per frame)\n\n| stage | ms | failed frames |\n|---|---|---|\n",
                   absl::StrFormat("| read | %.2f | 0 |\n", result.read_time_ms_per_frame),
                   absl::StrFormat("| fusion (%s) | %.2f | 0 |\n", fusion_name,

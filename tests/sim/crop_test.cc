@@ -1,8 +1,7 @@
 // The simulator's crops (sim/detector.h CropOptions) and the outside-crop share that
 // `orpose synth` prints and records, and `orpose run` reports.
-#include <cmath>
 #include <cstdio>
-#include <fstream>
+#include <filesystem>
 #include <random>
 #include <sstream>
 #include <string>
@@ -111,7 +110,8 @@ TEST_F(CropTest, RenderUsesTheCropsOfTheSameStreamWithJitter) {
   bool jittered = false;
   for (int v = 0; v < 3; ++v) {
     EXPECT_EQ(output.heatmaps.heatmap_from_image(v), crops[v]) << "view " << v;
-    jittered = jittered || !crops[v].isApprox(CropAffine(cameras[v], pose_, CropOptions(), nullptr));
+    const Affine2d still = CropAffine(cameras[v], pose_, CropOptions(), nullptr);
+    jittered = jittered || !crops[v].isApprox(still);
   }
   EXPECT_TRUE(jittered);
 }

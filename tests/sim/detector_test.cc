@@ -134,7 +134,8 @@ TEST(CropTest, BoxAroundTheRootMapsToTheHeatmap) {
   // Vertical: the root sits 1100 of 2000 mm from the top.
   EXPECT_NEAR(map(959.5, 539.5).y(), -0.5 + 64.0 * 1100.0 / 2000.0, 1e-9);
   // Behind the camera: the whole image.
-  const Affine2d fallback = CropAffine(camera, Eigen::Matrix3Xd(Eigen::Vector3d(0, -9000, 1000)), options, nullptr);
+  const Eigen::Matrix3Xd behind = Eigen::Vector3d(0, -9000, 1000);
+  const Affine2d fallback = CropAffine(camera, behind, options, nullptr);
   EXPECT_NEAR(fallback(0, 0), 64.0 / 1920.0, 1e-12);
 }
 
