@@ -104,7 +104,7 @@ std::string LimbName(const Skeleton& skeleton, const Bone& limb) {
 struct Sequence {
   std::string name, subject, action;
   int rig = 0;                 // index into the simulation's rigs
-  double frame_rate_hz = 0.0;  // the source's rate over its subsampling
+  double frame_rate_hz = 0.0;  // the source's rate: frame_in_sequence counts source frames
   double dt_s = 0.0;
   bool test = true, train = false;
   std::vector<Eigen::Matrix3Xd> poses;  // target skeleton, mm, world
@@ -412,7 +412,7 @@ absl::Status SimulationImpl::ParseSource(const ConfigNode& source, const ConfigN
     sequence.source_frames.push_back(clip.source_frames[f]);
   }
   sequence.dt_s = subsample / clip.fps;
-  sequence.frame_rate_hz = clip.fps / subsample;
+  sequence.frame_rate_hz = clip.fps;
   // Placement: the clip's mean root (x, y) to the origin when recentring, then the offset.
   Eigen::Vector3d shift(offset[0], offset[1], offset[2]);
   if (recenter) {

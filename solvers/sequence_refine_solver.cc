@@ -184,7 +184,7 @@ absl::StatusOr<std::vector<SolveResult>> SequenceRefineSolver::SolveSequence(
     return absl::InvalidArgumentError(absl::StrFormat(
         "sequence_refine: frame_rate_hz is %g (unknown); the temporal prior is per second, so "
         "it needs the frames per second of frame_in_sequence: give it with "
-        "--set dataset.frame_rate_hz=<Hz>, or drop the prior with temporal.weight: 0",
+        "--set frame_rate_hz=<Hz>, or drop the prior with temporal.weight: 0",
         problem.frame_rate_hz));
   }
   imu_offsets_.clear();

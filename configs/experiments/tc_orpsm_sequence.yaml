@@ -3,13 +3,13 @@
 # SPARSE_NORMAL_CHOLESKY through SuiteSparse (docs/refinement.md). The prior is per second:
 # σ_a = 144000 mm/s² is the former 10 mm/frame² at the 120 Hz that tc_like's frame numbers
 # count (rows are every 5th source frame). It needs the dataset's frame rate (a dataset
-# without one: --set dataset.frame_rate_hz=120).
+# without one: --set frame_rate_hz=120).
 dataset: data/tc_like.h5
 frames: {start: 0, count: -1, step: 1}
 bone_lengths: dataset
-# For datasets without their own rates (tc_like.h5 written before they were stored):
-# 120 Hz CMU sources every 5th frame.
-frame_rate_hz: 24
+# For datasets without their own rates (tc_like.h5 written before they were stored): the rate
+# of the frame numbers, 120 Hz CMU sources (rows every 5th frame).
+frame_rate_hz: 120
 fusion: {type: none}
 pipeline:
   - {type: triangulate}

@@ -3,7 +3,8 @@
 # cm and directions about a degree apart, as real Human3.6M subjects' calibrations differ),
 # and each sequence names its rig. Otherwise as h36m_like.yaml: the h36m17 skeleton, ideal
 # IMUs, the SN detector defaults, real CMU clips of ../shared/data/mocap every 10th frame
-# (12 Hz) — S11's soccer clip every 5th (24 Hz): the frame rate is per sequence.
+# — S11's soccer clip every 5th: rows 1/12 s and 1/24 s apart, each sequence stores its 120 Hz
+# frame numbering's rate.
 #   orpose synth --config configs/sim/h36m_two_subjects.yaml --out h36m_two_subjects.h5
 #   orpose run --config configs/experiments/h36m_two_subjects.yaml
 seed: 20200616

@@ -27,8 +27,8 @@ std::string TempPath(const std::string& name) {
 }
 
 // configs/sim/builtin.yaml with two rigs (the Total Capture-like ring and
-// four_opencv.yaml) and its source twice: "near" every 2nd frame (15 Hz) in rig
-// "ring", "far" every 4th (7.5 Hz) in rig "studio", 2 s of walking each.
+// four_opencv.yaml) and its source twice: "near" at 30 Hz every 2nd frame in rig
+// "ring", "far" at 15 Hz every 2nd frame in rig "studio", 2 s of walking each.
 YAML::Node TwoRigConfig() {
   YAML::Node config = YAML::LoadFile(ConfigDir() + "/sim/builtin.yaml");
   config.remove("rig");
@@ -45,7 +45,7 @@ YAML::Node TwoRigConfig() {
   near["rig"] = "ring";
   far["name"] = "far";
   far["rig"] = "studio";
-  far["subsample"] = 4;
+  far["fps"] = 15;
   config["motion"]["sources"] = YAML::Load("[]");
   config["motion"]["sources"].push_back(near);
   config["motion"]["sources"].push_back(far);
@@ -99,11 +99,11 @@ TEST(SynthesizeRigsTest, EachSourceIsFilmedByItsRigAtItsRate) {
   ASSERT_TRUE(near.ok() && far.ok());
   EXPECT_EQ(near->info.sequence, "near");
   EXPECT_EQ(near->info.rig, 0);
-  EXPECT_DOUBLE_EQ(near->info.frame_rate_hz, 15.0);
+  EXPECT_DOUBLE_EQ(near->info.frame_rate_hz, 30.0);  // the rate of the frame numbers
   EXPECT_EQ(far->info.sequence, "far");
   EXPECT_EQ(far->info.rig, 1);
-  EXPECT_DOUBLE_EQ(far->info.frame_rate_hz, 7.5);
-  EXPECT_EQ(far->info.frame_in_sequence, 20);  // subsample 4
+  EXPECT_DOUBLE_EQ(far->info.frame_rate_hz, 15.0);
+  EXPECT_EQ(far->info.frame_in_sequence, 10);  // subsample 2
   // The heatmaps follow the sequence's own rig, not the other one.
   for (const Frame* frame : {&*near, &*far}) {
     const double own =
@@ -129,7 +129,7 @@ TEST(SynthesizeRigsTest, OneRigIsNamedAfterItsFileAndItsRateIsTheFilesFps) {
   ASSERT_EQ((*reader)->header().rigs.size(), 1u);
   EXPECT_EQ((*reader)->header().rigs[0].name, "totalcapture_ring");
   ASSERT_TRUE((*reader)->header().fps.has_value());
-  EXPECT_DOUBLE_EQ(*(*reader)->header().fps, 3.0);  // 30 fps every 10th frame
+  EXPECT_DOUBLE_EQ(*(*reader)->header().fps, 30.0);  // 30 fps kept every 10th frame
   std::remove(out.c_str());
 }
 

@@ -165,7 +165,7 @@ TEST_F(SequenceRefineTimeTest, AnUnknownFrameRateIsAnErrorThatSaysHowToGiveIt) {
   ASSERT_FALSE(results.ok());
   EXPECT_EQ(results.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(results.status().message(), HasSubstr("frame_rate_hz"));
-  EXPECT_THAT(results.status().message(), HasSubstr("--set dataset.frame_rate_hz="));
+  EXPECT_THAT(results.status().message(), HasSubstr("--set frame_rate_hz="));
   // Without a temporal term no rate is needed.
   std::unique_ptr<SequenceSolver> frames_only = FromYaml("temporal: {weight: 0}");
   EXPECT_TRUE(Solve(frames_only.get(), lengths).ok());
