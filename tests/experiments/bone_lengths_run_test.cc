@@ -34,7 +34,7 @@ class BoneLengthsRunTest : public ::testing::Test {
     for (int b = 0; b < skeleton->num_imu_limbs(); ++b) {
       header.imu_limb_names.push_back(ImuLimbName(*skeleton, b));
     }
-    header.cameras = testing::RingCameras(4);
+    header.rigs = SingleRig(testing::RingCameras(4));
     header.heatmap_height = header.heatmap_width = 64;
     header.has_ground_truth = true;
     std::vector<Eigen::Matrix3Xd> poses;
@@ -52,7 +52,7 @@ class BoneLengthsRunTest : public ::testing::Test {
         DatasetWriter::Create((dir_ / "scene.h5").string(), header);
     ASSERT_TRUE(writer.ok()) << writer.status();
     for (int f = 0; f < 24; ++f) {
-      Frame frame = testing::RenderFrame(*skeleton, header.cameras, poses[f]);
+      Frame frame = testing::RenderFrame(*skeleton, header.rigs[0].cameras, poses[f]);
       frame.index = f;
       frame.info = {"walk", "tall", "walk", f};
       ASSERT_TRUE((*writer)->Append(frame).ok());
