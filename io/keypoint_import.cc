@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -17,6 +16,7 @@
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
 #include "core/status_macros.h"
+#include "io/npy.h"
 #include "nlohmann/json.hpp"
 
 namespace orpose {
@@ -143,73 +143,12 @@ absl::StatusOr<std::vector<Eigen::Matrix3Xd>> ReadOpenPoseFolder(const std::stri
 
 absl::StatusOr<std::vector<Eigen::Matrix3Xd>> ReadKeypointsNpy(const std::string& path,
                                                                int num_keypoints) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open"));
-  // Format 1.0/2.0: "\x93NUMPY", major, minor, header length (2 or 4 bytes little-endian),
-  // then a Python dict literal: {'descr': '<f8', 'fortran_order': False, 'shape': (F, K, 3), }.
-  char magic[8];
-  if (!in.read(magic, 8) || std::memcmp(magic, "\x93NUMPY", 6) != 0) {
-    return absl::InvalidArgumentError(absl::StrCat(path, ": not a .npy file (no \\x93NUMPY magic)"));
-  }
-  uint32_t header_length = 0;
-  unsigned char bytes[4] = {0, 0, 0, 0};
-  const int length_bytes = magic[6] == 1 ? 2 : 4;
-  if (!in.read(reinterpret_cast<char*>(bytes), length_bytes)) {
-    return absl::InvalidArgumentError(absl::StrCat(path, ": truncated header"));
-  }
-  for (int i = length_bytes - 1; i >= 0; --i) header_length = header_length * 256 + bytes[i];
-  std::string header(header_length, '\0');
-  if (header_length > (1u << 20) || !in.read(header.data(), header_length)) {
-    return absl::InvalidArgumentError(absl::StrCat(path, ": truncated header"));
-  }
-  const bool f8 = absl::StrContains(header, "'descr': '<f8'");
-  const bool f4 = absl::StrContains(header, "'descr': '<f4'");
-  if (!f8 && !f4) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(path, ": descr: expected little-endian float32 or float64 ('<f4', '<f8'), "
-                           "header ", header));
-  }
-  if (!absl::StrContains(header, "'fortran_order': False")) {
-    return absl::InvalidArgumentError(absl::StrCat(path, ": fortran_order: expected False"));
-  }
-  const size_t open = header.find("'shape': (");
-  const size_t close = header.find(')', open);
-  if (open == std::string::npos || close == std::string::npos) {
-    return absl::InvalidArgumentError(absl::StrCat(path, ": shape: missing"));
-  }
-  std::vector<int64_t> shape;
-  for (absl::string_view part : absl::StrSplit(
-           header.substr(open + 10, close - open - 10), ',', absl::SkipWhitespace())) {
-    int64_t value = 0;
-    if (!absl::SimpleAtoi(absl::StripAsciiWhitespace(part), &value)) {
-      return absl::InvalidArgumentError(absl::StrCat(path, ": shape: cannot read '", part, "'"));
-    }
-    shape.push_back(value);
-  }
-  if (shape.size() != 3 || shape[1] != num_keypoints || shape[2] != 3 || shape[0] < 0) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        path, ": shape: expected (F, ", num_keypoints, ", 3), found (", absl::StrJoin(shape, ", "),
-        ")"));
-  }
-  const size_t count = static_cast<size_t>(shape[0]) * num_keypoints * 3;
-  const uintmax_t expected = 8 + length_bytes + header_length + count * (f8 ? 8 : 4);
-  if (std::filesystem::file_size(path) != expected) {
-    return absl::InvalidArgumentError(absl::StrCat(path, ": expected ", expected,
-                                                   " bytes for shape (", shape[0], ", ",
-                                                   num_keypoints, ", 3), found ",
-                                                   std::filesystem::file_size(path)));
-  }
-  std::vector<double> values(count);
-  if (f8) {
-    in.read(reinterpret_cast<char*>(values.data()), count * sizeof(double));
-  } else {
-    std::vector<float> floats(count);
-    in.read(reinterpret_cast<char*>(floats.data()), count * sizeof(float));
-    std::copy(floats.begin(), floats.end(), values.begin());
-  }
-  if (!in) return absl::InvalidArgumentError(absl::StrCat(path, ": truncated data"));
-  std::vector<Eigen::Matrix3Xd> frames(shape[0], Eigen::Matrix3Xd(3, num_keypoints));
-  for (int64_t f = 0; f < shape[0]; ++f) {
+  absl::StatusOr<NpyFrames> read =
+      ReadNpyFrames(path, num_keypoints, "");
+  if (!read.ok()) return read.status();
+  const std::vector<double>& values = read->values;
+  std::vector<Eigen::Matrix3Xd> frames(read->frames, Eigen::Matrix3Xd(3, num_keypoints));
+  for (int64_t f = 0; f < read->frames; ++f) {
     for (int k = 0; k < num_keypoints; ++k) {
       const double* v = &values[(f * num_keypoints + k) * 3];
       frames[f].col(k) = Detection(v[0], v[1], v[2]);
