@@ -64,7 +64,8 @@ absl::StatusOr<NpyFrames> ReadNpyFrames(const std::string& path, int num_rows,
   const uintmax_t expected = 8 + length_bytes + header_length + count * (f8 ? 8 : 4);
   if (std::filesystem::file_size(path) != expected) {
     return absl::InvalidArgumentError(absl::StrCat(path, ": expected ", expected,
-                                                   " bytes for that shape, found ",
+                                                   " bytes for shape (", shape[0], ", ", num_rows,
+                                                   ", 3), found ",
                                                    std::filesystem::file_size(path)));
   }
   std::vector<double> values(count);
