@@ -5,7 +5,8 @@ what it returns (the pose [J, 3], mm); `CamFusion` takes the tensors of the refe
 `models.orn.CamFusionModule.forward` and returns the heatmaps its `MultiViewPose.forward`
 outputs. Torch tensors are read through numpy (`.detach().cpu().numpy()`); this module does
 not import torch. Differences from the reference are listed in docs/python.md (joint order
-of the skeleton preset, fx/fy kept apart, bilinear sampling in ORN, the pairwise terms
+of the skeleton preset, fx/fy kept apart, bilinear sampling in ORN unless
+`CamFusion(..., sampling="nearest")`, the pairwise terms
 computed here from the limb lengths and tolerance rather than passed in).
 """
 
@@ -204,18 +205,20 @@ class CamFusion:
     per batch item a dict as _bone_vectors reads it), it returns λ·H + (1 − λ)·fused on the
     fused joints and H elsewhere, [B·V, J, H, W] float32. Like the reference's ORN the cameras
     are pinholes (cam_Intri, no distortion). Depths: the reference's 100 samples over
-    10^2.7 … 10^3.9 mm. Limb offsets use each bone vector's own length (as the reference) when
+    10^2.7 … 10^3.9 mm. Sampling: bilinear (the paper) or "nearest" (the reference's
+    grid_sample mode). Limb offsets use each bone vector's own length (as the reference) when
     use_vector_lengths, else `bone_lengths`."""
 
     def __init__(self, nview, skeleton="totalcapture16", bone_lengths=None, cross_view=True,
                  lambda_=0.5, depth_samples=100, depth_range_mm=(10 ** 2.7, 10 ** 3.9),
-                 use_vector_lengths=True, human_body=None):
+                 use_vector_lengths=True, human_body=None, sampling="bilinear"):
         self.nview = int(nview)
         self.skeleton = _preset(skeleton) if isinstance(skeleton, str) else skeleton
         self.bone_lengths = None if bone_lengths is None else list(bone_lengths)
         self.options = {"type": "orn_cross_view" if cross_view else "orn_same_view",
                         "lambda": float(lambda_), "depth_samples": int(depth_samples),
-                        "depth_range_mm": [float(d) for d in depth_range_mm]}
+                        "depth_range_mm": [float(d) for d in depth_range_mm],
+                        "sampling": str(sampling)}
         self.use_vector_lengths = use_vector_lengths
         self.human_body = human_body
         self._fusers = {}
