@@ -302,6 +302,7 @@ absl::StatusOr<ConfigNode> ConfigNode::FromYaml(YAML::Node node, const std::stri
 int ConfigNode::line() const { return node_.Mark().line >= 0 ? node_.Mark().line + 1 : 1; }
 
 bool ConfigNode::Has(absl::string_view key) const {
+  keys_read_->insert(std::string(key));  // a key the reader asks about is a known key
   const YAML::Node child = node_[std::string(key)];
   return child.IsDefined();
 }
@@ -496,7 +497,7 @@ absl::Status ConfigNode::CheckNoUnknownKeys() const {
           Where(entry.first.Mark()), ": ", KeyPath(key), ": unknown key '", key, "'",
           near_miss.empty() ? std::string() : absl::StrCat(" — did you mean '", near_miss, "'?"),
           keys_read_->empty() ? std::string()
-                              : absl::StrCat("; known: ", absl::StrJoin(*keys_read_, ", "))));
+                              : absl::StrCat("; known keys: ", absl::StrJoin(*keys_read_, ", "))));
     }
   }
   return absl::OkStatus();
@@ -544,22 +545,33 @@ absl::Status ApplyOverride(absl::string_view assignment, YAML::Node* root) {
   }
 
   // yaml-cpp nodes are handles: walking with operator[] and reassigning a handle would
-  // rebind it, so we keep a chain of handles and assign through the last one.
+  // rebind it, so we keep a chain of handles and assign through the last one. A missing
+  // mapping on the way is created and an index one past a sequence's end appends an element:
+  // the config reader, strict about unknown keys, then catches a misspelt path.
   YAML::Node current = *root;
   std::string walked;
   for (std::size_t i = 0; i < steps.size(); ++i) {
     const Step& step = steps[i];
     const bool last = i + 1 == steps.size();
     if (step.index >= 0) {
-      if (!current.IsSequence() || step.index >= static_cast<int>(current.size())) {
+      const int size = current.IsSequence() ? static_cast<int>(current.size()) : -1;
+      if (size < 0 || step.index > size) {
         return absl::InvalidArgumentError(absl::StrCat(
-            "--set ", path, ": ", walked, " has no element [", step.index, "]"));
+            "--set ", path, ": ", walked,
+            size < 0 ? " is not a sequence"
+                     : absl::StrCat(" has ", size, " element(s); [", step.index,
+                                    "] is neither one of them nor the next (append) one")));
       }
       walked = absl::StrCat(walked, "[", step.index, "]");
       if (last) {
-        current[step.index] = value;
+        if (step.index == size) {
+          current.push_back(value);
+        } else {
+          current[step.index] = value;
+        }
         return absl::OkStatus();
       }
+      if (step.index == size) current.push_back(YAML::Node(YAML::NodeType::Map));
       current.reset(current[step.index]);
     } else {
       if (!current.IsMap()) {
@@ -572,8 +584,8 @@ absl::Status ApplyOverride(absl::string_view assignment, YAML::Node* root) {
         return absl::OkStatus();
       }
       if (!current[step.key].IsDefined()) {
-        return absl::InvalidArgumentError(
-            absl::StrCat("--set ", path, ": no key '", walked, "' in the config"));
+        current[step.key] = YAML::Node(steps[i + 1].index >= 0 ? YAML::NodeType::Sequence
+                                                               : YAML::NodeType::Map);
       }
       current.reset(current[step.key]);
     }

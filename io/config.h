@@ -36,7 +36,8 @@ std::string ConfigDir();
 // the key path, what was expected and what was found, e.g.
 //   configs/x.yaml:12: pipeline[1].type: unknown solver 'ceres_refin'; known: ...
 // Get() leaves the value untouched when the key is absent (the caller's default);
-// GetRequired() fails instead. CheckNoUnknownKeys() fails on any key never asked for.
+// GetRequired() fails instead. CheckNoUnknownKeys() fails on any key never asked for (by
+// Has, Get or Child), listing the keys that were ("known keys: ...").
 // Copies share the record of keys read.
 class ConfigNode {
  public:
@@ -98,8 +99,10 @@ class ConfigNode {
 };
 
 // Applies one command-line override "a.b[2].c=value" to a YAML document; `value` is parsed
-// as YAML (so "16", "true", "[1, 2]" and "{type: none}" keep their types). The path's
-// mappings must exist up to the last key, which may be new (strictness catches a typo).
+// as YAML (so "16", "true", "[1, 2]" and "{type: none}" keep their types). Missing mappings on
+// the path are created and an index equal to a sequence's length appends an element
+// ("pipeline[2].type=ceres_refine" on a two-stage pipeline adds a third stage); the strict
+// config reader then rejects a misspelt key, listing the section's known keys.
 absl::Status ApplyOverride(absl::string_view assignment, YAML::Node* root);
 
 // Writes `text` (any bytes) to `path` through a temporary file and a rename: the file is

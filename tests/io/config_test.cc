@@ -109,7 +109,6 @@ TEST(ApplyOverrideTest, RejectsMalformedAndDanglingPaths) {
   EXPECT_FALSE(ApplyOverride("no_equals_sign", &root).ok());
   EXPECT_FALSE(ApplyOverride("=3", &root).ok());
   EXPECT_FALSE(ApplyOverride("pipeline[5].bins=3", &root).ok());
-  EXPECT_FALSE(ApplyOverride("fuson.type=none", &root).ok());
   EXPECT_FALSE(ApplyOverride("pipeline[x].bins=3", &root).ok());
   EXPECT_FALSE(ApplyOverride("dataset.sub=3", &root).ok());
 }
