@@ -75,6 +75,35 @@ absl::Status CheckOutputSparesInputs(const ConfigNode& root, const ExperimentReq
   return absl::OkStatus();
 }
 
+// `bone_lengths:` values that name a source rather than a file.
+bool IsBoneLengthsKeyword(const std::string& value) {
+  return value == "dataset" || value == "estimate";
+}
+
+// A path a config file names is relative to the file's folder (docs/experiments.md, "Paths").
+// Rewrites the file's own paths (dataset, a bone-lengths file, outputs.dir) relative to the
+// working directory, in place so that their line numbers stay; the `--set` overrides applied
+// afterwards, like --data and --out, are relative to the working directory already.
+void ResolveConfigRelativePaths(const std::string& config_path, YAML::Node* document) {
+  if (!document->IsMap()) return;
+  const std::filesystem::path dir = std::filesystem::path(config_path).parent_path();
+  const auto resolve = [&dir](YAML::Node node) {
+    if (!node.IsDefined() || !node.IsScalar() || node.Scalar().empty()) return;
+    const std::filesystem::path path(node.Scalar());
+    if (path.is_absolute()) return;
+    node = (dir / path).lexically_normal().string();
+  };
+  const YAML::Node& root = *document;  // const: looking a key up does not add it
+  resolve(root["dataset"]);
+  const YAML::Node bone_lengths = root["bone_lengths"];
+  if (bone_lengths.IsDefined() && bone_lengths.IsScalar() &&
+      !IsBoneLengthsKeyword(bone_lengths.Scalar())) {
+    resolve(bone_lengths);
+  }
+  const YAML::Node outputs = root["outputs"];
+  if (outputs.IsDefined() && outputs.IsMap()) resolve(outputs["dir"]);
+}
+
 absl::StatusOr<ExperimentConfig> ReadExperimentConfig(const ConfigNode& root,
                                                       const ExperimentRequest& request) {
   ExperimentConfig config;
@@ -151,6 +180,7 @@ absl::StatusOr<ExperimentConfig> LoadExperimentConfig(const ExperimentRequest& r
       const std::string text,
       ReadRegularFile(request.config_path, kMaxConfigBytes, "config file"));
   ORPOSE_ASSIGN_OR_RETURN(YAML::Node document, LoadYamlDocument(text, request.config_path));
+  ResolveConfigRelativePaths(request.config_path, &document);
   for (const std::string& assignment : request.overrides) {
     ORPOSE_RETURN_IF_ERROR(ApplyOverride(assignment, &document));
   }

@@ -51,12 +51,14 @@ struct ExperimentConfig {
 absl::Status ReadPipeline(const ConfigNode& root, std::vector<SolverStage>* stages,
                           std::vector<ConfigNode>* stage_configs = nullptr);
 
-// Loads the request's config file, applies the overrides and reads it; errors name the file,
-// the line and the key path.
+// Loads the request's config file, resolves the paths it names relative to its folder
+// (the document then holds them relative to the working directory), applies the overrides
+// (paths relative to the working directory) and reads it; errors name the file, the line and
+// the key path.
 absl::StatusOr<ExperimentConfig> LoadExperimentConfig(const ExperimentRequest& request);
 
-// Reads a config document whose overrides are already applied (e.g. a config.resolved.yaml),
-// with the request's flags; messages name request.config_path.
+// Reads a config document whose paths are resolved and overrides applied (e.g. a
+// config.resolved.yaml), with the request's flags; messages name request.config_path.
 absl::StatusOr<ExperimentConfig> ReadExperimentConfigDocument(const ExperimentRequest& request,
                                                               YAML::Node document);
 

@@ -1,9 +1,9 @@
 # Ablation run: ORN same-view (Table 1 row 2); triangulation only, the 2D figures are what counts.
 # Run by scripts/ablation.py on the simulator's Total Capture-like data (docs/orn.md).
-dataset: data/tc_like.h5
+dataset: ../../data/tc_like.h5
 frames: {start: 0, count: -1, step: 1}
 bone_lengths: dataset
 fusion: {type: orn_same_view, lambda: 0.5, depth_samples: 200, depth_range_mm: [100, 10000]}
 pipeline:
   - {type: triangulate}
-outputs: {dir: results/ablation/orn_same}
+outputs: {dir: ../../results/ablation/orn_same}

@@ -1,10 +1,10 @@
 # Ablation run: SN + PSM (Table 2 row 1) and the SN row of Table 1.
 # Run by scripts/ablation.py on the simulator's Total Capture-like data (docs/orn.md).
-dataset: data/tc_like.h5
+dataset: ../../data/tc_like.h5
 frames: {start: 0, count: -1, step: 1}
 bone_lengths: dataset
 fusion: {type: none}
 pipeline:
   - {type: triangulate}
   - {type: psm}
-outputs: {dir: results/ablation/sn_psm}
+outputs: {dir: ../../results/ablation/sn_psm}

@@ -2,11 +2,11 @@
 # reference protocol (the authors' code): grid around the ground-truth root, each frame's true limb lengths.
 # triangulate runs first: a frame where orpsm finds no feasible pose keeps its triangulation
 # (counted in failed_frames). Options at the paper's settings (docs/psm.md).
-dataset: data/tc_like_ideal.h5
+dataset: ../../data/tc_like_ideal.h5
 frames: {start: 0, count: -1, step: 1}
 bone_lengths: dataset
 fusion: {type: none}
 pipeline:
   - {type: triangulate}
   - {type: orpsm, grid_size_mm: 2000, bins: 16, limb_tolerance_mm: 150, recursive_levels: 10, recursive_bins: 2, root: ground_truth, limb_lengths: ground_truth}
-outputs: {dir: results/tc_orpsm_ideal_reference}
+outputs: {dir: ../../results/tc_orpsm_ideal_reference}

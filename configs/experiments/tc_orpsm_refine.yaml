@@ -3,7 +3,7 @@
 # version of the same three potentials, seeded by the grid's answer (docs/refinement.md).
 # outside: extrapolate continues the blobs cut by the crop border (the ankles sit at its lower
 # edge); the solver default is zero, as DESIGN.md samples heatmaps.
-dataset: data/tc_like.h5
+dataset: ../../data/tc_like.h5
 frames: {start: 0, count: -1, step: 1}
 bone_lengths: dataset
 fusion: {type: none}
@@ -18,4 +18,4 @@ pipeline:
     ceres: {linear_solver: DENSE_NORMAL_CHOLESKY, trust_region_strategy: LEVENBERG_MARQUARDT,
             max_iterations: 15, function_tolerance: 1.0e-4, parameter_tolerance: 1.0e-6,
             num_threads: 1}
-outputs: {dir: results/tc_orpsm_refine}
+outputs: {dir: ../../results/tc_orpsm_refine}

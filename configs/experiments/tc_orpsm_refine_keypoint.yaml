@@ -1,7 +1,7 @@
 # Total Capture-like simulation (simulated IMUs): orpsm, then ceres_refine with the keypoint
 # term (reprojection error to each heatmap's sub-pixel maximum, weighted by its value) instead
 # of the heatmap term: the alternative researchers compare against (docs/refinement.md).
-dataset: data/tc_like.h5
+dataset: ../../data/tc_like.h5
 frames: {start: 0, count: -1, step: 1}
 bone_lengths: dataset
 fusion: {type: none}
@@ -16,4 +16,4 @@ pipeline:
     ceres: {linear_solver: DENSE_NORMAL_CHOLESKY, trust_region_strategy: LEVENBERG_MARQUARDT,
             max_iterations: 15, function_tolerance: 1.0e-4, parameter_tolerance: 1.0e-6,
             num_threads: 1}
-outputs: {dir: results/tc_orpsm_refine_keypoint}
+outputs: {dir: ../../results/tc_orpsm_refine_keypoint}

@@ -1,7 +1,7 @@
 # Total Capture-like simulation (simulated IMUs): orpsm per frame, then sequence_refine: each
 # clip in one problem with the keypoint, limb-length and IMU terms and an acceleration prior,
 # SPARSE_NORMAL_CHOLESKY through SuiteSparse (docs/refinement.md).
-dataset: data/tc_like.h5
+dataset: ../../data/tc_like.h5
 frames: {start: 0, count: -1, step: 1}
 bone_lengths: dataset
 fusion: {type: none}
@@ -16,4 +16,4 @@ pipeline:
     imu_offset: {enabled: false, prior_sigma_deg: 5}
     ceres: {linear_solver: SPARSE_NORMAL_CHOLESKY, sparse_linear_algebra_library: SUITE_SPARSE,
             trust_region_strategy: LEVENBERG_MARQUARDT, max_iterations: 50, num_threads: 1}
-outputs: {dir: results/tc_orpsm_sequence}
+outputs: {dir: ../../results/tc_orpsm_sequence}

@@ -1,9 +1,9 @@
 # Total Capture-like simulation (simulated IMUs): triangulation of the heatmap maxima only.
 # No protocol choice: triangulate uses neither a grid root nor limb lengths (docs/psm.md).
-dataset: data/tc_like.h5
+dataset: ../../data/tc_like.h5
 frames: {start: 0, count: -1, step: 1}
 bone_lengths: dataset
 fusion: {type: none}
 pipeline:
   - {type: triangulate}
-outputs: {dir: results/tc_triangulate}
+outputs: {dir: ../../results/tc_triangulate}

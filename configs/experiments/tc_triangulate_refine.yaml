@@ -2,7 +2,7 @@
 # ceres_refine with the heatmap term, template limb lengths and the IMU directions
 # (docs/refinement.md). Honest protocol: nothing from the ground truth.
 # outside: extrapolate continues the blobs cut by the crop border (docs/refinement.md).
-dataset: data/tc_like.h5
+dataset: ../../data/tc_like.h5
 frames: {start: 0, count: -1, step: 1}
 bone_lengths: dataset
 fusion: {type: none}
@@ -16,4 +16,4 @@ pipeline:
     ceres: {linear_solver: DENSE_NORMAL_CHOLESKY, trust_region_strategy: LEVENBERG_MARQUARDT,
             max_iterations: 15, function_tolerance: 1.0e-4, parameter_tolerance: 1.0e-6,
             num_threads: 1}
-outputs: {dir: results/tc_triangulate_refine}
+outputs: {dir: ../../results/tc_triangulate_refine}
