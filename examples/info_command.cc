@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "core/skeleton.h"
@@ -50,6 +51,9 @@ std::string CountList(const Counter& counter) {
   return absl::StrJoin(parts, ", ");
 }
 
+// Prints the summary; the dataset's skeleton not matching its preset (or no such preset,
+// with which `orpose run` refuses the file) is a FailedPrecondition returned after the whole
+// summary is printed.
 absl::Status PrintInfo(const std::string& path, std::ostream& out) {
   auto reader_or = DatasetReader::Open(path);
   if (!reader_or.ok()) return reader_or.status();
@@ -67,13 +71,22 @@ absl::Status PrintInfo(const std::string& path, std::ostream& out) {
 
   out << "skeleton: " << header.skeleton_name << ", " << joints
       << " joints: " << absl::StrJoin(header.joint_names, " ") << "\n";
+  absl::Status preset_status;
   const absl::StatusOr<Skeleton> preset = LoadSkeletonPreset(header.skeleton_name);
   if (!preset.ok()) {
     out << "  preset: not found (" << preset.status().message() << ")\n";
+    preset_status = absl::FailedPreconditionError(
+        absl::StrCat(path, ": /skeleton: no preset '", header.skeleton_name,
+                     "': ", preset.status().message()));
   } else {
     const absl::Status match = CheckHeaderMatchesSkeleton(header, *preset, path);
     out << "  preset: "
         << (match.ok() ? "matches" : "DOES NOT MATCH: " + std::string(match.message())) << "\n";
+    if (!match.ok()) {
+      preset_status = absl::FailedPreconditionError(
+          absl::StrCat("the dataset's skeleton does not match the preset '",
+                       header.skeleton_name, "': ", match.message()));
+    }
   }
   out << "IMU limbs: " << limbs;
   if (limbs > 0) out << ": " << absl::StrJoin(header.imu_limb_names, " ");
@@ -104,11 +117,19 @@ absl::Status PrintInfo(const std::string& path, std::ostream& out) {
     }
     out << "\n";
   }
-  out << absl::StrFormat(
-      "heatmaps: %d×%d (H×W) per view and joint; %d×%d maps per frame (%.3g MB float32 "
-      "uncompressed)\n",
-      header.heatmap_height, header.heatmap_width, views, joints,
-      4.0 * views * joints * header.heatmap_height * header.heatmap_width / 1e6);
+  const double map_mb = 4.0 * views * joints * header.heatmap_height * header.heatmap_width / 1e6;
+  if (header.has_heatmaps) {
+    out << absl::StrFormat(
+        "heatmaps: %d×%d (H×W) per view and joint; %d×%d maps per frame (%.3g MB float32 "
+        "uncompressed)\n",
+        header.heatmap_height, header.heatmap_width, views, joints, map_mb);
+  } else {
+    out << absl::StrFormat(
+        "heatmaps: none stored; rendered from the keypoints at %d×%d (H×W) per view and joint "
+        "when a stage needs maps (%d×%d maps per frame, %.3g MB float32)\n",
+        header.heatmap_height, header.heatmap_width, views, joints, map_mb);
+  }
+  out << "keypoints: " << (header.has_keypoints ? "yes (/frames/keypoints)" : "no") << "\n";
   out << "frames: " << frames << "\n";
   out << "ground truth: " << (header.has_ground_truth ? "yes" : "no") << "\n";
 
@@ -162,7 +183,7 @@ absl::Status PrintInfo(const std::string& path, std::ostream& out) {
       << (header.generator_config.empty() ? std::string("none")
                                           : absl::StrFormat("%d line(s) of YAML", config_lines))
       << "\n";
-  return absl::OkStatus();
+  return preset_status;
 }
 
 }  // namespace

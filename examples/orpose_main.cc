@@ -7,8 +7,11 @@
 #include <vector>
 
 #include "absl/strings/match.h"
+#include "absl/strings/str_join.h"
 #include "examples/commands.h"
+#include "fusion/fusion.h"
 #include "io/config.h"
+#include "solvers/registry.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
 
@@ -90,11 +93,28 @@ const std::vector<Command>& Commands() {
   return kCommands;
 }
 
+// The choices of an experiment config, from the solver registry and the fusion reader.
+void PrintPipelineChoices(std::ostream& out) {
+  std::vector<std::string> frame, sequence;
+  for (const SolverRegistryEntry& entry : SolverRegistry()) {
+    (entry.create_frame_solver != nullptr ? frame : sequence).push_back(entry.name);
+  }
+  out << "solvers (pipeline[i].type): " << absl::StrJoin(frame, ", ")
+      << " (frame); " << absl::StrJoin(sequence, ", ") << " (sequence, after the frame stages)\n"
+      << "fusion types (fusion.type): " << absl::StrJoin(FusionOptions::TypeNames(), ", ")
+      << "\n";
+}
+
+bool ReadsExperimentConfigs(const Command& command) {
+  return std::strcmp(command.name, "run") == 0 || std::strcmp(command.name, "sweep") == 0;
+}
+
 void PrintUsage(std::ostream& out) {
   out << "orpose: 3D human pose from multi-view heatmaps and body-worn IMUs.\n\n"
          "usage: orpose <command> [flags]\n\ncommands:\n";
   for (const Command& command : Commands()) out << "  " << command.usage << "\n\n";
-  out << "  orpose help <command>   the flags of one command\n"
+  PrintPipelineChoices(out);
+  out << "\n  orpose help <command>   the flags of one command\n"
          "Exit codes: 0 success, 2 bad input (message on stderr), 1 internal failure.\n";
 }
 
@@ -115,7 +135,14 @@ void PrintCommandHelp(const Command& command, std::ostream& out) {
         << "'): " << flag.description << "\n";
   }
   if (usage.find("--set") != std::string::npos) {
-    out << "  --set key.path=value (repeatable): overrides one config value, parsed as YAML\n";
+    out << "  --set key.path=value (repeatable): overrides one config value, parsed as YAML;\n"
+           "      missing mappings are created and pipeline[N] one past the last stage appends\n"
+           "      one (e.g. --set pipeline[2].type=ceres_refine); paths relative to the working\n"
+           "      directory (a config's own paths are relative to its folder)\n";
+  }
+  if (ReadsExperimentConfigs(command)) {
+    out << "\n";
+    PrintPipelineChoices(out);
   }
 }
 

@@ -1,9 +1,18 @@
 // `orpose run`: one experiment from its config.
 
+#include <algorithm>
+#include <filesystem>
 #include <iostream>
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 
 #include "examples/commands.h"
 #include "experiments/experiment.h"
+#include "experiments/experiment_config.h"
+#include "io/config.h"
 #include "experiments/shards.h"
 #include "experiments/slurm.h"
 
@@ -14,6 +23,33 @@ DEFINE_string(emit, "", "'slurm': write a Slurm job-array script (run, sweep) in
 DEFINE_int32(shards, 1, "with --emit slurm: shards per run, one array task each");
 
 namespace orpose {
+namespace {
+
+// The config's dataset when it is missing: a NotFound error that says how to make one (the
+// simulation config of the same name when configs/sim/ has one, else the built-in scene).
+absl::Status CheckDatasetExists(const ExperimentRequest& request) {
+  absl::StatusOr<ExperimentConfig> config = LoadExperimentConfig(request);
+  if (!config.ok()) return config.status();
+  std::error_code error;
+  if (std::filesystem::exists(config->dataset_path, error)) return absl::OkStatus();
+  const std::filesystem::path sim_dir = std::filesystem::path(ConfigDir()) / "sim";
+  const std::string stem = std::filesystem::path(config->dataset_path).stem().string();
+  std::filesystem::path scene = sim_dir / (stem + ".yaml");
+  if (!std::filesystem::exists(scene, error)) scene = sim_dir / "builtin.yaml";
+  std::vector<std::string> scenes;
+  for (const auto& entry : std::filesystem::directory_iterator(sim_dir, error)) {
+    if (entry.path().extension() == ".yaml") scenes.push_back(entry.path().filename().string());
+  }
+  std::sort(scenes.begin(), scenes.end());
+  return absl::NotFoundError(absl::StrCat(
+      request.config_path, ": dataset ", config->dataset_path,
+      ": no such file. Make one with the simulator: orpose synth --config ", scene.string(),
+      " --out ", config->dataset_path, " (scenes in ", sim_dir.string(), ": ",
+      absl::StrJoin(scenes, ", "),
+      "), or from your own capture with orpose import (docs/own_data.md); or give --data"));
+}
+
+}  // namespace
 
 int RunRunCommand(const CommandContext& context) {
   if (FLAGS_config.empty()) {
@@ -47,6 +83,9 @@ int RunRunCommand(const CommandContext& context) {
   if (!FLAGS_emit.empty()) {
     return ReportError("run", absl::InvalidArgumentError("--emit: expected 'slurm', got '" +
                                                         FLAGS_emit + "'"));
+  }
+  if (const absl::Status status = CheckDatasetExists(request); !status.ok()) {
+    return ReportError("run", status);
   }
   absl::StatusOr<ExperimentResult> result = RunExperiment(request, std::cerr);
   if (!result.ok()) return ReportError("run", result.status());

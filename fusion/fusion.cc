@@ -243,8 +243,7 @@ absl::StatusOr<FusionOptions> FusionOptions::FromConfig(
   FusionOptions options;
   std::string type;
   if (!node.Has("type")) return node.MissingKey("type");
-  ORPOSE_RETURN_IF_ERROR(
-      node.GetEnum("type", {"none", "orn_same_view", "orn_cross_view"}, &type));
+  ORPOSE_RETURN_IF_ERROR(node.GetEnum("type", TypeNames(), &type));
   if (type == "none") {
     options.type = Type::kNone;
   } else if (type == "orn_same_view") {
@@ -308,6 +307,11 @@ absl::Status FusionOptions::Validate() const {
         "fusion.stride: expected an integer >= 1, found %d", stride));
   }
   return absl::OkStatus();
+}
+
+const std::vector<std::string>& FusionOptions::TypeNames() {
+  static const std::vector<std::string> kNames = {"none", "orn_same_view", "orn_cross_view"};
+  return kNames;
 }
 
 std::string FusionOptions::TypeName() const {

@@ -70,6 +70,8 @@ struct FusionOptions {
   // Range checks; the message names the offending field.
   absl::Status Validate() const;
   std::string TypeName() const;  // "none" | "orn_same_view" | "orn_cross_view"
+  // Every `type` FromConfig accepts, in the order `orpose --help` lists them.
+  static const std::vector<std::string>& TypeNames();
 };
 
 // Fuses a stack of heatmaps frame after frame, reusing its buffers and the
