@@ -29,6 +29,7 @@
 #include "core/frame.h"
 #include "core/heatmap.h"
 #include "core/imu.h"
+#include "core/keypoints.h"
 #include "core/metrics.h"
 #include "core/skeleton.h"
 #include "experiments/experiment.h"
@@ -235,14 +236,68 @@ std::optional<Eigen::Matrix3Xd> ToGroundTruth(const py::object& truth, const Ske
   return points;
 }
 
-// A frame given as (heatmaps, crops, imu_directions, ground_truth, info dict or None), into
-// `frame` (its heatmap buffer reused). Without info the frames are consecutive.
-void FillFrame(const py::handle& item, const Skeleton& skeleton, size_t views, int64_t position,
-               Frame* frame) {
+// Keypoints [V, J, 3] (u, v image pixels, confidence): each view's [J, 3] rows are the
+// column-major storage of its 3 × J matrix.
+py::array_t<double> KeypointsToArray(const Keypoints& keypoints) {
+  const py::ssize_t views = keypoints.size(), joints = views > 0 ? keypoints[0].cols() : 0;
+  py::array_t<double> array({views, joints, py::ssize_t{3}});
+  for (py::ssize_t v = 0; v < views; ++v) {
+    std::copy(keypoints[v].data(), keypoints[v].data() + joints * 3,
+              array.mutable_data() + v * joints * 3);
+  }
+  return array;
+}
+
+// Keypoints [V, J, 3] checked as the dataset reader checks /frames/keypoints: u, v both
+// finite with a finite confidence >= 0, or u = v = NaN (not detected).
+Keypoints ToKeypoints(const py::object& value, py::ssize_t views, const Skeleton& skeleton) {
+  const DoubleArray array = AsArray<DoubleArray>(value, "keypoints");
+  const py::ssize_t joints = skeleton.num_joints();
+  CheckShape(array, {views, joints, 3}, "keypoints", "[V, J, 3]");
+  Keypoints keypoints;
+  for (py::ssize_t v = 0; v < views; ++v) {
+    keypoints.push_back(Eigen::Map<const Eigen::Matrix3Xd>(array.data() + v * joints * 3, 3,
+                                                            joints));
+    for (py::ssize_t j = 0; j < joints; ++j) {
+      const Eigen::Vector3d k = keypoints.back().col(j);
+      if (std::isnan(k.x()) && std::isnan(k.y())) continue;
+      if (!k.allFinite() || k.z() < 0.0) {
+        throw py::value_error(absl::StrCat(
+            "keypoints: view ", v, ", joint ", j, " '", skeleton.joint_names[j],
+            "': expected finite (u, v) with a confidence >= 0, or u = v = NaN (not detected)"));
+      }
+    }
+  }
+  return keypoints;
+}
+
+// A frame given as (heatmaps, crops, imu_directions, ground_truth, info dict or None,
+// keypoints or None, heatmaps_from_keypoints), into `frame` (its heatmap buffer reused).
+// Without heatmaps the maps are rendered from the keypoints (RenderKeypointHeatmaps, as the
+// dataset reader does for a keypoint-only file). Without info the frames are consecutive.
+void FillFrame(const py::handle& item, const Skeleton& skeleton, const std::vector<Camera>& cameras,
+               int64_t position, Frame* frame) {
   const py::tuple t = item.cast<py::tuple>();
-  if (t.size() != 5) throw py::value_error("expected (heatmaps, crops, imu, truth, info)");
-  FillHeatmaps(AsArray<FloatArray>(t[0], "heatmaps"), AsArray<DoubleArray>(t[1], "crops"),
-               static_cast<py::ssize_t>(views), skeleton.num_joints(), &frame->heatmaps);
+  if (t.size() != 7) {
+    throw py::value_error(
+        "expected (heatmaps, crops, imu, truth, info, keypoints, heatmaps_from_keypoints)");
+  }
+  const py::ssize_t views = cameras.size();
+  frame->keypoints.clear();
+  if (!t[5].is_none()) {
+    frame->keypoints = ToKeypoints(py::reinterpret_borrow<py::object>(t[5]), views, skeleton);
+  }
+  if (t[0].is_none()) {
+    if (frame->keypoints.empty()) {
+      throw py::value_error("a frame needs heatmaps [V, J, H, W] with crops, or keypoints");
+    }
+    frame->heatmaps = RenderKeypointHeatmaps(frame->keypoints, cameras);
+    frame->heatmaps_from_keypoints = true;
+  } else {
+    FillHeatmaps(AsArray<FloatArray>(t[0], "heatmaps"), AsArray<DoubleArray>(t[1], "crops"),
+                 views, skeleton.num_joints(), &frame->heatmaps);
+    frame->heatmaps_from_keypoints = !frame->keypoints.empty() && t[6].cast<bool>();
+  }
   frame->imu_directions = ToImuDirections(py::reinterpret_borrow<py::object>(t[2]), skeleton);
   frame->ground_truth = ToGroundTruth(py::reinterpret_borrow<py::object>(t[3]), skeleton);
   frame->index = position;
@@ -572,7 +627,7 @@ class Pipeline {
     }
     scratch_.resize(items.size());
     for (size_t f = 0; f < items.size(); ++f) {
-      FillFrame(items[f], skeleton_, cameras_.size(), static_cast<int64_t>(f), &scratch_[f]);
+      FillFrame(items[f], skeleton_, cameras_, static_cast<int64_t>(f), &scratch_[f]);
     }
     std::vector<std::vector<StageOutcome>> outcomes;
     {
@@ -719,7 +774,10 @@ class Dataset {
     if (with_heatmaps) {
       dict["heatmaps"] = HeatmapsToArray(value.heatmaps);
       dict["crops"] = CropsToArray(value.heatmaps);
+      dict["heatmaps_from_keypoints"] = value.heatmaps_from_keypoints;
     }
+    dict["keypoints"] = header().has_keypoints ? py::object(KeypointsToArray(value.keypoints))
+                                               : py::object(py::none());
     dict["imu_directions"] = PointsToArray(value.imu_directions);
     dict["ground_truth"] = value.ground_truth.has_value()
                                ? py::object(PointsToArray(*value.ground_truth))
@@ -733,22 +791,41 @@ class Dataset {
 };
 
 void WriteDataset(const std::string& path, const std::vector<Camera>& cameras,
-                  const Skeleton& skeleton, const FloatArray& heatmaps, const DoubleArray& crops,
-                  const py::object& imu, const py::object& ground_truth,
-                  const py::object& bone_length_template, const py::object& sequences,
-                  const std::string& generator_config) {
+                  const Skeleton& skeleton, const py::object& heatmaps_value,
+                  const py::object& crops_value, const py::object& imu,
+                  const py::object& ground_truth, const py::object& bone_length_template,
+                  const py::object& sequences, const std::string& generator_config,
+                  const py::object& keypoints_value) {
   CheckCameras(cameras);
   const py::ssize_t views = cameras.size(), joints = skeleton.num_joints();
-  CheckShape(heatmaps, {-1, views, joints, -1, -1}, "heatmaps", "[F, V, J, H, W]");
-  const py::ssize_t frames = heatmaps.shape(0);
-  CheckShape(crops, {frames, views, 2, 3}, "crops", "[F, V, 2, 3]");
   DatasetHeader header;
+  header.has_heatmaps = !heatmaps_value.is_none();
+  header.has_keypoints = !keypoints_value.is_none();
+  if (!header.has_heatmaps && !header.has_keypoints) {
+    throw py::value_error("write_dataset: give heatmaps (with crops), keypoints, or both");
+  }
+  FloatArray heatmaps;
+  DoubleArray crops, keypoints;
+  py::ssize_t frames = -1;
+  if (header.has_heatmaps) {
+    heatmaps = AsArray<FloatArray>(heatmaps_value, "heatmaps");
+    CheckShape(heatmaps, {-1, views, joints, -1, -1}, "heatmaps", "[F, V, J, H, W]");
+    frames = heatmaps.shape(0);
+    if (crops_value.is_none()) throw py::value_error("crops: required with heatmaps");
+    crops = AsArray<DoubleArray>(crops_value, "crops");
+    CheckShape(crops, {frames, views, 2, 3}, "crops", "[F, V, 2, 3]");
+    header.heatmap_height = heatmaps.shape(3);
+    header.heatmap_width = heatmaps.shape(4);
+  }
+  if (header.has_keypoints) {
+    keypoints = AsArray<DoubleArray>(keypoints_value, "keypoints");
+    CheckShape(keypoints, {frames, views, joints, 3}, "keypoints", "[F, V, J, 3]");
+    frames = keypoints.shape(0);
+  }
   header.skeleton_name = skeleton.name;
   header.joint_names = skeleton.joint_names;
   header.imu_limb_names = ImuLimbNames(skeleton);
   header.cameras = cameras;
-  header.heatmap_height = heatmaps.shape(3);
-  header.heatmap_width = heatmaps.shape(4);
   header.has_ground_truth = !ground_truth.is_none();
   header.generator_config = generator_config;
   if (!bone_length_template.is_none()) {
@@ -781,15 +858,21 @@ void WriteDataset(const std::string& path, const std::vector<Camera>& cameras,
     frame.index = f;
     frame.info.sequence = sequence_names[f];
     frame.info.frame_in_sequence = f;
-    frame.heatmaps = HeatmapStack(views, joints, header.heatmap_height, header.heatmap_width);
-    std::copy(heatmaps.data() + f * map_size, heatmaps.data() + (f + 1) * map_size,
-              frame.heatmaps.values().begin());
-    for (int v = 0; v < views; ++v) {
-      Affine2d affine;
-      for (int r = 0; r < 2; ++r) {
-        for (int c = 0; c < 3; ++c) affine(r, c) = crops.at(f, v, r, c);
+    if (header.has_heatmaps) {
+      frame.heatmaps = HeatmapStack(views, joints, header.heatmap_height, header.heatmap_width);
+      std::copy(heatmaps.data() + f * map_size, heatmaps.data() + (f + 1) * map_size,
+                frame.heatmaps.values().begin());
+      for (int v = 0; v < views; ++v) {
+        Affine2d affine;
+        for (int r = 0; r < 2; ++r) {
+          for (int c = 0; c < 3; ++c) affine(r, c) = crops.at(f, v, r, c);
+        }
+        frame.heatmaps.set_heatmap_from_image(v, affine);
       }
-      frame.heatmaps.set_heatmap_from_image(v, affine);
+    }
+    for (py::ssize_t v = 0; header.has_keypoints && v < views; ++v) {
+      frame.keypoints.push_back(Eigen::Map<const Eigen::Matrix3Xd>(
+          keypoints.data() + (f * views + v) * joints * 3, 3, joints));
     }
     frame.imu_directions =
         ImuDirections::Constant(3, limbs, std::numeric_limits<double>::quiet_NaN());
@@ -986,6 +1069,10 @@ PYBIND11_MODULE(_orpose, m) {
                              })
       .def_property_readonly("has_ground_truth",
                              [](const Dataset& d) { return d.header().has_ground_truth; })
+      .def_property_readonly("has_heatmaps",
+                             [](const Dataset& d) { return d.header().has_heatmaps; })
+      .def_property_readonly("has_keypoints",
+                             [](const Dataset& d) { return d.header().has_keypoints; })
       .def_property_readonly("bone_length_template",
                              [](const Dataset& d) { return d.header().bone_length_template_mm; })
       .def_property_readonly("generator_config",
@@ -994,7 +1081,8 @@ PYBIND11_MODULE(_orpose, m) {
   m.def("_write_dataset", &WriteDataset, py::arg("path"), py::arg("cameras"), py::arg("skeleton"),
         py::arg("heatmaps"), py::arg("crops"), py::arg("imu") = py::none(),
         py::arg("ground_truth") = py::none(), py::arg("bone_length_template") = py::none(),
-        py::arg("sequences") = py::none(), py::arg("generator_config") = "");
+        py::arg("sequences") = py::none(), py::arg("generator_config") = "",
+        py::arg("keypoints") = py::none());
 
   m.def(
       "_run",

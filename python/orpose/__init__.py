@@ -62,17 +62,22 @@ def fuse(heatmaps, cameras, crops, imu_directions, *, skeleton, bone_lengths,
 _INFO_KEYS = ("index", "sequence", "subject", "action", "frame_in_sequence")
 
 
-def _frame_tuple(frame=None, heatmaps=None, crops=None, imu_directions=None, ground_truth=None):
+def _frame_tuple(frame=None, heatmaps=None, crops=None, imu_directions=None, ground_truth=None,
+                 keypoints=None):
     info = None
+    from_keypoints = False
     if frame is not None:
         info = {k: frame[k] for k in _INFO_KEYS if k in frame}
-        heatmaps = frame["heatmaps"] if heatmaps is None else heatmaps
-        crops = frame["crops"] if crops is None else crops
+        heatmaps = frame.get("heatmaps") if heatmaps is None else heatmaps
+        crops = frame.get("crops") if crops is None else crops
         imu_directions = frame.get("imu_directions") if imu_directions is None else imu_directions
         ground_truth = frame.get("ground_truth") if ground_truth is None else ground_truth
-    if heatmaps is None or crops is None:
-        raise ValueError("a frame needs heatmaps [V, J, H, W] and crops [V, 2, 3]")
-    return (heatmaps, crops, imu_directions, ground_truth, info)
+        keypoints = frame.get("keypoints") if keypoints is None else keypoints
+        from_keypoints = bool(frame.get("heatmaps_from_keypoints", False))
+    if keypoints is None and (heatmaps is None or crops is None):
+        raise ValueError("a frame needs heatmaps [V, J, H, W] and crops [V, 2, 3], "
+                         "or keypoints [V, J, 3]")
+    return (heatmaps, crops, imu_directions, ground_truth, info, keypoints, from_keypoints)
 
 
 class Pipeline:
@@ -101,14 +106,17 @@ class Pipeline:
         return self._pipeline.stage_types
 
     def solve(self, frame=None, *, heatmaps=None, crops=None, imu_directions=None,
-              ground_truth=None, bone_lengths=None):
+              ground_truth=None, keypoints=None, bone_lengths=None):
         """One frame (a Dataset frame dict, or the arrays as keywords) through the frame stages:
         {'joints': [J, 3] mm, 'confidence': [J], 'has_pose', 'stages': [per-stage dict with
         type, solved, error, time_ms, iterations, initial_cost, final_cost, termination,
-        joints, confidence]}. `bone_lengths` (one per bone) replaces the pipeline's limb-length
-        template for this call."""
+        joints, confidence]}. `keypoints` [V, J, 3] (u, v pixels, confidence; NaN = not
+        detected) are read by the stages told `observations: keypoints` (or `auto`); without
+        heatmaps the maps are rendered from them, as for a keypoint-only dataset.
+        `bone_lengths` (one per bone) replaces the pipeline's limb-length template for this
+        call."""
         return self._pipeline.solve_frames(
-            [_frame_tuple(frame, heatmaps, crops, imu_directions, ground_truth)],
+            [_frame_tuple(frame, heatmaps, crops, imu_directions, ground_truth, keypoints)],
             None if bone_lengths is None else list(bone_lengths))[0]
 
     def solve_clip(self, frames, bone_lengths=None):
@@ -123,8 +131,9 @@ class Pipeline:
 class Dataset:
     """An orpose HDF5 dataset (docs/dataset_format.md): len(), random access and iteration
     over frames as dicts of numpy arrays (heatmaps [V, J, H, W] float32, crops [V, 2, 3],
-    imu_directions [B, 3], ground_truth [J, 3] or None, index, sequence, subject, action,
-    frame_in_sequence)."""
+    heatmaps_from_keypoints, keypoints [V, J, 3] or None, imu_directions [B, 3], ground_truth
+    [J, 3] or None, index, sequence, subject, action, frame_in_sequence). A keypoint-only
+    file (has_heatmaps False) gives heatmaps rendered from its keypoints."""
 
     def __init__(self, path):
         self._reader = _orpose._Dataset(os.fspath(path))
@@ -143,7 +152,7 @@ class Dataset:
             yield self._reader.read(index)
 
     def metadata(self, index):
-        """Frame `index` without its heatmaps and crops."""
+        """Frame `index` without its heatmaps and crops (with its keypoints)."""
         return self._reader.read(int(index), with_heatmaps=False)
 
     @property
@@ -158,14 +167,17 @@ class Dataset:
         return getattr(self._reader, name)
 
 
-def write_dataset(path, cameras, skeleton, *, heatmaps, crops, imu=None, ground_truth=None,
-                  bone_length_template=None, sequences=None, generator_config=""):
-    """Writes an orpose HDF5 dataset (docs/dataset_format.md): heatmaps [F, V, J, H, W],
-    crops [F, V, 2, 3], imu [F, B, 3] (None: all missing), ground_truth [F, J, 3] (optional),
-    the limb-length template (one per bone), a sequence name per frame (consecutive frames of
-    a sequence). The file is complete or absent."""
+def write_dataset(path, cameras, skeleton, *, heatmaps=None, crops=None, keypoints=None, imu=None,
+                  ground_truth=None, bone_length_template=None, sequences=None,
+                  generator_config=""):
+    """Writes an orpose HDF5 dataset (docs/dataset_format.md): heatmaps [F, V, J, H, W] with
+    crops [F, V, 2, 3], keypoints [F, V, J, 3] (u, v pixels, confidence; NaN = not detected),
+    or both; imu [F, B, 3] (None: all missing), ground_truth [F, J, 3] (optional), the
+    limb-length template (one per bone), a sequence name per frame (consecutive frames of a
+    sequence). The file is complete or absent."""
     _orpose._write_dataset(os.fspath(path), list(cameras), skeleton, heatmaps, crops, imu,
-                           ground_truth, bone_length_template, sequences, generator_config)
+                           ground_truth, bone_length_template, sequences, generator_config,
+                           keypoints)
 
 
 def run(config_path, overrides=(), *, data=None, out=None):
