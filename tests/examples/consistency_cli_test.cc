@@ -155,51 +155,38 @@ TEST_F(ConsistencyCliTest, HelpListsTheRegisteredSolversAndFusionTypes) {
   EXPECT_THAT(RunCli("help info").output, Not(HasSubstr("fusion types")));
 }
 
-// A dataset whose header names the totalcapture16 preset with two joints swapped.
-absl::Status WriteMismatchedDataset(const std::string& path) {
+// A one-frame totalcapture16 dataset without IMUs: a standing pose seen by 3 ring cameras as
+// rendered heatmaps, or (keypoint_only) as its projections, stored as keypoints only.
+// `swap_joints` swaps two joint names in the header, which then does not match its preset.
+absl::Status WriteOneFrameDataset(const std::string& path, bool keypoint_only,
+                                  bool swap_joints) {
   absl::StatusOr<Skeleton> skeleton = LoadSkeletonPreset("totalcapture16");
   if (!skeleton.ok()) return skeleton.status();
   DatasetHeader header;
   header.skeleton_name = skeleton->name;
   header.joint_names = skeleton->joint_names;
-  std::swap(header.joint_names[1], header.joint_names[2]);
-  for (int b = 0; b < skeleton->num_imu_limbs(); ++b) {
-    header.imu_limb_names.push_back(ImuLimbName(*skeleton, b));
-  }
-  header.cameras = testing::RingCameras(4);
-  header.heatmap_height = header.heatmap_width = 64;
-  const Eigen::Matrix3Xd pose = testing::StandingPose(*skeleton, {0, 0, 950}, 0.0);
-  absl::StatusOr<std::unique_ptr<DatasetWriter>> writer = DatasetWriter::Create(path, header);
-  if (!writer.ok()) return writer.status();
-  Frame frame = testing::RenderFrame(*skeleton, header.cameras, pose);
-  frame.info.sequence = "scene";
-  frame.ground_truth.reset();
-  if (absl::Status status = (*writer)->Append(frame); !status.ok()) return status;
-  return (*writer)->Close();
-}
-
-// A keypoint-only dataset (no heatmaps stored) of one standing pose.
-absl::Status WriteKeypointDataset(const std::string& path) {
-  absl::StatusOr<Skeleton> skeleton = LoadSkeletonPreset("totalcapture16");
-  if (!skeleton.ok()) return skeleton.status();
-  DatasetHeader header;
-  header.skeleton_name = skeleton->name;
-  header.joint_names = skeleton->joint_names;
+  if (swap_joints) std::swap(header.joint_names[1], header.joint_names[2]);
   header.cameras = testing::RingCameras(3);
-  header.has_heatmaps = false;
-  header.has_keypoints = true;
+  header.heatmap_height = header.heatmap_width = 64;
+  header.has_heatmaps = !keypoint_only;
+  header.has_keypoints = keypoint_only;
   const Eigen::Matrix3Xd pose = testing::StandingPose(*skeleton, {0, 0, 950}, 0.0);
   Frame frame;
-  frame.info = {"clip", "s1", "stand", 0};
-  for (const Camera& camera : header.cameras) {
-    Eigen::Matrix3Xd keypoints(3, pose.cols());
-    for (int j = 0; j < pose.cols(); ++j) {
-      const std::optional<Eigen::Vector2d> pixel = camera.Project(pose.col(j));
-      if (!pixel.has_value()) return absl::InternalError("a joint behind a camera");
-      keypoints.col(j) << *pixel, 1.0;
+  if (keypoint_only) {
+    for (const Camera& camera : header.cameras) {
+      Eigen::Matrix3Xd keypoints(3, pose.cols());
+      for (int j = 0; j < pose.cols(); ++j) {
+        const std::optional<Eigen::Vector2d> pixel = camera.Project(pose.col(j));
+        if (!pixel.has_value()) return absl::InternalError("a joint behind a camera");
+        keypoints.col(j) << *pixel, 1.0;
+      }
+      frame.keypoints.push_back(keypoints);
     }
-    frame.keypoints.push_back(keypoints);
+  } else {
+    frame = testing::RenderFrame(*skeleton, header.cameras, pose);
+    frame.ground_truth.reset();
   }
+  frame.info = {"clip", "s1", "stand", 0};
   frame.imu_directions.resize(3, 0);
   absl::StatusOr<std::unique_ptr<DatasetWriter>> writer = DatasetWriter::Create(path, header);
   if (!writer.ok()) return writer.status();
@@ -215,7 +202,7 @@ TEST_F(ConsistencyCliTest, InfoRefusesAPresetMismatchAndNamesTheRenderingSize) {
   EXPECT_THAT(good.output, HasSubstr("keypoints: no"));
 
   const fs::path mismatched = *dir_ / "mismatched.h5";
-  const absl::Status written = WriteMismatchedDataset(mismatched.string());
+  const absl::Status written = WriteOneFrameDataset(mismatched.string(), false, true);
   ASSERT_TRUE(written.ok()) << written;
   const CommandResult bad = RunCli("info --data " + mismatched.string());
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
@@ -225,7 +212,7 @@ TEST_F(ConsistencyCliTest, InfoRefusesAPresetMismatchAndNamesTheRenderingSize) {
                                     "preset 'totalcapture16'"));
 
   const fs::path keypoints = *dir_ / "keypoints.h5";
-  const absl::Status keypoints_written = WriteKeypointDataset(keypoints.string());
+  const absl::Status keypoints_written = WriteOneFrameDataset(keypoints.string(), true, false);
   ASSERT_TRUE(keypoints_written.ok()) << keypoints_written;
   const CommandResult info = RunCli("info --data " + keypoints.string());
   ASSERT_EQ(info.exit_code, 0) << info.output;
