@@ -105,6 +105,18 @@ void PrintPipelineChoices(std::ostream& out) {
       << "\n";
 }
 
+// Each solver's stage keys: the keys its factory asks for when reading a stage `{type: X}`.
+void PrintSolverKeys(std::ostream& out) {
+  out << "stage keys (pipeline[i].<key>; docs/psm.md, docs/refinement.md):\n";
+  for (const SolverRegistryEntry& entry : SolverRegistry()) {
+    YAML::Node yaml(YAML::NodeType::Map);
+    yaml["type"] = entry.name;
+    const absl::StatusOr<ConfigNode> stage = ConfigNode::FromYaml(yaml, "help", "");
+    if (!stage.ok() || !CreateSolverStage(*stage).ok()) continue;
+    out << "  " << entry.name << ": " << absl::StrJoin(stage->KnownKeys(), ", ") << "\n";
+  }
+}
+
 bool ReadsExperimentConfigs(const Command& command) {
   return std::strcmp(command.name, "run") == 0 || std::strcmp(command.name, "sweep") == 0;
 }
@@ -143,6 +155,7 @@ void PrintCommandHelp(const Command& command, std::ostream& out) {
   if (ReadsExperimentConfigs(command)) {
     out << "\n";
     PrintPipelineChoices(out);
+    PrintSolverKeys(out);
   }
 }
 

@@ -491,8 +491,7 @@ absl::Status ConfigNode::CheckNoUnknownKeys() const {
   for (const auto& entry : node_) {
     const std::string key = entry.first.as<std::string>("");
     if (keys_read_->count(key) == 0) {
-      const std::string near_miss =
-          Closest(key, std::vector<std::string>(keys_read_->begin(), keys_read_->end()));
+      const std::string near_miss = Closest(key, KnownKeys());
       return absl::InvalidArgumentError(absl::StrCat(
           Where(entry.first.Mark()), ": ", KeyPath(key), ": unknown key '", key, "'",
           near_miss.empty() ? std::string() : absl::StrCat(" — did you mean '", near_miss, "'?"),
@@ -501,6 +500,10 @@ absl::Status ConfigNode::CheckNoUnknownKeys() const {
     }
   }
   return absl::OkStatus();
+}
+
+std::vector<std::string> ConfigNode::KnownKeys() const {
+  return std::vector<std::string>(keys_read_->begin(), keys_read_->end());
 }
 
 absl::Status ApplyOverride(absl::string_view assignment, YAML::Node* root) {

@@ -80,6 +80,9 @@ class ConfigNode {
 
   // Fails naming the first key of this mapping that no Get/Child call asked for.
   absl::Status CheckNoUnknownKeys() const;
+  // The keys asked for so far (by Has, Get or Child), sorted: after a reader has run on a
+  // mapping, the keys that section accepts.
+  std::vector<std::string> KnownKeys() const;
 
   // An InvalidArgument status "<file>:<line>: <path.key>: <message>".
   absl::Status Error(absl::string_view key, absl::string_view message) const;

@@ -152,6 +152,11 @@ TEST_F(ConsistencyCliTest, HelpListsTheRegisteredSolversAndFusionTypes) {
                                        "orn_cross_view"))
         << arguments;
   }
+  // Each solver's stage keys, as its factory reads them.
+  const CommandResult run = RunCli("help run");
+  EXPECT_THAT(run.output, HasSubstr("  triangulate: inlier_threshold_px, min_peak_value, "
+                                    "observations, peak_refinement, type\n"));
+  EXPECT_THAT(run.output, HasSubstr("  ceres_refine: ceres, data_term, heatmap"));
   EXPECT_THAT(RunCli("help info").output, Not(HasSubstr("fusion types")));
 }
 
