@@ -4,7 +4,7 @@
 # σ_a = 144000 mm/s² is the former 10 mm/frame² at the 120 Hz that tc_like's frame numbers
 # count (rows are every 5th source frame). It needs the dataset's frame rate (a dataset
 # without one: --set frame_rate_hz=120).
-dataset: data/tc_like.h5
+dataset: ../../data/tc_like.h5
 frames: {start: 0, count: -1, step: 1}
 bone_lengths: dataset
 # For datasets without their own rates (tc_like.h5 written before they were stored): the rate
@@ -22,4 +22,4 @@ pipeline:
     imu_offset: {enabled: false, prior_sigma_deg: 5}
     ceres: {linear_solver: SPARSE_NORMAL_CHOLESKY, sparse_linear_algebra_library: SUITE_SPARSE,
             trust_region_strategy: LEVENBERG_MARQUARDT, max_iterations: 50, num_threads: 1}
-outputs: {dir: results/tc_orpsm_sequence}
+outputs: {dir: ../../results/tc_orpsm_sequence}
