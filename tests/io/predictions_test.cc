@@ -8,6 +8,7 @@
 #include <random>
 #include <string>
 
+#include "absl/strings/str_cat.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 
@@ -58,7 +59,7 @@ TEST(PredictionsTest, RoundTrip) {
     truth.push_back(RandomPose(&random));
     ASSERT_TRUE((*writer)->SetGroundTruth(f, truth.back()).ok());
   }
-  EXPECT_FALSE(std::filesystem::exists(path)) << "nothing is written before Close()";
+  EXPECT_FALSE(std::filesystem::exists(path)) << "the file appears only at Close()";
   ASSERT_TRUE((*writer)->Close().ok());
   EXPECT_FALSE(std::filesystem::exists(path + ".tmp-" + std::to_string(getpid())));
 
@@ -123,10 +124,81 @@ TEST(PredictionsTest, RejectsBadCalls) {
   EXPECT_EQ((*writer)->Close().code(), absl::StatusCode::kFailedPrecondition);
   EXPECT_EQ((*writer)->Set(0, 0, pose, confidence).code(), absl::StatusCode::kFailedPrecondition);
 
-  auto unwritable = PredictionsWriter::Create("/nonexistent-dir/p.h5", kJointNames, kStages, 1);
-  ASSERT_TRUE(unwritable.ok());
-  EXPECT_THAT((*unwritable)->Close().message(), HasSubstr("/nonexistent-dir/p.h5"));
+  EXPECT_THAT(PredictionsWriter::Create("/nonexistent-dir/p.h5", kJointNames, kStages, 1)
+                  .status()
+                  .message(),
+              HasSubstr("/nonexistent-dir/p.h5"));
   std::filesystem::remove(path);
+}
+
+// Rows stream out a block at a time; a reader reads any slice of them.
+TEST(PredictionsTest, ManyRowsStreamedAndReadInSlices) {
+  const std::string path = TempPath("many.h5");
+  const int64_t frames = 2 * kPredictionsBlockRows + 7;
+  auto writer = PredictionsWriter::Create(path, kJointNames, kStages, frames);
+  ASSERT_TRUE(writer.ok()) << writer.status();
+  std::mt19937_64 random(5);
+  std::vector<Eigen::Matrix3Xd> poses, truth;
+  for (int64_t f = 0; f < frames; ++f) {
+    if (f % 100 == 3) {
+      poses.push_back(Eigen::Matrix3Xd::Constant(3, kJointNames.size(), NAN));
+      truth.push_back(poses.back());
+      continue;  // skipped: written unset
+    }
+    ASSERT_TRUE((*writer)->SetFrame(f, 2 * f, {absl::StrCat("seq", f / 300), "s", "a", f}).ok());
+    poses.push_back(RandomPose(&random));
+    truth.push_back(RandomPose(&random));
+    const Eigen::VectorXd confidence = Eigen::VectorXd::Constant(kJointNames.size(), f);
+    ASSERT_TRUE((*writer)->Set(f, 2, poses.back(), confidence).ok());
+    if (f >= 10) ASSERT_TRUE((*writer)->SetGroundTruth(f, truth.back()).ok());
+  }
+  EXPECT_EQ((*writer)->SetFrame(5, 0, {}).code(), absl::StatusCode::kFailedPrecondition)
+      << "rows are written in order";
+  ASSERT_TRUE((*writer)->Close().ok());
+
+  auto whole = ReadPredictionsFile(path);
+  ASSERT_TRUE(whole.ok()) << whole.status();
+  ASSERT_EQ(whole->num_frames(), frames);
+  auto reader = PredictionsReader::Open(path);
+  ASSERT_TRUE(reader.ok()) << reader.status();
+  EXPECT_EQ((*reader)->num_frames(), frames);
+  EXPECT_TRUE((*reader)->has_ground_truth());
+  const int64_t begin = kPredictionsBlockRows - 5, count = 300;
+  auto slice = (*reader)->Read(begin, count);
+  ASSERT_TRUE(slice.ok()) << slice.status();
+  ASSERT_EQ(slice->num_frames(), count);
+  for (int64_t i = 0; i < count; ++i) {
+    const int64_t f = begin + i;
+    const bool skipped = f % 100 == 3;
+    EXPECT_EQ(slice->frame_index[i], skipped ? -1 : 2 * f);
+    EXPECT_EQ(whole->frame_index[f], slice->frame_index[i]);
+    EXPECT_EQ(slice->frame_info[i].sequence, skipped ? "" : absl::StrCat("seq", f / 300));
+    EXPECT_TRUE(slice->joints_mm[0][i].array().isNaN().all());
+    if (skipped) {
+      EXPECT_TRUE(slice->joints_mm[2][i].array().isNaN().all());
+      EXPECT_TRUE((*slice->ground_truth_mm)[i].array().isNaN().all());
+    } else {
+      EXPECT_EQ(slice->joints_mm[2][i], poses[f]) << f;
+      EXPECT_EQ(slice->confidence[2][i][0], f);
+      EXPECT_EQ((*slice->ground_truth_mm)[i], truth[f]) << f;
+    }
+  }
+  EXPECT_TRUE((*whole->ground_truth_mm)[9].array().isNaN().all()) << "set from row 10 on";
+  EXPECT_EQ((*reader)->Read(frames - 1, 2).status().code(), absl::StatusCode::kOutOfRange);
+  std::filesystem::remove(path);
+}
+
+// A writer destroyed before Close() leaves nothing behind.
+TEST(PredictionsTest, UnclosedWriterRemovesItsTemporary) {
+  const std::string path = TempPath("unclosed.h5");
+  {
+    auto writer = PredictionsWriter::Create(path, kJointNames, kStages, 3);
+    ASSERT_TRUE(writer.ok());
+    ASSERT_TRUE((*writer)->SetFrame(0, 0, {}).ok());
+    EXPECT_TRUE(std::filesystem::exists(path + ".tmp-" + std::to_string(getpid())));
+  }
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp-" + std::to_string(getpid())));
+  EXPECT_FALSE(std::filesystem::exists(path));
 }
 
 TEST(PredictionsTest, ReaderErrorsNameTheFile) {
