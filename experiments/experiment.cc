@@ -100,17 +100,21 @@ absl::StatusOr<ExperimentResult> RunExperiment(const ExperimentRequest& request,
   }
 
   const RunContext context{skeleton, header.cameras, bone_lengths};
+  // Frames stream into the result set as they finish; with a sequence stage they are kept
+  // until it has run.
+  ORPOSE_ASSIGN_OR_RETURN(std::unique_ptr<RunOutputWriter> writer,
+                          RunOutputWriter::Open(config, skeleton, rows.size()));
+  const FrameSink sink = [&writer](FrameOutput frame) { return writer->Add(frame); };
   std::vector<FrameObservations> observations;  // for the sequence stages
   ORPOSE_ASSIGN_OR_RETURN(StageOutputs outputs,
                           RunFrameStages(config, context, reader.get(), std::move(rows),
-                                         &observations, progress));
+                                         &observations, sink, progress));
   ORPOSE_RETURN_IF_ERROR(RunSequenceStages(config, context, observations, &outputs, progress));
+  if (!outputs.poses.empty()) ORPOSE_RETURN_IF_ERROR(AddKeptFrames(outputs, writer.get()));
   outputs.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-
-  const ExperimentResult result = SummarizeRun(request, config, skeleton, outputs);
-  ORPOSE_RETURN_IF_ERROR(
-      WriteRunOutputs(request, config, skeleton, outputs, result, reader->num_frames()));
+  ORPOSE_ASSIGN_OR_RETURN(const ExperimentResult result,
+                          writer->Commit(request, config, outputs, reader->num_frames()));
   if (sharded) ORPOSE_RETURN_IF_ERROR(WriteShardRecord(config.output_dir, request, shard, outputs));
   return result;
 }

@@ -166,32 +166,6 @@ std::string MetricsMarkdown(const ExperimentResult& result, const std::string& c
   return md;
 }
 
-absl::Status WritePredictions(const std::string& path, const ExperimentConfig& config,
-                              const Skeleton& skeleton, const StageOutputs& outputs) {
-  std::vector<std::string> stage_names;
-  for (const SolverStage& stage : config.stages) stage_names.push_back(stage.type);
-  const std::size_t num_frames = outputs.rows.size();
-  ORPOSE_ASSIGN_OR_RETURN(std::unique_ptr<PredictionsWriter> predictions,
-                          PredictionsWriter::Create(path, skeleton.joint_names, stage_names,
-                                                    static_cast<int64_t>(num_frames)));
-  predictions->set_dataset_path(config.dataset_path);
-  for (std::size_t f = 0; f < num_frames; ++f) {
-    const int64_t row = static_cast<int64_t>(f);
-    ORPOSE_RETURN_IF_ERROR(predictions->SetFrame(row, outputs.rows[f], outputs.infos[f]));
-    if (outputs.truths[f].has_value()) {
-      ORPOSE_RETURN_IF_ERROR(predictions->SetGroundTruth(row, *outputs.truths[f]));
-    }
-    for (std::size_t s = 0; s < stage_names.size(); ++s) {
-      if (outputs.has_pose[s][f]) {  // else: left NaN, a frame the stage could not answer
-        const PoseEstimate& pose = outputs.poses[s][f];
-        ORPOSE_RETURN_IF_ERROR(
-            predictions->Set(row, static_cast<int>(s), pose.joints, pose.confidence));
-      }
-    }
-  }
-  return predictions->Close();
-}
-
 std::string ResolvedConfigYaml(const ExperimentRequest& request, const ExperimentConfig& config) {
   YAML::Node resolved = YAML::Clone(config.document);
   resolved["dataset"] = config.dataset_path;
@@ -205,42 +179,6 @@ std::string ResolvedConfigYaml(const ExperimentRequest& request, const Experimen
 }
 
 }  // namespace
-
-ExperimentResult SummarizeRun(const ExperimentRequest& request, const ExperimentConfig& config,
-                              const Skeleton& skeleton, const StageOutputs& outputs) {
-  const std::size_t num_stages = config.stages.size();
-  const std::size_t num_frames = outputs.rows.size();
-  const double frames = std::max<double>(1.0, num_frames);
-  ExperimentResult result;
-  result.output_dir = config.output_dir;
-  result.frames = static_cast<long>(num_frames);
-  result.read_time_ms_per_frame = outputs.read_ms / frames;
-  result.fusion_time_ms_per_frame = outputs.fusion_ms / frames;
-  result.total_time_ms_per_frame = result.read_time_ms_per_frame + result.fusion_time_ms_per_frame;
-  result.threads = outputs.threads;
-  result.wall_time_s = outputs.wall_time_s;
-  for (std::size_t s = 0; s < num_stages; ++s) {
-    PoseErrorAccumulator errors(skeleton);
-    for (std::size_t f = 0; f < num_frames; ++f) {
-      if (outputs.has_pose[num_stages - 1][f] && outputs.has_pose[s][f] &&
-          outputs.truths[f].has_value()) {
-        errors.Add(outputs.poses[s][f].joints, *outputs.truths[f]);
-      }
-    }
-    StageFigures figures;
-    figures.name = config.stages[s].type;
-    figures.mpjpe_mm = errors.Mpjpe();
-    figures.pa_mpjpe_mm = errors.PaMpjpe();
-    figures.time_ms_per_frame = outputs.logs[s].time_ms / frames;
-    figures.failed_frames = outputs.logs[s].failed_frames;
-    result.total_time_ms_per_frame += figures.time_ms_per_frame;
-    result.stages.push_back(figures);
-  }
-  result.pckh = outputs.pckh;
-  result.metrics_markdown = MetricsMarkdown(result, request.config_path, config.dataset_path,
-                                            config.fusion.TypeName());
-  return result;
-}
 
 namespace {
 
@@ -259,12 +197,10 @@ bool IsOutputFile(const std::filesystem::path& path) {
   return ours;
 }
 
+// The files after predictions.h5, which is complete in `dir`.
 absl::Status WriteOutputFiles(const std::filesystem::path& dir, const ExperimentRequest& request,
-                              const ExperimentConfig& config, const Skeleton& skeleton,
-                              const StageOutputs& outputs, const ExperimentResult& result,
-                              int64_t frames_in_file) {
-  ORPOSE_RETURN_IF_ERROR(
-      WritePredictions((dir / "predictions.h5").string(), config, skeleton, outputs));
+                              const ExperimentConfig& config, const StageOutputs& outputs,
+                              const ExperimentResult& result, int64_t frames_in_file) {
   ORPOSE_RETURN_IF_ERROR(
       WriteErrorsCsv((dir / "predictions.h5").string(), (dir / "errors.csv").string()));
   ORPOSE_RETURN_IF_ERROR(
@@ -324,9 +260,14 @@ absl::Status ReplaceDirectory(const std::filesystem::path& staged,
 
 }  // namespace
 
-absl::Status WriteRunOutputs(const ExperimentRequest& request, const ExperimentConfig& config,
-                             const Skeleton& skeleton, const StageOutputs& outputs,
-                             const ExperimentResult& result, int64_t frames_in_file) {
+RunOutputWriter::~RunOutputWriter() {
+  if (committed_) return;
+  predictions_.reset();  // removes its temporary
+  RemoveOutputDirectory(staged_);
+}
+
+absl::StatusOr<std::unique_ptr<RunOutputWriter>> RunOutputWriter::Open(
+    const ExperimentConfig& config, const Skeleton& skeleton, int64_t num_frames) {
   // The set is written into "<dir>.partial-<pid>" beside the target and put in place by a
   // rename: the directory holds the earlier complete set or the new one, never a mix.
   std::filesystem::path target = std::filesystem::path(config.output_dir).lexically_normal();
@@ -353,18 +294,93 @@ absl::Status WriteRunOutputs(const ExperimentRequest& request, const ExperimentC
     return absl::PermissionDeniedError(absl::StrCat(config.output_dir, ": cannot create ",
                                                     staged.string(), ": ", error.message()));
   }
+  std::unique_ptr<RunOutputWriter> writer(new RunOutputWriter(target, staged));
   std::vector<std::string> temporaries;  // removed if a signal ends the process meanwhile
   for (const char* output : kOutputNames) {
     temporaries.push_back((staged / output).string());
     temporaries.push_back(absl::StrCat((staged / output).string(), ".tmp-", ::getpid()));
   }
   temporaries.push_back(staged.string());
-  const ScopedTemporaryPaths cleanup(std::move(temporaries));
-  absl::Status status = WriteOutputFiles(staged, request, config, skeleton, outputs, result,
-                                         frames_in_file);
-  if (status.ok()) status = ReplaceDirectory(staged, target);
-  if (!status.ok()) RemoveOutputDirectory(staged);
-  return status;
+  writer->cleanup_ = std::make_unique<ScopedTemporaryPaths>(std::move(temporaries));
+  std::vector<std::string> stage_names;
+  for (const SolverStage& stage : config.stages) stage_names.push_back(stage.type);
+  ORPOSE_ASSIGN_OR_RETURN(writer->predictions_,
+                          PredictionsWriter::Create((staged / "predictions.h5").string(),
+                                                    skeleton.joint_names, stage_names,
+                                                    num_frames));
+  writer->predictions_->set_dataset_path(config.dataset_path);
+  for (std::size_t s = 0; s < stage_names.size(); ++s) writer->errors_.emplace_back(skeleton);
+  return writer;
+}
+
+absl::Status RunOutputWriter::Add(const FrameOutput& frame) {
+  const int64_t row = frames_;
+  ORPOSE_RETURN_IF_ERROR(predictions_->SetFrame(row, frame.row, frame.info));
+  if (frame.truth.has_value()) {
+    ORPOSE_RETURN_IF_ERROR(predictions_->SetGroundTruth(row, *frame.truth));
+  }
+  const std::size_t num_stages = errors_.size();
+  for (std::size_t s = 0; s < num_stages; ++s) {
+    if (!frame.has_pose[s]) continue;  // left NaN, a frame the stage could not answer
+    const PoseEstimate& pose = frame.poses[s];
+    ORPOSE_RETURN_IF_ERROR(predictions_->Set(row, static_cast<int>(s), pose.joints,
+                                             pose.confidence));
+    // The figures of every stage are over the frames the last stage answered.
+    if (frame.has_pose[num_stages - 1] && frame.truth.has_value()) {
+      errors_[s].Add(pose.joints, *frame.truth);
+    }
+  }
+  ++frames_;
+  return absl::OkStatus();
+}
+
+absl::StatusOr<ExperimentResult> RunOutputWriter::Commit(const ExperimentRequest& request,
+                                                         const ExperimentConfig& config,
+                                                         const StageOutputs& totals,
+                                                         int64_t frames_in_file) {
+  const double frames = std::max<double>(1.0, frames_);
+  ExperimentResult result;
+  result.output_dir = config.output_dir;
+  result.frames = static_cast<long>(frames_);
+  result.read_time_ms_per_frame = totals.read_ms / frames;
+  result.fusion_time_ms_per_frame = totals.fusion_ms / frames;
+  result.total_time_ms_per_frame = result.read_time_ms_per_frame + result.fusion_time_ms_per_frame;
+  result.threads = totals.threads;
+  result.wall_time_s = totals.wall_time_s;
+  for (std::size_t s = 0; s < errors_.size(); ++s) {
+    StageFigures figures;
+    figures.name = config.stages[s].type;
+    figures.mpjpe_mm = errors_[s].Mpjpe();
+    figures.pa_mpjpe_mm = errors_[s].PaMpjpe();
+    figures.time_ms_per_frame = totals.logs[s].time_ms / frames;
+    figures.failed_frames = totals.logs[s].failed_frames;
+    result.total_time_ms_per_frame += figures.time_ms_per_frame;
+    result.stages.push_back(figures);
+  }
+  result.pckh = totals.pckh;
+  result.metrics_markdown = MetricsMarkdown(result, request.config_path, config.dataset_path,
+                                            config.fusion.TypeName());
+  absl::Status status = predictions_->Close();
+  if (status.ok()) {
+    status = WriteOutputFiles(staged_, request, config, totals, result, frames_in_file);
+  }
+  if (status.ok()) status = ReplaceDirectory(staged_, target_);
+  if (!status.ok()) return status;  // the destructor removes the partial directory
+  committed_ = true;
+  return result;
+}
+
+absl::Status AddKeptFrames(const StageOutputs& outputs, RunOutputWriter* writer) {
+  const std::size_t num_stages = outputs.poses.size();
+  for (std::size_t f = 0; f < outputs.rows.size(); ++f) {
+    FrameOutput frame{outputs.rows[f], outputs.infos[f], outputs.truths[f], {}, {}};
+    for (std::size_t s = 0; s < num_stages; ++s) {
+      frame.poses.push_back(outputs.poses[s][f]);
+      frame.has_pose.push_back(outputs.has_pose[s][f]);
+    }
+    ORPOSE_RETURN_IF_ERROR(writer->Add(frame));
+  }
+  return absl::OkStatus();
 }
 
 }  // namespace orpose

@@ -146,12 +146,20 @@ struct FrameResult {
   double fusion_ms = 0.0;
   std::vector<SolveRecord> records;  // per frame stage
   std::vector<char> answered;        // per frame stage
+  std::vector<PoseEstimate> poses;   // per frame stage
+};
+
+// A frame between its read and its hand-over in frame order.
+struct FrameSlot {
+  FrameResult result;
+  FrameInfo info;
+  std::optional<Eigen::Matrix3Xd> truth;
+  bool ready = false;  // the worker is done with it
 };
 
 // One frame through the 2D stage and the frame stages; `f` is its index in the run.
-void ProcessFrame(const ExperimentConfig& config, const RunContext& context, std::size_t f,
-                  Frame* frame, FrameWorker* worker, FrameResult* result,
-                  FrameObservations* observations, StageOutputs* outputs) {
+void ProcessFrame(const ExperimentConfig& config, const RunContext& context, Frame* frame,
+                  FrameWorker* worker, FrameResult* result, FrameObservations* observations) {
   const double fusion_start = ThreadCpuMs();
   if (config.fusion.type != FusionOptions::Type::kNone) {
     result->fusion_status =
@@ -167,6 +175,7 @@ void ProcessFrame(const ExperimentConfig& config, const RunContext& context, std
   const std::size_t num_stages = worker->solvers.size();
   result->records.resize(num_stages);
   result->answered.assign(num_stages, 0);
+  result->poses.resize(num_stages);
   const PoseEstimate* previous = nullptr;
   for (std::size_t s = 0; s < num_stages; ++s) {
     const PoseProblem problem{context.skeleton, context.cameras, *frame, context.bone_lengths_mm,
@@ -177,17 +186,17 @@ void ProcessFrame(const ExperimentConfig& config, const RunContext& context, std
     record.cpu_ms = ThreadCpuMs() - start;
     record.ok = solved.ok();
     if (solved.ok()) {
-      outputs->poses[s][f] = std::move(solved->pose);
+      result->poses[s] = std::move(solved->pose);
       record.summary = std::move(solved->summary);
       result->answered[s] = 1;
     } else {
       record.failure = std::string(solved.status().message());
       if (previous != nullptr) {  // keep the previous stage's pose
-        outputs->poses[s][f] = *previous;
+        result->poses[s] = *previous;
         result->answered[s] = 1;
       }
     }
-    previous = result->answered[s] ? &outputs->poses[s][f] : nullptr;
+    previous = result->answered[s] ? &result->poses[s] : nullptr;
   }
 }
 
@@ -393,18 +402,21 @@ absl::StatusOr<StageOutputs> RunFrameStages(const ExperimentConfig& config,
                                             const RunContext& context, DatasetReader* reader,
                                             std::vector<int64_t> rows,
                                             std::vector<FrameObservations>* observations,
-                                            std::ostream& progress) {
+                                            const FrameSink& sink, std::ostream& progress) {
   const std::size_t num_stages = config.stages.size();
   const std::size_t num_frames = rows.size();
   StageOutputs outputs;
   outputs.rows = std::move(rows);
-  outputs.infos.resize(num_frames);
-  outputs.truths.resize(num_frames);
-  outputs.poses.assign(num_stages, std::vector<PoseEstimate>(num_frames));
-  outputs.has_pose.assign(num_stages, std::vector<bool>(num_frames, false));
   outputs.logs.resize(num_stages);
   outputs.threads = std::max(1, config.threads);
   const bool has_sequence_stage = config.stages.back().sequence_solver != nullptr;
+  const bool keep = has_sequence_stage || sink == nullptr;  // the frames stay in `outputs`
+  if (keep) {
+    outputs.infos.resize(num_frames);
+    outputs.truths.resize(num_frames);
+    outputs.poses.assign(num_stages, std::vector<PoseEstimate>(num_frames));
+    outputs.has_pose.assign(num_stages, std::vector<bool>(num_frames, false));
+  }
   if (has_sequence_stage) observations->assign(num_frames, FrameObservations{});
 
   std::vector<FrameWorker> workers;
@@ -412,46 +424,42 @@ absl::StatusOr<StageOutputs> RunFrameStages(const ExperimentConfig& config,
     ORPOSE_ASSIGN_OR_RETURN(FrameWorker worker, MakeFrameWorker(config));
     workers.push_back(std::move(worker));
   }
-  std::vector<FrameResult> results(num_frames);
-  FrameQueue queue(2 * workers.size());  // bounds the frames in memory
-  std::atomic<std::size_t> done{0};
+  // Frame f lives in slot f % window from its read until it is handed over in frame order;
+  // the reader waits for a free slot, so memory is bounded by the window, not the dataset.
+  FrameQueue queue(2 * workers.size());
+  const std::size_t window = 4 * workers.size() + 2;
+  std::vector<FrameSlot> slots(window);
+  std::mutex slots_mutex;
+  std::condition_variable slot_ready;
   std::vector<std::thread> pool;
   for (FrameWorker& worker : workers) {
     pool.emplace_back([&, worker = &worker] {
       std::size_t f = 0;
       Frame frame;
       while (queue.Pop(&f, &frame)) {
-        ProcessFrame(config, context, f, &frame, worker, &results[f],
-                     has_sequence_stage ? &(*observations)[f] : nullptr, &outputs);
-        ++done;
+        FrameSlot& slot = slots[f % window];
+        ProcessFrame(config, context, &frame, worker, &slot.result,
+                     has_sequence_stage ? &(*observations)[f] : nullptr);
+        std::lock_guard<std::mutex> lock(slots_mutex);
+        slot.ready = true;
+        slot_ready.notify_all();
       }
     });
   }
-  // The reader runs ahead of the workers by the queue's capacity; HDF5 stays on this thread.
-  ProgressLine line(progress, "frames", num_frames);
-  absl::Status read_status;
-  std::size_t read = 0;
-  for (; read < num_frames; ++read) {
-    const double start = ThreadCpuMs();
-    absl::StatusOr<Frame> frame = reader->ReadFrame(outputs.rows[read]);
-    outputs.read_ms += ThreadCpuMs() - start;
-    if (!frame.ok()) {
-      read_status = frame.status();
-      break;
+  // Hands frame `handed` over (logs reduced in frame order, whatever the threads did).
+  std::size_t handed = 0;
+  auto hand_over = [&]() -> absl::Status {
+    FrameSlot& slot = slots[handed % window];
+    {
+      std::unique_lock<std::mutex> lock(slots_mutex);
+      slot_ready.wait(lock, [&] { return slot.ready; });
     }
-    outputs.infos[read] = frame->info;
-    outputs.truths[read] = frame->ground_truth;
-    queue.Push(read, *std::move(frame));
-    line.Update(done.load());
-  }
-  queue.Close();
-  JoinWithProgress(&pool, done, read, &line);
-  ORPOSE_RETURN_IF_ERROR(read_status);
-
-  for (std::size_t f = 0; f < num_frames; ++f) {  // in frame order, whatever the threads did
-    const FrameResult& result = results[f];
+    FrameResult& result = slot.result;
     ORPOSE_RETURN_IF_ERROR(result.fusion_status);
     outputs.fusion_ms += result.fusion_ms;
+    FrameOutput frame{outputs.rows[handed], std::move(slot.info), std::move(slot.truth),
+                      std::move(result.poses), std::vector<bool>(num_stages, false)};
+    frame.poses.resize(num_stages);
     for (std::size_t s = 0; s < result.records.size(); ++s) {
       const SolveRecord& record = result.records[s];
       outputs.logs[s].time_ms += record.cpu_ms;
@@ -460,9 +468,49 @@ absl::StatusOr<StageOutputs> RunFrameStages(const ExperimentConfig& config,
       } else {
         RecordFailure(record.failure, 1, &outputs.logs[s]);
       }
-      outputs.has_pose[s][f] = result.answered[s] != 0;
+      frame.has_pose[s] = result.answered[s] != 0;
     }
+    slot = FrameSlot();
+    if (keep) {
+      outputs.infos[handed] = std::move(frame.info);
+      outputs.truths[handed] = std::move(frame.truth);
+      for (std::size_t s = 0; s < num_stages; ++s) {
+        outputs.poses[s][handed] = std::move(frame.poses[s]);
+        outputs.has_pose[s][handed] = frame.has_pose[s];
+      }
+    } else {
+      ORPOSE_RETURN_IF_ERROR(sink(std::move(frame)));
+    }
+    ++handed;
+    return absl::OkStatus();
+  };
+  // The reader runs ahead of the workers by the queue's capacity; HDF5 stays on this thread.
+  ProgressLine line(progress, "frames", num_frames);
+  absl::Status status;
+  std::size_t read = 0;
+  for (; read < num_frames && status.ok(); ++read) {
+    while (status.ok() && read >= handed + window) status = hand_over();
+    if (!status.ok()) break;
+    const double start = ThreadCpuMs();
+    absl::StatusOr<Frame> frame = reader->ReadFrame(outputs.rows[read]);
+    outputs.read_ms += ThreadCpuMs() - start;
+    if (!frame.ok()) {
+      status = frame.status();
+      break;
+    }
+    FrameSlot& slot = slots[read % window];
+    slot.info = frame->info;
+    slot.truth = frame->ground_truth;
+    queue.Push(read, *std::move(frame));
+    line.Update(handed);
   }
+  queue.Close();
+  while (status.ok() && handed < read) {
+    status = hand_over();
+    line.Update(handed);
+  }
+  for (std::thread& thread : pool) thread.join();
+  ORPOSE_RETURN_IF_ERROR(status);
   for (const FrameWorker& worker : workers) outputs.pckh_counts.Add(worker.pckh);
   outputs.pckh = PckhTables(context.skeleton, outputs.pckh_counts);
   return outputs;

@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <optional>
 #include <ostream>
@@ -61,6 +62,17 @@ struct StageOutputs {
   double wall_time_s = 0.0;                      // the run, from the config read to the end
 };
 
+// One frame's answers, handed over in frame order.
+struct FrameOutput {
+  int64_t row = 0;  // in the dataset
+  FrameInfo info;
+  std::optional<Eigen::Matrix3Xd> truth;
+  std::vector<PoseEstimate> poses;  // [stage]
+  std::vector<bool> has_pose;       // [stage]; false: no answer
+};
+// Takes the frames of a run one by one; an error ends the run.
+using FrameSink = std::function<absl::Status(FrameOutput)>;
+
 // What every stage of a run shares.
 struct RunContext {
   const Skeleton& skeleton;
@@ -72,7 +84,10 @@ struct RunContext {
 // while config.threads workers, each with its own fuser and solvers built from
 // config.stage_configs, fuse the heatmaps (config.fusion) and run the frame stages, each
 // seeded by the one before; a stage that fails keeps the previous stage's pose. At most
-// 2 frames per worker are in memory at once. Every result is the same for any thread count.
+// 2 frames per worker are queued and 4 per worker (+ 2) are between their read and their
+// hand-over. Without sequence stages and with a `sink`, the frames go to `sink` in frame order
+// (on the calling thread, as they finish) and StageOutputs' per-frame vectors stay empty; else
+// they are kept there. Every result is the same for any thread count.
 // Times are CPU times of the thread doing the work. Sequence stages get their observations
 // in `observations` (filled only when the pipeline has one). `progress` gets a line every
 // few seconds with frames done, frames/s and an ETA.
@@ -80,7 +95,7 @@ absl::StatusOr<StageOutputs> RunFrameStages(const ExperimentConfig& config,
                                             const RunContext& context, DatasetReader* reader,
                                             std::vector<int64_t> rows,
                                             std::vector<FrameObservations>* observations,
-                                            std::ostream& progress);
+                                            const FrameSink& sink, std::ostream& progress);
 
 // Runs the sequence stages, each clip (consecutive frames of one sequence) in one problem,
 // seeded by the stage before, clips in parallel on config.threads workers; a clip the stage

@@ -137,36 +137,41 @@ absl::StatusOr<std::vector<Shard>> ReadShards(const std::vector<std::string>& di
   return ordered;
 }
 
-// Appends a shard's predictions to `outputs`.
-absl::Status AppendPredictions(const Shard& shard, StageOutputs* outputs) {
+// The number of rows of a shard's predictions.h5.
+absl::StatusOr<int64_t> PredictionRows(const Shard& shard) {
   ORPOSE_ASSIGN_OR_RETURN(
-      const Predictions predictions,
-      ReadPredictionsFile((std::filesystem::path(shard.dir) / "predictions.h5").string()));
-  const std::size_t num_stages = predictions.stage_names.size();
-  if (outputs->poses.empty()) {
-    outputs->poses.resize(num_stages);
-    outputs->has_pose.resize(num_stages);
-  }
-  if (outputs->poses.size() != num_stages) {
-    return absl::DataLossError(absl::StrCat(shard.dir, "/predictions.h5: ", num_stages,
-                                            " stages, the other shards have ",
-                                            outputs->poses.size()));
-  }
-  for (int64_t f = 0; f < predictions.num_frames(); ++f) {
-    outputs->rows.push_back(predictions.frame_index[f]);
-    outputs->infos.push_back(predictions.frame_info[f]);
-    std::optional<Eigen::Matrix3Xd> truth;
-    if (predictions.ground_truth_mm.has_value() &&
-        !(*predictions.ground_truth_mm)[f].array().isNaN().all()) {
-      truth = (*predictions.ground_truth_mm)[f];
+      std::unique_ptr<PredictionsReader> reader,
+      PredictionsReader::Open((std::filesystem::path(shard.dir) / "predictions.h5").string()));
+  return reader->num_frames();
+}
+
+// Adds a shard's predictions to `writer`, a block of rows at a time.
+absl::Status AddPredictions(const Shard& shard, std::size_t num_stages, RunOutputWriter* writer) {
+  const std::string path = (std::filesystem::path(shard.dir) / "predictions.h5").string();
+  ORPOSE_ASSIGN_OR_RETURN(std::unique_ptr<PredictionsReader> reader,
+                          PredictionsReader::Open(path));
+  for (int64_t begin = 0; begin < reader->num_frames(); begin += kPredictionsBlockRows) {
+    ORPOSE_ASSIGN_OR_RETURN(
+        const Predictions block,
+        reader->Read(begin, std::min(kPredictionsBlockRows, reader->num_frames() - begin)));
+    if (block.stage_names.size() != num_stages) {
+      return absl::DataLossError(absl::StrCat(path, ": ", block.stage_names.size(),
+                                              " stages, the config has ", num_stages));
     }
-    outputs->truths.push_back(std::move(truth));
-    for (std::size_t s = 0; s < num_stages; ++s) {
-      const Eigen::Matrix3Xd& joints = predictions.joints_mm[s][f];
-      const bool answered = !joints.array().isNaN().all();  // unanswered frames are all NaN
-      outputs->has_pose[s].push_back(answered);
-      outputs->poses[s].push_back(answered ? PoseEstimate{joints, predictions.confidence[s][f]}
-                                           : PoseEstimate{});
+    for (int64_t f = 0; f < block.num_frames(); ++f) {
+      FrameOutput frame{block.frame_index[f], block.frame_info[f], std::nullopt, {}, {}};
+      if (block.ground_truth_mm.has_value() &&
+          !(*block.ground_truth_mm)[f].array().isNaN().all()) {
+        frame.truth = (*block.ground_truth_mm)[f];
+      }
+      for (std::size_t s = 0; s < num_stages; ++s) {
+        const Eigen::Matrix3Xd& joints = block.joints_mm[s][f];
+        const bool answered = !joints.array().isNaN().all();  // unanswered frames are all NaN
+        frame.has_pose.push_back(answered);
+        frame.poses.push_back(answered ? PoseEstimate{joints, block.confidence[s][f]}
+                                       : PoseEstimate{});
+      }
+      ORPOSE_RETURN_IF_ERROR(writer->Add(frame));
     }
   }
   return absl::OkStatus();
@@ -251,6 +256,7 @@ absl::StatusOr<ExperimentResult> MergeShards(const std::string& output_dir,
   StageOutputs outputs;
   std::string skeleton_name;
   int64_t frames_in_file = 0;
+  std::size_t num_rows = 0;
   try {
     request.config_path = first.at("config_path").get<std::string>();
     request.overrides = first.at("overrides").get<std::vector<std::string>>();
@@ -265,10 +271,11 @@ absl::StatusOr<ExperimentResult> MergeShards(const std::string& output_dir,
             shard.dir, ": its rows do not follow the previous shard's; shards of different runs"));
       }
       next_row = record.at("rows").at(1).get<std::size_t>();
-      ORPOSE_RETURN_IF_ERROR(AppendPredictions(shard, &outputs));
-      if (outputs.rows.size() != next_row) {
-        return absl::DataLossError(absl::StrCat(shard.dir, "/predictions.h5: ", outputs.rows.size(),
-                                                " rows so far, shard.json says ", next_row));
+      num_rows = next_row;
+      ORPOSE_ASSIGN_OR_RETURN(const int64_t rows, PredictionRows(shard));
+      if (static_cast<std::size_t>(rows) != next_row - begin) {
+        return absl::DataLossError(absl::StrCat(shard.dir, "/predictions.h5: ", rows,
+                                                " rows, shard.json says ", next_row - begin));
       }
       const Json& logs = record.at("logs");
       outputs.logs.resize(logs.size());
@@ -302,10 +309,12 @@ absl::StatusOr<ExperimentResult> MergeShards(const std::string& output_dir,
   }
   ORPOSE_ASSIGN_OR_RETURN(const Skeleton skeleton, LoadSkeletonPreset(skeleton_name));
   outputs.pckh = PckhTables(skeleton, outputs.pckh_counts);
-  const ExperimentResult result = SummarizeRun(request, config, skeleton, outputs);
-  ORPOSE_RETURN_IF_ERROR(
-      WriteRunOutputs(request, config, skeleton, outputs, result, frames_in_file));
-  return result;
+  ORPOSE_ASSIGN_OR_RETURN(std::unique_ptr<RunOutputWriter> writer,
+                          RunOutputWriter::Open(config, skeleton, num_rows));
+  for (const Shard& shard : shards) {
+    ORPOSE_RETURN_IF_ERROR(AddPredictions(shard, config.stages.size(), writer.get()));
+  }
+  return writer->Commit(request, config, outputs, frames_in_file);
 }
 
 }  // namespace orpose

@@ -1,7 +1,11 @@
 #include "io/hdf5_util.h"
 
+#include <fcntl.h>
 #include <sys/mman.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include "core/status_macros.h"
 
@@ -40,6 +44,19 @@ bool AbandonFile(hid_t file) {
   const bool redirected = ::dup2(scratch, descriptor) >= 0;
   ::close(scratch);
   return redirected;
+}
+
+absl::Status ReserveFileSpace(hid_t file, uint64_t bytes, const std::string& path) {
+  void* handle = nullptr;
+  if (H5Fget_vfd_handle(file, H5P_DEFAULT, &handle) < 0 || handle == nullptr) {
+    return Hdf5Failure(path, "/", "getting the file descriptor");
+  }
+  const int error = ::posix_fallocate(*static_cast<int*>(handle), 0, static_cast<off_t>(bytes));
+  if (error != 0) {
+    return absl::InvalidArgumentError(absl::StrCat(path, ": cannot reserve ", bytes,
+                                                     " bytes on disk: ", std::strerror(error)));
+  }
+  return absl::OkStatus();
 }
 
 std::string TakeHdf5Error() {

@@ -78,6 +78,13 @@ class ScopedHdf5Silence {
 // when the file's descriptor cannot be had (not the sec2 driver).
 bool AbandonFile(hid_t file);
 
+// Reserves `bytes` of disk for `file` (sec2 driver) before HDF5 writes into it: a full disk
+// or a file-size limit then fails here, in a plain call whose error leaves HDF5 intact, not
+// in one of HDF5's writes (see AbandonFile), as long as the file stays within `bytes`. The
+// file's size becomes `bytes`; cut it to its end (H5Fget_eoa) after closing it. Errors name
+// `path`.
+absl::Status ReserveFileSpace(hid_t file, uint64_t bytes, const std::string& path);
+
 // The innermost message of the thread's HDF5 error stack (the most specific), then clears it.
 std::string TakeHdf5Error();
 

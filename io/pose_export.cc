@@ -1,9 +1,11 @@
 #include "io/pose_export.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <functional>
+#include <memory>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -149,30 +151,42 @@ absl::Status WriteOpenPoseFrame(const Eigen::Matrix3Xd& keypoints, const std::st
 }
 
 absl::Status WriteErrorsCsv(const std::string& predictions_path, const std::string& errors_path) {
-  ORPOSE_ASSIGN_OR_RETURN(const Predictions predictions, ReadPredictionsFile(predictions_path));
-  if (!predictions.ground_truth_mm.has_value()) return absl::OkStatus();
-  const size_t joints = predictions.joint_names.size();
-  return WriteAtomically(errors_path, [&](std::ofstream& out) {
+  ORPOSE_ASSIGN_OR_RETURN(std::unique_ptr<PredictionsReader> reader,
+                          PredictionsReader::Open(predictions_path));
+  if (!reader->has_ground_truth()) return absl::OkStatus();
+  ORPOSE_ASSIGN_OR_RETURN(const Predictions names, reader->Read(0, 0));
+  const size_t joints = names.joint_names.size();
+  absl::Status read_status;
+  absl::Status status = WriteAtomically(errors_path, [&](std::ofstream& out) {
     out << "stage,row,dataset_frame,sequence,frame_in_sequence,mean_mm";
-    for (const std::string& joint : predictions.joint_names) out << "," << joint << "_mm";
+    for (const std::string& joint : names.joint_names) out << "," << joint << "_mm";
     out << "\n";
-    for (size_t s = 0; s < predictions.stage_names.size(); ++s) {
-      const std::string& stage = predictions.stage_names[s];
+    for (size_t s = 0; s < names.stage_names.size() && read_status.ok(); ++s) {
+      const std::string& stage = names.stage_names[s];
       Eigen::VectorXd sums = Eigen::VectorXd::Zero(joints), counts = sums;
-      for (int64_t row = 0; row < predictions.num_frames(); ++row) {
-        const Eigen::VectorXd errors =
-            (predictions.joints_mm[s][row] - (*predictions.ground_truth_mm)[row]).colwise().norm();
-        const FrameInfo& info = predictions.frame_info[row];
-        out << stage << "," << row << "," << predictions.frame_index[row] << "," << info.sequence
-            << "," << info.frame_in_sequence << "," << Cell(errors.mean());
-        for (size_t j = 0; j < joints; ++j) {
-          out << "," << Cell(errors[j]);
-          if (std::isfinite(errors[j])) {
-            sums[j] += errors[j];
-            counts[j] += 1.0;
-          }
+      // A block of rows at a time: the file may be larger than memory allows.
+      for (int64_t begin = 0; begin < reader->num_frames(); begin += kPredictionsBlockRows) {
+        absl::StatusOr<Predictions> block =
+            reader->Read(begin, std::min(kPredictionsBlockRows, reader->num_frames() - begin));
+        if (!block.ok()) {
+          read_status = block.status();
+          return;
         }
-        out << "\n";
+        for (int64_t i = 0; i < block->num_frames(); ++i) {
+          const Eigen::VectorXd errors =
+              (block->joints_mm[s][i] - (*block->ground_truth_mm)[i]).colwise().norm();
+          const FrameInfo& info = block->frame_info[i];
+          out << stage << "," << begin + i << "," << block->frame_index[i] << ","
+              << info.sequence << "," << info.frame_in_sequence << "," << Cell(errors.mean());
+          for (size_t j = 0; j < joints; ++j) {
+            out << "," << Cell(errors[j]);
+            if (std::isfinite(errors[j])) {
+              sums[j] += errors[j];
+              counts[j] += 1.0;
+            }
+          }
+          out << "\n";
+        }
       }
       const Eigen::VectorXd means = sums.cwiseQuotient(counts);
       out << stage << ",mean,,,," << Cell(means.mean());
@@ -180,6 +194,11 @@ absl::Status WriteErrorsCsv(const std::string& predictions_path, const std::stri
       out << "\n";
     }
   });
+  if (!read_status.ok()) {
+    std::remove(errors_path.c_str());
+    return read_status;
+  }
+  return status;
 }
 
 }  // namespace orpose

@@ -319,6 +319,14 @@ absl::Status PredictionsWriter::CreateFile() {
   }
   const hid_t file = file_.get();
   const hsize_t stages = stage_names_.size(), frames = num_frames_, joints = joint_names_.size();
+  // An upper estimate of the file: the arrays, the labels (64 bytes a row), the chunk
+  // indexes and 1 MiB of metadata.
+  const uint64_t bytes = 8 * frames * joints * (4 * stages + 3) + (28 + 64) * frames +
+                         (frames / kPredictionsBlockRows + 1) * (2 * stages + 7) * 4096 +
+                         (1 << 20);
+  if (absl::Status reserved = hdf5::ReserveFileSpace(file, bytes, path_); !reserved.ok()) {
+    return Fail(reserved);
+  }
   const int64_t unset_index = -1;
   const int32_t zero = 0;
   absl::Status status = absl::OkStatus();
@@ -511,11 +519,21 @@ absl::Status PredictionsWriter::Close() {
   if (status.ok() && H5Fflush(file, H5F_SCOPE_GLOBAL) < 0) {
     status = Hdf5Failure(path_, temp_path_, "flushing");
   }
+  haddr_t end = 0;  // of the file's content; the reserved space beyond is cut off
+  if (status.ok() && H5Fget_eoa(file, &end) < 0) {
+    status = Hdf5Failure(path_, temp_path_, "reading the end of the file");
+  }
   if (!status.ok()) return Fail(status);
   if (file_.Reset() < 0) {
     failed_ = true;
     std::remove(temp_path_.c_str());
     return Hdf5Failure(path_, temp_path_, "closing");
+  }
+  if (::truncate(temp_path_.c_str(), static_cast<off_t>(end)) != 0) {
+    const std::string reason = std::strerror(errno);
+    failed_ = true;
+    std::remove(temp_path_.c_str());
+    return absl::DataLossError(absl::StrCat(path_, ": cannot truncate ", temp_path_, ": ", reason));
   }
   if (std::rename(temp_path_.c_str(), path_.c_str()) != 0) {
     const std::string reason = std::strerror(errno);
