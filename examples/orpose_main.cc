@@ -7,6 +7,8 @@
 #include <vector>
 
 #include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
 #include "examples/commands.h"
 #include "io/config.h"
 #include "gflags/gflags.h"
@@ -60,7 +62,9 @@ const std::vector<Command>& Commands() {
        "      [--set key.path=value]... [--data D] [--threads N] [--emit slurm --shards N]\n"
        "  Runs the cross product of the grids over each config into DIR/<config>/<point>\n"
        "  (skipping runs whose outputs are complete and match) and writes DIR/sweep.md and\n"
-       "  DIR/sweep.csv; with --emit slurm writes a job-array script instead."},
+       "  DIR/sweep.csv; with --emit slurm writes a job-array script instead. Passed to\n"
+       "  every run as `orpose run` takes them: --data, --threads and each --set (before the\n"
+       "  grid point's overrides)."},
       {"synth", &RunSynthCommand,
        "orpose synth --config S --out D.h5 [--set key.path=value]...\n"
        "  Synthesizes a benchmark dataset from motion capture with simulation config S and\n"
@@ -98,21 +102,31 @@ void PrintUsage(std::ostream& out) {
          "Exit codes: 0 success, 2 bad input (message on stderr), 1 internal failure.\n";
 }
 
-// The usage of one command and the flags it reads: the shared ones it names in its usage line
-// and those its own examples/<name>_command.cc defines.
+// The usage of one command and the flags it reads: those its usage line names (wherever they
+// are defined, e.g. run's --threads, which sweep passes on) and those its own
+// examples/<name>_command.cc defines.
 void PrintCommandHelp(const Command& command, std::ostream& out) {
   out << command.usage << "\n\nflags:\n";
   std::vector<gflags::CommandLineFlagInfo> flags;
   gflags::GetAllFlags(&flags);
   const std::string own_file = std::string(command.name) + "_command.cc";
-  const std::string usage = command.usage;
+  // The synopsis: the first line and its continuations (indented 6 or more), not the text.
+  std::string usage;
+  for (absl::string_view line : absl::StrSplit(command.usage, '\n')) {
+    if (!usage.empty() && !absl::StartsWith(line, "      ")) break;
+    absl::StrAppend(&usage, line, "\n");
+  }
   for (const gflags::CommandLineFlagInfo& flag : flags) {
     const bool own = absl::EndsWith(flag.filename, own_file);
-    const bool shared = absl::EndsWith(flag.filename, "orpose_main.cc") &&
-                        usage.find("--" + flag.name + " ") != std::string::npos;
+    const bool shared = usage.find("--" + flag.name + " ") != std::string::npos ||
+                        usage.find("--" + flag.name + "]") != std::string::npos;
     if (!own && !shared) continue;
     out << "  --" << flag.name << " (" << flag.type << ", default '" << flag.default_value
         << "'): " << flag.description << "\n";
+  }
+  if (usage.find("--grid") != std::string::npos) {
+    out << "  --grid key.path=[v1,v2,...] (repeatable): one axis of the cross product, a config "
+           "value per point\n";
   }
   if (usage.find("--set") != std::string::npos) {
     out << "  --set key.path=value (repeatable): overrides one config value, parsed as YAML\n";
