@@ -93,14 +93,14 @@ void JoinWithProgress(std::vector<std::thread>* threads, const std::atomic<std::
 class FrameQueue {
  public:
   explicit FrameQueue(std::size_t capacity) : capacity_(capacity) {}
-  void Push(std::size_t index, Frame frame) {
+  void Push(std::size_t index, FetchedFrame frame) {
     std::unique_lock<std::mutex> lock(mutex_);
     not_full_.wait(lock, [&] { return items_.size() < capacity_; });
     items_.emplace_back(index, std::move(frame));
     not_empty_.notify_one();
   }
   // False once the queue is closed and empty.
-  bool Pop(std::size_t* index, Frame* frame) {
+  bool Pop(std::size_t* index, FetchedFrame* frame) {
     std::unique_lock<std::mutex> lock(mutex_);
     not_empty_.wait(lock, [&] { return !items_.empty() || closed_; });
     if (items_.empty()) return false;
@@ -120,7 +120,7 @@ class FrameQueue {
   const std::size_t capacity_;
   std::mutex mutex_;
   std::condition_variable not_full_, not_empty_;
-  std::deque<std::pair<std::size_t, Frame>> items_;
+  std::deque<std::pair<std::size_t, FetchedFrame>> items_;
   bool closed_ = false;
 };
 
@@ -142,6 +142,8 @@ absl::StatusOr<FrameWorker> MakeFrameWorker(const ExperimentConfig& config) {
 }
 
 struct FrameResult {
+  absl::Status decode_status;  // of the heatmaps, decoded on the worker
+  double decode_ms = 0.0;
   absl::Status fusion_status;
   double fusion_ms = 0.0;
   std::vector<SolveRecord> records;  // per frame stage
@@ -435,11 +437,16 @@ absl::StatusOr<StageOutputs> RunFrameStages(const ExperimentConfig& config,
   for (FrameWorker& worker : workers) {
     pool.emplace_back([&, worker = &worker] {
       std::size_t f = 0;
-      Frame frame;
-      while (queue.Pop(&f, &frame)) {
+      FetchedFrame fetched;
+      while (queue.Pop(&f, &fetched)) {
         FrameSlot& slot = slots[f % window];
-        ProcessFrame(config, context, &frame, worker, &slot.result,
-                     has_sequence_stage ? &(*observations)[f] : nullptr);
+        const double start = ThreadCpuMs();
+        slot.result.decode_status = reader->DecodeFrame(&fetched);
+        slot.result.decode_ms = ThreadCpuMs() - start;
+        if (slot.result.decode_status.ok()) {
+          ProcessFrame(config, context, &fetched.frame, worker, &slot.result,
+                       has_sequence_stage ? &(*observations)[f] : nullptr);
+        }
         std::lock_guard<std::mutex> lock(slots_mutex);
         slot.ready = true;
         slot_ready.notify_all();
@@ -455,7 +462,9 @@ absl::StatusOr<StageOutputs> RunFrameStages(const ExperimentConfig& config,
       slot_ready.wait(lock, [&] { return slot.ready; });
     }
     FrameResult& result = slot.result;
+    ORPOSE_RETURN_IF_ERROR(result.decode_status);
     ORPOSE_RETURN_IF_ERROR(result.fusion_status);
+    outputs.read_ms += result.decode_ms;
     outputs.fusion_ms += result.fusion_ms;
     FrameOutput frame{outputs.rows[handed], std::move(slot.info), std::move(slot.truth),
                       std::move(result.poses), std::vector<bool>(num_stages, false)};
@@ -484,7 +493,8 @@ absl::StatusOr<StageOutputs> RunFrameStages(const ExperimentConfig& config,
     ++handed;
     return absl::OkStatus();
   };
-  // The reader runs ahead of the workers by the queue's capacity; HDF5 stays on this thread.
+  // The reader runs ahead of the workers by the queue's capacity; HDF5 stays on this thread,
+  // the workers inflate the heatmaps (FetchFrame here, DecodeFrame there).
   ProgressLine line(progress, "frames", num_frames);
   absl::Status status;
   std::size_t read = 0;
@@ -492,15 +502,15 @@ absl::StatusOr<StageOutputs> RunFrameStages(const ExperimentConfig& config,
     while (status.ok() && read >= handed + window) status = hand_over();
     if (!status.ok()) break;
     const double start = ThreadCpuMs();
-    absl::StatusOr<Frame> frame = reader->ReadFrame(outputs.rows[read]);
+    absl::StatusOr<FetchedFrame> frame = reader->FetchFrame(outputs.rows[read]);
     outputs.read_ms += ThreadCpuMs() - start;
     if (!frame.ok()) {
       status = frame.status();
       break;
     }
     FrameSlot& slot = slots[read % window];
-    slot.info = frame->info;
-    slot.truth = frame->ground_truth;
+    slot.info = frame->frame.info;
+    slot.truth = frame->frame.ground_truth;
     queue.Push(read, *std::move(frame));
     line.Update(handed);
   }

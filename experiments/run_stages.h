@@ -80,7 +80,8 @@ struct RunContext {
   const std::vector<double>& bone_lengths_mm;
 };
 
-// Reads the frames `rows` in order on the calling thread (the only one touching HDF5),
+// Reads the frames `rows` in order on the calling thread (the only one touching HDF5; the
+// heatmaps are inflated and checked on the workers, DatasetReader::DecodeFrame),
 // while config.threads workers, each with its own fuser and solvers built from
 // config.stage_configs, fuse the heatmaps (config.fusion) and run the frame stages, each
 // seeded by the one before; a stage that fails keeps the previous stage's pose. At most

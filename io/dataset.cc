@@ -498,6 +498,8 @@ class Hdf5DatasetReader : public DatasetReader {
   int64_t num_frames() const override { return num_frames_; }
   absl::StatusOr<Frame> ReadFrame(int64_t index) override { return Read(index, true); }
   absl::StatusOr<Frame> ReadFrameMetadata(int64_t index) override { return Read(index, false); }
+  absl::StatusOr<FetchedFrame> FetchFrame(int64_t index) override;
+  absl::Status DecodeFrame(FetchedFrame* fetched) const override;
 
  private:
   explicit Hdf5DatasetReader(std::string path) : path_(std::move(path)) {}
@@ -519,6 +521,8 @@ class Hdf5DatasetReader : public DatasetReader {
   std::vector<std::string> sequences_, subjects_, actions_;
   std::vector<int32_t> sequence_ids_, subject_ids_, action_ids_;
   std::vector<int64_t> frame_in_sequence_;
+  // The heatmaps' filters when FetchFrame can leave a frame's chunk to DecodeFrame.
+  std::optional<std::vector<H5Z_filter_t>> raw_heatmap_filters_;
 };
 
 absl::StatusOr<std::unique_ptr<DatasetReader>> Hdf5DatasetReader::Open(const std::string& path) {
@@ -730,6 +734,15 @@ absl::Status Hdf5DatasetReader::OpenFrames() {
                      " pixels a side and at most ", kMaxFrameBytes >> 20, " MiB a frame"));
   }
   ORPOSE_RETURN_IF_ERROR(CheckHeatmapChunks(heatmaps_.handle.get(), path_));
+  {
+    Handle properties(H5Dget_create_plist(heatmaps_.handle.get()), H5Pclose);
+    std::vector<hsize_t> chunk(5, 0);
+    std::vector<hsize_t> frame_chunk = heatmaps_.dims;
+    frame_chunk[0] = 1;
+    if (H5Pget_chunk(properties.get(), 5, chunk.data()) == 5 && chunk == frame_chunk) {
+      raw_heatmap_filters_ = hdf5::PlainFloatChunkFilters(heatmaps_.handle.get());
+    }
+  }
   num_frames_ = heatmaps_.dims[0];
   header_.heatmap_height = static_cast<int>(heatmaps_.dims[3]);
   header_.heatmap_width = static_cast<int>(heatmaps_.dims[4]);
@@ -1161,6 +1174,58 @@ absl::Status Hdf5DatasetWriter::Close() {
 }
 
 }  // namespace
+
+absl::StatusOr<FetchedFrame> Hdf5DatasetReader::FetchFrame(int64_t index) {
+  if (!raw_heatmap_filters_.has_value()) {
+    ORPOSE_ASSIGN_OR_RETURN(Frame frame, ReadFrame(index));
+    return FetchedFrame{std::move(frame), {}, {}, 0, false};
+  }
+  ORPOSE_ASSIGN_OR_RETURN(Frame frame, Read(index, false));
+  ScopedHdf5Silence silence;
+  const int views = header_.cameras.size();
+  frame.heatmaps = HeatmapStack(views, header_.joint_names.size(), header_.heatmap_height,
+                                header_.heatmap_width);
+  std::vector<double> affines(views * 6);
+  ORPOSE_RETURN_IF_ERROR(ReadRows(affines_, index, 1, H5T_NATIVE_DOUBLE, affines.data(), path_,
+                                  FrameField(kAffines, index)));
+  for (int v = 0; v < views; ++v) {
+    Affine2d affine;
+    for (int r = 0; r < 2; ++r) {
+      for (int c = 0; c < 3; ++c) affine(r, c) = affines[v * 6 + r * 3 + c];
+    }
+    frame.heatmaps.set_heatmap_from_image(v, affine);
+  }
+  ORPOSE_ASSIGN_OR_RETURN(
+      hdf5::RawChunk chunk,
+      hdf5::ReadRawChunk(heatmaps_.handle.get(), *raw_heatmap_filters_,
+                         {static_cast<hsize_t>(index), 0, 0, 0, 0}, path_,
+                         FrameField(kHeatmaps, index)));
+  FetchedFrame fetched{std::move(frame), std::move(chunk.bytes), {}, chunk.skipped, true};
+  fetched.filters.assign(chunk.filters.begin(), chunk.filters.end());
+  return fetched;
+}
+
+absl::Status Hdf5DatasetReader::DecodeFrame(FetchedFrame* fetched) const {
+  if (!fetched->pending) return absl::OkStatus();
+  Frame& frame = fetched->frame;
+  std::vector<float>& values = frame.heatmaps.values();
+  const std::string field = FrameField(kHeatmaps, frame.index);
+  hdf5::RawChunk chunk{std::move(fetched->heatmaps),
+                       std::vector<H5Z_filter_t>(fetched->filters.begin(), fetched->filters.end()),
+                       fetched->skipped_filters};
+  fetched->pending = false;
+  ORPOSE_RETURN_IF_ERROR(
+      hdf5::UnfilterChunk(std::move(chunk), values.data(), values.size() * sizeof(float), path_,
+                          field));
+  return ValidateFrameValues(header_, frame, frame.index, true, path_);
+}
+
+absl::StatusOr<FetchedFrame> DatasetReader::FetchFrame(int64_t index) {
+  ORPOSE_ASSIGN_OR_RETURN(Frame frame, ReadFrame(index));
+  return FetchedFrame{std::move(frame), {}, {}, 0, false};
+}
+
+absl::Status DatasetReader::DecodeFrame(FetchedFrame*) const { return absl::OkStatus(); }
 
 absl::StatusOr<Frame> DatasetReader::ReadFrameMetadata(int64_t index) {
   ORPOSE_ASSIGN_OR_RETURN(Frame frame, ReadFrame(index));

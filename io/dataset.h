@@ -36,6 +36,16 @@ struct DatasetHeader {
 
 // Streams a dataset frame by frame; never loads the heatmaps of all frames at once.
 // Every malformed input gives a Status naming the file and the HDF5 field.
+// A frame read in two steps (DatasetReader::FetchFrame, then DecodeFrame), so that the
+// costly part can run on another thread than the reader's.
+struct FetchedFrame {
+  Frame frame;                          // complete but for the heatmap values when `pending`
+  std::vector<unsigned char> heatmaps;  // the heatmap chunk as stored (still filtered)
+  std::vector<int> filters;             // H5Z filter ids, in the order applied
+  uint32_t skipped_filters = 0;         // bit i set: filters[i] was not applied
+  bool pending = false;
+};
+
 class DatasetReader {
  public:
   static absl::StatusOr<std::unique_ptr<DatasetReader>> Open(const std::string& path);
@@ -49,6 +59,13 @@ class DatasetReader {
   // Like ReadFrame() without the heatmaps and crop affines (`heatmaps` left empty): the
   // labels, IMU directions and ground truth only, for summaries and metrics passes.
   virtual absl::StatusOr<Frame> ReadFrameMetadata(int64_t index);
+  // ReadFrame() in two steps, equal to it bit for bit: FetchFrame on the thread that uses the
+  // reader (all HDF5 calls; the heatmaps' chunk is left compressed when the file's filters
+  // are shuffle, deflate and Fletcher32 and a chunk is one frame), DecodeFrame on any thread
+  // (no HDF5 call; checks the checksum, inflates, validates the values). By default
+  // FetchFrame is ReadFrame and DecodeFrame does nothing.
+  virtual absl::StatusOr<FetchedFrame> FetchFrame(int64_t index);
+  virtual absl::Status DecodeFrame(FetchedFrame* fetched) const;
 };
 
 // The skeleton preset a dataset names (/skeleton attribute name), checked against the header

@@ -4,6 +4,9 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include <zlib.h>
+
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 
@@ -56,6 +59,135 @@ absl::Status ReserveFileSpace(hid_t file, uint64_t bytes, const std::string& pat
     return absl::InvalidArgumentError(absl::StrCat(path, ": cannot reserve ", bytes,
                                                      " bytes on disk: ", std::strerror(error)));
   }
+  return absl::OkStatus();
+}
+
+namespace {
+
+// HDF5's Fletcher32 (H5_checksum_fletcher32): 16-bit big-endian words, sums folded every 360
+// words, an odd last byte as the high byte of a word.
+uint32_t Fletcher32(const unsigned char* data, std::size_t length) {
+  uint32_t sum1 = 0, sum2 = 0;
+  for (std::size_t words = length / 2; words > 0;) {
+    std::size_t block = std::min<std::size_t>(words, 360);
+    words -= block;
+    for (; block > 0; --block, data += 2) {
+      sum1 += (static_cast<uint32_t>(data[0]) << 8) | data[1];
+      sum2 += sum1;
+    }
+    sum1 = (sum1 & 0xffff) + (sum1 >> 16);
+    sum2 = (sum2 & 0xffff) + (sum2 >> 16);
+  }
+  if (length % 2 != 0) {
+    sum1 += static_cast<uint32_t>(*data) << 8;
+    sum2 += sum1;
+    sum1 = (sum1 & 0xffff) + (sum1 >> 16);
+    sum2 = (sum2 & 0xffff) + (sum2 >> 16);
+  }
+  sum1 = (sum1 & 0xffff) + (sum1 >> 16);
+  sum2 = (sum2 & 0xffff) + (sum2 >> 16);
+  return (sum2 << 16) | sum1;
+}
+
+}  // namespace
+
+std::optional<std::vector<H5Z_filter_t>> PlainFloatChunkFilters(hid_t dataset) {
+  Handle type(H5Dget_type(dataset), H5Tclose);
+  Handle properties(H5Dget_create_plist(dataset), H5Pclose);
+  if (!type.valid() || !properties.valid() || H5Tequal(type.get(), H5T_IEEE_F32LE) <= 0 ||
+      H5Tequal(H5T_NATIVE_FLOAT, H5T_IEEE_F32LE) <= 0 ||
+      H5Pget_layout(properties.get()) != H5D_CHUNKED) {
+    H5Eclear2(H5E_DEFAULT);
+    return std::nullopt;
+  }
+  std::vector<H5Z_filter_t> filters;
+  const int count = H5Pget_nfilters(properties.get());
+  for (int i = 0; i < count; ++i) {
+    unsigned flags = 0;
+    std::size_t values = 0;
+    const H5Z_filter_t filter = H5Pget_filter2(properties.get(), static_cast<unsigned>(i), &flags,
+                                               &values, nullptr, 0, nullptr, nullptr);
+    if (filter != H5Z_FILTER_SHUFFLE && filter != H5Z_FILTER_DEFLATE &&
+        filter != H5Z_FILTER_FLETCHER32) {
+      return std::nullopt;
+    }
+    filters.push_back(filter);
+  }
+  return filters;
+}
+
+absl::StatusOr<RawChunk> ReadRawChunk(hid_t dataset, const std::vector<H5Z_filter_t>& filters,
+                                      const std::vector<hsize_t>& offset, const std::string& path,
+                                      const std::string& field) {
+  hsize_t bytes = 0;
+  if (H5Dget_chunk_storage_size(dataset, offset.data(), &bytes) < 0 || bytes == 0) {
+    return Hdf5Failure(path, field, "finding the chunk");
+  }
+  RawChunk chunk;
+  chunk.filters = filters;
+  chunk.bytes.resize(bytes);
+  if (H5Dread_chunk(dataset, H5P_DEFAULT, offset.data(), &chunk.skipped, chunk.bytes.data()) <
+      0) {
+    return Hdf5Failure(path, field, "reading the chunk");
+  }
+  return chunk;
+}
+
+absl::Status UnfilterChunk(RawChunk chunk, void* out, std::size_t out_bytes,
+                           const std::string& path, const std::string& field) {
+  std::vector<unsigned char>& bytes = chunk.bytes;
+  std::vector<unsigned char> next;
+  for (std::size_t i = chunk.filters.size(); i-- > 0;) {
+    if ((chunk.skipped >> i) & 1u) continue;
+    switch (chunk.filters[i]) {
+      case H5Z_FILTER_FLETCHER32: {
+        if (bytes.size() < 4) return FieldError(absl::StatusCode::kDataLoss, path, field, "chunk too short");
+        const std::size_t length = bytes.size() - 4;
+        const uint32_t stored = bytes[length] | (bytes[length + 1] << 8) |
+                                (bytes[length + 2] << 16) | (uint32_t{bytes[length + 3]} << 24);
+        const uint32_t sum = Fletcher32(bytes.data(), length);
+        // HDF5 also accepts the bytes of each half swapped (files of HDF5 <= 1.6.2).
+        const uint32_t swapped = ((sum & 0x00ff00ffu) << 8) | ((sum >> 8) & 0x00ff00ffu);
+        if (stored != sum && stored != swapped) {
+          return FieldError(absl::StatusCode::kDataLoss, path, field,
+                            "the Fletcher32 checksum does not match: the data is corrupt");
+        }
+        bytes.resize(length);
+        break;
+      }
+      case H5Z_FILTER_DEFLATE: {
+        next.resize(out_bytes);
+        uLongf length = out_bytes;
+        if (::uncompress(next.data(), &length, bytes.data(), bytes.size()) != Z_OK ||
+            length != out_bytes) {
+          return FieldError(absl::StatusCode::kDataLoss, path, field,
+                            "the chunk does not inflate to its size: the data is corrupt");
+        }
+        bytes.swap(next);
+        break;
+      }
+      case H5Z_FILTER_SHUFFLE: {
+        // Byte k of element e was stored at k · n + e.
+        constexpr std::size_t kElement = 4;
+        const std::size_t n = bytes.size() / kElement;
+        next.resize(bytes.size());
+        for (std::size_t e = 0; e < n; ++e) {
+          for (std::size_t k = 0; k < kElement; ++k) next[e * kElement + k] = bytes[k * n + e];
+        }
+        std::copy(bytes.begin() + n * kElement, bytes.end(), next.begin() + n * kElement);
+        bytes.swap(next);
+        break;
+      }
+      default:
+        return FieldError(absl::StatusCode::kInternal, path, field, "unexpected filter");
+    }
+  }
+  if (bytes.size() != out_bytes) {
+    return FieldError(absl::StatusCode::kDataLoss, path, field,
+                      absl::StrCat("the chunk holds ", bytes.size(), " bytes, expected ",
+                                   out_bytes));
+  }
+  std::memcpy(out, bytes.data(), out_bytes);
   return absl::OkStatus();
 }
 

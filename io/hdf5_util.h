@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstring>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -84,6 +85,30 @@ bool AbandonFile(hid_t file);
 // file's size becomes `bytes`; cut it to its end (H5Fget_eoa) after closing it. Errors name
 // `path`.
 absl::Status ReserveFileSpace(hid_t file, uint64_t bytes, const std::string& path);
+
+// Chunks read past HDF5's filter pipeline, so that the costly part (inflating) can run on
+// any thread: Debian's HDF5 is thread-safe by one global lock (H5is_library_threadsafe), so
+// its own decompression never runs on two threads at once.
+// A chunk's stored bytes with the filters HDF5 applied when writing it.
+struct RawChunk {
+  std::vector<unsigned char> bytes;
+  std::vector<H5Z_filter_t> filters;  // in the order they were applied
+  uint32_t skipped = 0;               // bit i set: filters[i] was not applied to this chunk
+};
+// The filters of a chunked `dataset` when each is one UnfilterChunk undoes (shuffle, deflate,
+// Fletcher32) and its type is little-endian IEEE float32 (memory layout on this machine);
+// otherwise nullopt (read through HDF5 instead).
+std::optional<std::vector<H5Z_filter_t>> PlainFloatChunkFilters(hid_t dataset);
+// The stored chunk of `dataset` at element `offset` (H5Dread_chunk). Errors name
+// `path`/`field`.
+absl::StatusOr<RawChunk> ReadRawChunk(hid_t dataset, const std::vector<H5Z_filter_t>& filters,
+                                      const std::vector<hsize_t>& offset, const std::string& path,
+                                      const std::string& field);
+// Undoes the chunk's filters in reverse order into `out` (`out_bytes`, elements of 4 bytes):
+// verifies the Fletcher32 checksum as HDF5 does, inflates, unshuffles. No HDF5 calls: safe
+// on any thread. Errors (DataLoss) name `path`/`field`.
+absl::Status UnfilterChunk(RawChunk chunk, void* out, std::size_t out_bytes,
+                           const std::string& path, const std::string& field);
 
 // The innermost message of the thread's HDF5 error stack (the most specific), then clears it.
 std::string TakeHdf5Error();

@@ -9,7 +9,7 @@ JOBS="${JOBS:-$(nproc)}"
 ORPOSE_PACKAGES=(
   build-essential cmake pkg-config ccache
   libceres-dev libeigen3-dev libsuitesparse-dev libopencv-dev libgflags-dev
-  libgoogle-glog-dev libyaml-cpp-dev libhdf5-dev libabsl-dev
+  libgoogle-glog-dev libyaml-cpp-dev libhdf5-dev zlib1g-dev libabsl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libhwy-dev nlohmann-json3-dev libtomlplusplus-dev
   python3-numpy python3-matplotlib python3-h5py
