@@ -511,6 +511,8 @@ class Hdf5DatasetReader : public DatasetReader {
   absl::Status ReadLabels(const char* id_field, const char* table_field,
                           std::vector<std::string>* table, std::vector<int32_t>* ids);
   absl::StatusOr<Frame> Read(int64_t index, bool with_heatmaps);
+  // The crop affines of frame `index` into `heatmaps`.
+  absl::Status ReadAffines(int64_t index, HeatmapStack* heatmaps);
 
   std::string path_;
   Handle file_;  // declared first: closed after the datasets
@@ -842,16 +844,7 @@ absl::StatusOr<Frame> Hdf5DatasetReader::Read(int64_t index, bool with_heatmaps)
     ORPOSE_RETURN_IF_ERROR(ReadRows(heatmaps_, index, 1, H5T_NATIVE_FLOAT,
                                     frame.heatmaps.values().data(), path_,
                                     FrameField(kHeatmaps, index)));
-    std::vector<double> affines(views * 6);
-    ORPOSE_RETURN_IF_ERROR(ReadRows(affines_, index, 1, H5T_NATIVE_DOUBLE, affines.data(), path_,
-                                    FrameField(kAffines, index)));
-    for (int v = 0; v < views; ++v) {
-      Affine2d affine;
-      for (int r = 0; r < 2; ++r) {
-        for (int c = 0; c < 3; ++c) affine(r, c) = affines[v * 6 + r * 3 + c];
-      }
-      frame.heatmaps.set_heatmap_from_image(v, affine);
-    }
+    ORPOSE_RETURN_IF_ERROR(ReadAffines(index, &frame.heatmaps));
   }
   // Row-major [B][3] is the column-major storage of the 3 × B matrix (same for [J][3]).
   frame.imu_directions.resize(3, header_.imu_limb_names.size());
@@ -1175,6 +1168,21 @@ absl::Status Hdf5DatasetWriter::Close() {
 
 }  // namespace
 
+absl::Status Hdf5DatasetReader::ReadAffines(int64_t index, HeatmapStack* heatmaps) {
+  const int views = heatmaps->views();
+  std::vector<double> affines(views * 6);
+  ORPOSE_RETURN_IF_ERROR(ReadRows(affines_, index, 1, H5T_NATIVE_DOUBLE, affines.data(), path_,
+                                  FrameField(kAffines, index)));
+  for (int v = 0; v < views; ++v) {
+    Affine2d affine;
+    for (int r = 0; r < 2; ++r) {
+      for (int c = 0; c < 3; ++c) affine(r, c) = affines[v * 6 + r * 3 + c];
+    }
+    heatmaps->set_heatmap_from_image(v, affine);
+  }
+  return absl::OkStatus();
+}
+
 absl::StatusOr<FetchedFrame> Hdf5DatasetReader::FetchFrame(int64_t index) {
   if (!raw_heatmap_filters_.has_value()) {
     ORPOSE_ASSIGN_OR_RETURN(Frame frame, ReadFrame(index));
@@ -1185,16 +1193,7 @@ absl::StatusOr<FetchedFrame> Hdf5DatasetReader::FetchFrame(int64_t index) {
   const int views = header_.cameras.size();
   frame.heatmaps = HeatmapStack(views, header_.joint_names.size(), header_.heatmap_height,
                                 header_.heatmap_width);
-  std::vector<double> affines(views * 6);
-  ORPOSE_RETURN_IF_ERROR(ReadRows(affines_, index, 1, H5T_NATIVE_DOUBLE, affines.data(), path_,
-                                  FrameField(kAffines, index)));
-  for (int v = 0; v < views; ++v) {
-    Affine2d affine;
-    for (int r = 0; r < 2; ++r) {
-      for (int c = 0; c < 3; ++c) affine(r, c) = affines[v * 6 + r * 3 + c];
-    }
-    frame.heatmaps.set_heatmap_from_image(v, affine);
-  }
+  ORPOSE_RETURN_IF_ERROR(ReadAffines(index, &frame.heatmaps));
   ORPOSE_ASSIGN_OR_RETURN(
       hdf5::RawChunk chunk,
       hdf5::ReadRawChunk(heatmaps_.handle.get(), *raw_heatmap_filters_,
