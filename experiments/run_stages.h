@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <optional>
 #include <ostream>
@@ -55,6 +56,17 @@ struct StageOutputs {
   std::map<std::string, BoneLengthEstimator::Estimate> estimated_bone_lengths;
 };
 
+// One frame's answers, handed over in frame order.
+struct FrameOutput {
+  int64_t row = 0;  // in the dataset
+  FrameInfo info;
+  std::optional<Eigen::Matrix3Xd> truth;
+  std::vector<PoseEstimate> poses;  // [stage]
+  std::vector<bool> has_pose;       // [stage]; false: no answer
+};
+// Takes the frames of a run one by one; an error ends the run.
+using FrameSink = std::function<absl::Status(FrameOutput)>;
+
 // What every stage of a run shares.
 struct RunContext {
   const Skeleton& skeleton;
@@ -68,12 +80,16 @@ struct RunContext {
   const std::map<std::string, std::vector<double>>* group_bone_lengths_mm = nullptr;
 };
 
-// Reads the frames `rows` in order on the calling thread (the only one touching HDF5),
+// Reads the frames `rows` in order on the calling thread (the only one touching HDF5; the
+// heatmaps are inflated and checked on the workers, DatasetReader::DecodeFrame),
 // while config.threads workers, each with its own fuser and solvers built from
 // config.stage_configs, fuse the heatmaps (config.fusion) and run the frame stages (each
 // frame with its rig's cameras, context.rigs[info.rig]), each
 // seeded by the one before; a stage that fails keeps the previous stage's pose. At most
-// 2 frames per worker are in memory at once. Every result is the same for any thread count.
+// 2 frames per worker are queued and 4 per worker (+ 2) are between their read and their
+// hand-over. Without sequence stages and with a `sink`, the frames go to `sink` in frame order
+// (on the calling thread, as they finish) and StageOutputs' per-frame vectors stay empty; else
+// they are kept there. Every result is the same for any thread count.
 // Times are CPU times of the thread doing the work. Sequence stages get their observations
 // in `observations` (filled only when the pipeline has one). `progress` gets a line every
 // few seconds with frames done, frames/s and an ETA.
@@ -81,7 +97,7 @@ absl::StatusOr<StageOutputs> RunFrameStages(const ExperimentConfig& config,
                                             const RunContext& context, DatasetReader* reader,
                                             std::vector<int64_t> rows,
                                             std::vector<FrameObservations>* observations,
-                                            std::ostream& progress);
+                                            const FrameSink& sink, std::ostream& progress);
 
 // An error naming the sequence when the pipeline has a sequence stage and the frame's
 // sequence has no frame rate (neither the dataset's nor context.frame_rate_hz).
