@@ -171,14 +171,14 @@ absl::Status WriteOneFrameDataset(const std::string& path, bool keypoint_only,
   header.skeleton_name = skeleton->name;
   header.joint_names = skeleton->joint_names;
   if (swap_joints) std::swap(header.joint_names[1], header.joint_names[2]);
-  header.cameras = testing::RingCameras(3);
+  header.rigs = SingleRig(testing::RingCameras(3));
   header.heatmap_height = header.heatmap_width = 64;
   header.has_heatmaps = !keypoint_only;
   header.has_keypoints = keypoint_only;
   const Eigen::Matrix3Xd pose = testing::StandingPose(*skeleton, {0, 0, 950}, 0.0);
   Frame frame;
   if (keypoint_only) {
-    for (const Camera& camera : header.cameras) {
+    for (const Camera& camera : header.rigs[0].cameras) {
       Eigen::Matrix3Xd keypoints(3, pose.cols());
       for (int j = 0; j < pose.cols(); ++j) {
         const std::optional<Eigen::Vector2d> pixel = camera.Project(pose.col(j));
@@ -188,7 +188,7 @@ absl::Status WriteOneFrameDataset(const std::string& path, bool keypoint_only,
       frame.keypoints.push_back(keypoints);
     }
   } else {
-    frame = testing::RenderFrame(*skeleton, header.cameras, pose);
+    frame = testing::RenderFrame(*skeleton, header.rigs[0].cameras, pose);
     frame.ground_truth.reset();
   }
   frame.info = {"clip", "s1", "stand", 0};
