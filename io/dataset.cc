@@ -174,7 +174,7 @@ absl::StatusOr<std::vector<std::string>> ReadStringDataset(hid_t file, const std
   Handle space(H5Dget_space(dataset.handle.get()), H5Sclose);
   const hid_t id = dataset.handle.get();
   return ReadStringsWith(
-      type.get(), space.get(),
+      id, type.get(), space.get(),
       [id](hid_t mem_type, void* buffer) {
         return H5Dread(id, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer);
       },
@@ -203,7 +203,7 @@ absl::StatusOr<std::string> ReadStringAttribute(hid_t object, const std::string&
   ORPOSE_ASSIGN_OR_RETURN(
       std::vector<std::string> strings,
       ReadStringsWith(
-          type.get(), space.get(),
+          id, type.get(), space.get(),
           [id](hid_t mem_type, void* buffer) { return H5Aread(id, mem_type, buffer); }, path,
           where));
   if (strings.size() != 1) {

@@ -1,7 +1,10 @@
 #include "io/hdf5_util.h"
 
 #include <sys/mman.h>
+#include <sys/stat.h>
 #include <unistd.h>
+
+#include <mutex>
 
 #include "core/status_macros.h"
 
@@ -24,7 +27,182 @@ absl::StatusOr<Handle> VariableStringType() {
   return type;
 }
 
+constexpr char kRawDescriptorTag[] = "orpose raw variable-length string descriptor";
+
+// A soft conversion from any variable-length string to the opaque descriptor type: the source
+// buffer already holds the descriptors as stored in the file and the sizes are equal, so there is
+// nothing to convert. Refused for every other pair (HDF5 then looks further).
+herr_t KeepRawDescriptor(hid_t src, hid_t dst, H5T_cdata_t* cdata, size_t, size_t, size_t, void*,
+                         void*, hid_t) {
+  switch (cdata->command) {
+    case H5T_CONV_INIT: {
+      if (H5Tget_class(src) != H5T_STRING || H5Tis_variable_str(src) <= 0 ||
+          H5Tget_class(dst) != H5T_OPAQUE) {
+        return -1;
+      }
+      char* tag = H5Tget_tag(dst);
+      const bool ours = tag != nullptr && std::strcmp(tag, kRawDescriptorTag) == 0;
+      H5free_memory(tag);
+      if (!ours) return -1;
+      cdata->need_bkg = H5T_BKG_NO;
+      return 0;
+    }
+    case H5T_CONV_CONV:
+      return H5Tget_size(src) == H5Tget_size(dst) ? 0 : -1;
+    default:
+      return 0;
+  }
+}
+
+uint64_t LittleEndian(const uint8_t* bytes, size_t size) {
+  uint64_t value = 0;
+  for (size_t i = size; i-- > 0;) value = (value << 8) | bytes[i];
+  return value;
+}
+
+struct FileLayout {
+  int descriptor = -1;
+  uint64_t base = 0;  // the user block: HDF5 addresses count from its end
+  uint64_t size = 0;  // bytes in the file
+  size_t sizeof_addr = 8;
+  size_t sizeof_size = 8;
+};
+
+absl::StatusOr<FileLayout> LayoutOf(hid_t object) {
+  FileLayout layout;
+  Handle file(H5Iget_file_id(object), H5Fclose);
+  Handle creation(file.valid() ? H5Fget_create_plist(file.get()) : -1, H5Pclose);
+  Handle access(file.valid() ? H5Fget_access_plist(file.get()) : -1, H5Pclose);
+  hsize_t user_block = 0;
+  if (!creation.valid() || !access.valid() ||
+      H5Pget_sizes(creation.get(), &layout.sizeof_addr, &layout.sizeof_size) < 0 ||
+      H5Pget_userblock(creation.get(), &user_block) < 0) {
+    return absl::DataLossError(TakeHdf5Error());
+  }
+  if (H5Pget_driver(access.get()) != H5FD_SEC2) {
+    return absl::UnimplementedError("only files opened with the default (sec2) driver");
+  }
+  void* handle = nullptr;
+  if (H5Fget_vfd_handle(file.get(), H5P_DEFAULT, &handle) < 0 || handle == nullptr) {
+    return absl::DataLossError(TakeHdf5Error());
+  }
+  layout.descriptor = *static_cast<int*>(handle);
+  struct stat status;
+  if (::fstat(layout.descriptor, &status) != 0) return absl::DataLossError("fstat failed");
+  layout.base = user_block;
+  layout.size = static_cast<uint64_t>(status.st_size);
+  return layout;
+}
+
+// Checks the global heap collection at `address` as H5HG's loader walks it and returns the size
+// of its object `index`.
+absl::StatusOr<uint64_t> HeapObjectSize(const FileLayout& layout, uint64_t address,
+                                        uint64_t index) {
+  const size_t header_size = 8 + layout.sizeof_size;  // "GCOL", version, 3 reserved, size
+  const size_t object_header_size = 8 + layout.sizeof_size;  // index, refs, 4 reserved, size
+  if (address > layout.size || layout.base > layout.size - address ||
+      header_size > layout.size - layout.base - address) {
+    return absl::DataLossError(absl::StrCat("heap address ", address, " is outside the file"));
+  }
+  const uint64_t start = layout.base + address;
+  uint8_t header[24] = {};
+  if (::pread(layout.descriptor, header, header_size, start) !=
+      static_cast<ssize_t>(header_size)) {
+    return absl::DataLossError("cannot read the global heap");
+  }
+  if (std::memcmp(header, "GCOL", 4) != 0 || header[4] != 1) {
+    return absl::DataLossError(absl::StrCat("no global heap collection at address ", address));
+  }
+  const uint64_t size = LittleEndian(header + 8, layout.sizeof_size);
+  if (size < header_size || size > layout.size - start) {
+    return absl::DataLossError(
+        absl::StrCat("global heap collection at ", address, " has size ", size,
+                     " beyond the end of the file"));
+  }
+  std::vector<uint8_t> collection(size);
+  if (::pread(layout.descriptor, collection.data(), size, start) != static_cast<ssize_t>(size)) {
+    return absl::DataLossError("cannot read the global heap");
+  }
+  bool found = false;
+  uint64_t found_size = 0;
+  uint64_t offset = header_size;
+  while (offset < size) {
+    if (size - offset < object_header_size) break;  // too small for an object: free space
+    const uint8_t* object = collection.data() + offset;
+    const uint64_t object_index = LittleEndian(object, 2);
+    const uint64_t object_size = LittleEndian(object + 8, layout.sizeof_size);
+    // Objects are padded to 8 bytes; the free-space object (index 0) counts its own header.
+    const uint64_t need = object_index == 0
+                              ? object_size
+                              : (object_size > size ? size : object_header_size +
+                                                                 ((object_size + 7) & ~7ull));
+    if (need == 0 || need > size - offset) {
+      return absl::DataLossError(absl::StrCat("global heap collection at ", address,
+                                              " has a corrupt object at offset ", offset));
+    }
+    if (object_index == index && index != 0) {
+      found = true;
+      found_size = object_size;
+    }
+    offset += need;
+  }
+  if (!found) {
+    return absl::DataLossError(absl::StrCat("global heap collection at ", address,
+                                            " has no object ", index));
+  }
+  return found_size;
+}
+
 }  // namespace
+
+absl::StatusOr<Handle> RawStringDescriptorType(hid_t object) {
+  static std::once_flag registered;
+  static herr_t registration = -1;
+  std::call_once(registered, [] {
+    Handle string(H5Tcopy(H5T_C_S1), H5Tclose);
+    Handle opaque(H5Tcreate(H5T_OPAQUE, 16), H5Tclose);
+    if (H5Tset_size(string.get(), H5T_VARIABLE) < 0 ||
+        H5Tset_tag(opaque.get(), kRawDescriptorTag) < 0) {
+      return;
+    }
+    registration = H5Tregister(H5T_PERS_SOFT, "orpose_raw_vlen_string", string.get(),
+                               opaque.get(), KeepRawDescriptor);
+  });
+  if (registration < 0) return absl::InternalError(TakeHdf5Error());
+  ORPOSE_ASSIGN_OR_RETURN(const FileLayout layout, LayoutOf(object));
+  Handle type(H5Tcreate(H5T_OPAQUE, 8 + layout.sizeof_addr), H5Tclose);
+  if (!type.valid() || H5Tset_tag(type.get(), kRawDescriptorTag) < 0) {
+    return absl::InternalError(TakeHdf5Error());
+  }
+  return type;
+}
+
+absl::Status CheckStringDescriptors(hid_t object, const std::vector<uint8_t>& raw,
+                                    const std::string& path, absl::string_view field) {
+  absl::StatusOr<FileLayout> layout = LayoutOf(object);
+  if (!layout.ok()) {
+    return FieldError(absl::StatusCode::kDataLoss, path, field,
+                      absl::StrCat("cannot check the strings' global heap: ",
+                                   layout.status().message()));
+  }
+  const size_t width = 8 + layout->sizeof_addr;
+  for (size_t at = 0; at + width <= raw.size(); at += width) {
+    const uint64_t length = LittleEndian(raw.data() + at, 4);
+    const uint64_t address = LittleEndian(raw.data() + at + 4, layout->sizeof_addr);
+    const uint64_t index = LittleEndian(raw.data() + at + 4 + layout->sizeof_addr, 4);
+    if (address == 0 && length == 0) continue;  // a null string: no heap object
+    absl::StatusOr<uint64_t> size = HeapObjectSize(*layout, address, index);
+    if (size.ok() && *size != length) {
+      size = absl::DataLossError(absl::StrCat("string ", at / width, " has length ", length,
+                                              " but its heap object holds ", *size, " bytes"));
+    }
+    if (!size.ok()) {
+      return FieldError(absl::StatusCode::kDataLoss, path, field,
+                        absl::StrCat("corrupt variable-length string: ", size.status().message()));
+    }
+  }
+  return absl::OkStatus();
+}
 
 bool AbandonFile(hid_t file) {
   if (file < 0) return false;

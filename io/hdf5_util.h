@@ -98,11 +98,25 @@ std::vector<hsize_t> SpaceDims(hid_t space);
 // dims[first] × dims[first + 1] × ...
 hsize_t Product(const std::vector<hsize_t>& dims, size_t first = 0);
 
-// Reads all strings of a string dataset or attribute (variable-length or fixed-length).
-// `read(mem_type, buffer)` performs the H5Dread/H5Aread of the whole object.
+// An opaque memory type that receives a variable-length string's descriptor as stored in the
+// file of `object` (uint32 length, heap address, uint32 object index; little-endian) instead of
+// the string: reading into it never touches the global heap (a soft conversion registered once).
+absl::StatusOr<Handle> RawStringDescriptorType(hid_t object);
+
+// Checks, from the file's own bytes, that every descriptor in `raw` (read with the type above)
+// points at a well-formed global heap collection inside the file (signature, version, size,
+// object list that advances and ends at the collection's end) and at an object of that index
+// whose size is the string's length. libhdf5 1.10.8 loops forever on a collection whose object
+// list does not advance, and copies an object larger than the length past its buffer.
+absl::Status CheckStringDescriptors(hid_t object, const std::vector<uint8_t>& raw,
+                                    const std::string& path, absl::string_view field);
+
+// Reads all strings of a string dataset or attribute `object` (variable-length or fixed-length).
+// `read(mem_type, buffer)` performs the H5Dread/H5Aread of the whole object. Variable-length
+// strings are read only after their descriptors passed CheckStringDescriptors.
 template <typename ReadFn>
-absl::StatusOr<std::vector<std::string>> ReadStringsWith(hid_t file_type, hid_t space,
-                                                         const ReadFn& read,
+absl::StatusOr<std::vector<std::string>> ReadStringsWith(hid_t object, hid_t file_type,
+                                                         hid_t space, const ReadFn& read,
                                                          const std::string& path,
                                                          const std::string& field) {
   if (H5Tget_class(file_type) != H5T_STRING) {
@@ -119,6 +133,14 @@ absl::StatusOr<std::vector<std::string>> ReadStringsWith(hid_t file_type, hid_t 
         H5Tset_cset(mem_type.get(), H5Tget_cset(file_type)) < 0) {
       return Hdf5Failure(path, field, "making the string type");
     }
+    absl::StatusOr<Handle> raw_type = RawStringDescriptorType(object);
+    if (!raw_type.ok()) return Hdf5Failure(path, field, "making the descriptor type");
+    std::vector<uint8_t> raw(count * H5Tget_size(raw_type->get()));
+    if (read(raw_type->get(), raw.data()) < 0) {
+      return Hdf5Failure(path, field, "reading the string descriptors");
+    }
+    const absl::Status heap = CheckStringDescriptors(object, raw, path, field);
+    if (!heap.ok()) return heap;
     std::vector<char*> buffer(count, nullptr);
     if (read(mem_type.get(), buffer.data()) < 0) return Hdf5Failure(path, field, "reading");
     for (const char* s : buffer) strings.emplace_back(s == nullptr ? "" : s);

@@ -176,7 +176,7 @@ class FileReader {
     Handle space(H5Dget_space(dataset.get()), H5Sclose);
     const hid_t id = dataset.get();
     return hdf5::ReadStringsWith(
-        file_type.get(), space.get(),
+        id, file_type.get(), space.get(),
         [id](hid_t mem_type, void* buffer) {
           return H5Dread(id, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer);
         },
@@ -196,7 +196,7 @@ class FileReader {
     ORPOSE_ASSIGN_OR_RETURN(
         const std::vector<std::string> strings,
         hdf5::ReadStringsWith(
-            file_type.get(), space.get(),
+            id, file_type.get(), space.get(),
             [id](hid_t mem_type, void* buffer) { return H5Aread(id, mem_type, buffer); }, path_,
             field));
     return strings.empty() ? std::string() : strings[0];
