@@ -52,6 +52,10 @@ find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(tomlplusplus REQUIRED)  # Debian libtomlplusplus-dev: calibration TOML (io/)
+# Debian libzip-dev: numpy .npz archives (io/numpy_array); by pkg-config, as its CMake package
+# needs the zip tools installed.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 # Debian's python3 (with python3-numpy and the python3-dev headers), not whatever python3 is
 # first on PATH; pass -DPython_EXECUTABLE=... to build against another interpreter.
 set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python the module is built for")

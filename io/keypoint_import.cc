@@ -17,6 +17,8 @@
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
 #include "core/status_macros.h"
+#include "io/hdf5_util.h"
+#include "io/numpy_array.h"
 #include "nlohmann/json.hpp"
 
 namespace orpose {
@@ -58,6 +60,13 @@ Eigen::Vector3d Detection(double u, double v, double c) {
     return Eigen::Vector3d(kNaN, kNaN, 0.0);
   }
   return Eigen::Vector3d(u, v, c);
+}
+
+// A .npy file, or the array `name` of an .npz archive (its only array when it has one).
+absl::StatusOr<NumpyArray> ReadNpzOrNpy(const std::string& path, const std::string& name) {
+  if (!absl::EndsWithIgnoreCase(path, ".npz")) return ReadNumpyArray(path, "");
+  ORPOSE_ASSIGN_OR_RETURN(const std::vector<std::string> members, NpzMembers(path));
+  return ReadNumpyArray(path, members.size() == 1 ? "" : name);
 }
 
 }  // namespace
@@ -143,75 +152,17 @@ absl::StatusOr<std::vector<Eigen::Matrix3Xd>> ReadOpenPoseFolder(const std::stri
 
 absl::StatusOr<std::vector<Eigen::Matrix3Xd>> ReadKeypointsNpy(const std::string& path,
                                                                int num_keypoints) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open"));
-  // Format 1.0/2.0: "\x93NUMPY", major, minor, header length (2 or 4 bytes little-endian),
-  // then a Python dict literal: {'descr': '<f8', 'fortran_order': False, 'shape': (F, K, 3), }.
-  char magic[8];
-  if (!in.read(magic, 8) || std::memcmp(magic, "\x93NUMPY", 6) != 0) {
-    return absl::InvalidArgumentError(absl::StrCat(path, ": not a .npy file (no \\x93NUMPY magic)"));
-  }
-  uint32_t header_length = 0;
-  unsigned char bytes[4] = {0, 0, 0, 0};
-  const int length_bytes = magic[6] == 1 ? 2 : 4;
-  if (!in.read(reinterpret_cast<char*>(bytes), length_bytes)) {
-    return absl::InvalidArgumentError(absl::StrCat(path, ": truncated header"));
-  }
-  for (int i = length_bytes - 1; i >= 0; --i) header_length = header_length * 256 + bytes[i];
-  std::string header(header_length, '\0');
-  if (header_length > (1u << 20) || !in.read(header.data(), header_length)) {
-    return absl::InvalidArgumentError(absl::StrCat(path, ": truncated header"));
-  }
-  const bool f8 = absl::StrContains(header, "'descr': '<f8'");
-  const bool f4 = absl::StrContains(header, "'descr': '<f4'");
-  if (!f8 && !f4) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(path, ": descr: expected little-endian float32 or float64 ('<f4', '<f8'), "
-                           "header ", header));
-  }
-  if (!absl::StrContains(header, "'fortran_order': False")) {
-    return absl::InvalidArgumentError(absl::StrCat(path, ": fortran_order: expected False"));
-  }
-  const size_t open = header.find("'shape': (");
-  const size_t close = header.find(')', open);
-  if (open == std::string::npos || close == std::string::npos) {
-    return absl::InvalidArgumentError(absl::StrCat(path, ": shape: missing"));
-  }
-  std::vector<int64_t> shape;
-  for (absl::string_view part : absl::StrSplit(
-           header.substr(open + 10, close - open - 10), ',', absl::SkipWhitespace())) {
-    int64_t value = 0;
-    if (!absl::SimpleAtoi(absl::StripAsciiWhitespace(part), &value)) {
-      return absl::InvalidArgumentError(absl::StrCat(path, ": shape: cannot read '", part, "'"));
-    }
-    shape.push_back(value);
-  }
-  if (shape.size() != 3 || shape[1] != num_keypoints || shape[2] != 3 || shape[0] < 0) {
+  ORPOSE_ASSIGN_OR_RETURN(const NumpyArray array, ReadNpzOrNpy(path, "keypoints"));
+  const std::vector<int64_t>& shape = array.shape;
+  if (shape.size() != 3 || shape[1] != num_keypoints || shape[2] != 3) {
     return absl::InvalidArgumentError(absl::StrCat(
         path, ": shape: expected (F, ", num_keypoints, ", 3), found (", absl::StrJoin(shape, ", "),
         ")"));
   }
-  const size_t count = static_cast<size_t>(shape[0]) * num_keypoints * 3;
-  const uintmax_t expected = 8 + length_bytes + header_length + count * (f8 ? 8 : 4);
-  if (std::filesystem::file_size(path) != expected) {
-    return absl::InvalidArgumentError(absl::StrCat(path, ": expected ", expected,
-                                                   " bytes for shape (", shape[0], ", ",
-                                                   num_keypoints, ", 3), found ",
-                                                   std::filesystem::file_size(path)));
-  }
-  std::vector<double> values(count);
-  if (f8) {
-    in.read(reinterpret_cast<char*>(values.data()), count * sizeof(double));
-  } else {
-    std::vector<float> floats(count);
-    in.read(reinterpret_cast<char*>(floats.data()), count * sizeof(float));
-    std::copy(floats.begin(), floats.end(), values.begin());
-  }
-  if (!in) return absl::InvalidArgumentError(absl::StrCat(path, ": truncated data"));
   std::vector<Eigen::Matrix3Xd> frames(shape[0], Eigen::Matrix3Xd(3, num_keypoints));
   for (int64_t f = 0; f < shape[0]; ++f) {
     for (int k = 0; k < num_keypoints; ++k) {
-      const double* v = &values[(f * num_keypoints + k) * 3];
+      const double* v = &array.values[(f * num_keypoints + k) * 3];
       frames[f].col(k) = Detection(v[0], v[1], v[2]);
     }
   }
@@ -420,6 +371,182 @@ absl::StatusOr<std::vector<std::optional<Eigen::Matrix3Xd>>> ReadGroundTruthTrc(
     if (complete) frames[frame - 1] = joints;
   }
   return frames;
+}
+
+namespace {
+
+// The float array `name` of an HDF5 file, whole (at most kMaxNumpyValues values).
+absl::StatusOr<NumpyArray> ReadHdf5Array(const std::string& path, const std::string& name,
+                                         bool required) {
+  hdf5::ScopedHdf5Silence silence;
+  hdf5::Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!file.valid()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(path, ": cannot open as HDF5 (", hdf5::TakeHdf5Error(), ")"));
+  }
+  NumpyArray array;
+  if (!hdf5::LinkExists(file.get(), name)) {
+    if (!required) return array;
+    return hdf5::Invalid(path, name, "missing");
+  }
+  hdf5::Handle dataset(H5Dopen2(file.get(), name.c_str(), H5P_DEFAULT), H5Dclose);
+  hdf5::Handle type(dataset.valid() ? H5Dget_type(dataset.get()) : -1, H5Tclose);
+  hdf5::Handle space(dataset.valid() ? H5Dget_space(dataset.get()) : -1, H5Sclose);
+  if (!type.valid() || !space.valid()) return hdf5::Hdf5Failure(path, name, "opening");
+  if (H5Tget_class(type.get()) != H5T_FLOAT) {
+    return hdf5::Invalid(path, name, absl::StrCat("expected floating-point values, found ",
+                                                  hdf5::ClassName(H5Tget_class(type.get()))));
+  }
+  const std::vector<hsize_t> dims = hdf5::SpaceDims(space.get());
+  uint64_t count = 1;
+  for (hsize_t d : dims) {
+    if (d > kMaxNumpyValues || (count *= d) > kMaxNumpyValues) {
+      return hdf5::Invalid(path, name, absl::StrCat("more than ", kMaxNumpyValues, " values"));
+    }
+    array.shape.push_back(static_cast<int64_t>(d));
+  }
+  array.values.resize(count);
+  if (count > 0 && H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT,
+                           array.values.data()) < 0) {
+    return hdf5::Hdf5Failure(path, name, "reading");
+  }
+  return array;
+}
+
+absl::Status SetCrops(const NumpyArray& boxes, const std::string& where,
+                      ImportedHeatmaps* heatmaps) {
+  const int views = heatmaps->views;
+  const bool per_frame = boxes.shape.size() == 3 && boxes.shape[0] == heatmaps->frames &&
+                         boxes.shape[1] == views && boxes.shape[2] == 4;
+  const bool per_view = boxes.shape.size() == 2 && boxes.shape[0] == views && boxes.shape[1] == 4;
+  if (!per_frame && !per_view) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        where, ": crop boxes: expected shape (", heatmaps->frames, ", ", views, ", 4) or (", views,
+        ", 4), found (", absl::StrJoin(boxes.shape, ", "), ")"));
+  }
+  heatmaps->crops.assign(static_cast<size_t>(heatmaps->frames) * views, Eigen::Vector4d::Zero());
+  for (int f = 0; f < heatmaps->frames; ++f) {
+    for (int v = 0; v < views; ++v) {
+      const double* b = &boxes.values[4 * ((per_frame ? f * views : 0) + v)];
+      const Eigen::Vector4d box(b[0], b[1], b[2], b[3]);
+      if (!box.allFinite() || !(box[2] > box[0]) || !(box[3] > box[1]) ||
+          box.cwiseAbs().maxCoeff() > 1e6) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            where, ": crop box of frame ", f, " view ", v, ": expected finite x0 < x1, y0 < y1 "
+            "(|value| <= 1e6 px), found (", box[0], ", ", box[1], ", ", box[2], ", ", box[3], ")"));
+      }
+      heatmaps->crops[static_cast<size_t>(f) * views + v] = box;
+    }
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::StatusOr<ImportedHeatmaps> ReadHeatmapArray(const std::string& path, int views,
+                                                  int joints) {
+  const bool h5 = absl::EndsWithIgnoreCase(path, ".h5") || absl::EndsWithIgnoreCase(path, ".hdf5");
+  const bool npz = absl::EndsWithIgnoreCase(path, ".npz");
+  NumpyArray maps, crops;
+  if (h5) {
+    ORPOSE_ASSIGN_OR_RETURN(maps, ReadHdf5Array(path, "/heatmaps", true));
+    ORPOSE_ASSIGN_OR_RETURN(crops, ReadHdf5Array(path, "/crops", false));
+  } else {
+    ORPOSE_ASSIGN_OR_RETURN(maps, ReadNpzOrNpy(path, "heatmaps"));
+    if (npz) {
+      ORPOSE_ASSIGN_OR_RETURN(const std::vector<std::string> members, NpzMembers(path));
+      if (std::find(members.begin(), members.end(), "crops") != members.end()) {
+        ORPOSE_ASSIGN_OR_RETURN(crops, ReadNumpyArray(path, "crops"));
+      }
+    }
+  }
+  const std::vector<int64_t>& shape = maps.shape;
+  if (shape.size() != 5 || shape[1] != views || shape[2] != joints || shape[3] < 2 ||
+      shape[4] < 2 || shape[3] > 1024 || shape[4] > 1024) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        path, ": heatmaps: expected shape (F, ", views, ", ", joints,
+        ", H, W) with 2 <= H, W <= 1024 (frames, cameras, skeleton joints, rows, columns), "
+        "found (", absl::StrJoin(shape, ", "), ")"));
+  }
+  ImportedHeatmaps heatmaps;
+  heatmaps.frames = static_cast<int>(shape[0]);
+  heatmaps.views = views;
+  heatmaps.joints = joints;
+  heatmaps.height = static_cast<int>(shape[3]);
+  heatmaps.width = static_cast<int>(shape[4]);
+  heatmaps.values.resize(maps.values.size());
+  for (size_t i = 0; i < maps.values.size(); ++i) {
+    const double value = maps.values[i];
+    if (!std::isfinite(value)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(path, ": heatmaps: value ", i, " is not finite"));
+    }
+    heatmaps.values[i] = static_cast<float>(value);
+  }
+  if (!crops.shape.empty()) ORPOSE_RETURN_IF_ERROR(SetCrops(crops, path, &heatmaps));
+  return heatmaps;
+}
+
+absl::Status ReadCropBoxes(const std::string& spec, ImportedHeatmaps* heatmaps) {
+  const std::vector<std::string> parts = absl::StrSplit(spec, ',');
+  NumpyArray boxes;
+  if (parts.size() == 4) {
+    boxes.shape = {heatmaps->views, 4};
+    for (int v = 0; v < heatmaps->views; ++v) {
+      for (const std::string& part : parts) {
+        double value = 0.0;
+        if (!absl::SimpleAtod(part, &value)) {
+          return absl::InvalidArgumentError(absl::StrCat(
+              "--heatmap_crops ", spec, ": expected x0,y0,x1,y1 or a .npy/.npz file"));
+        }
+        boxes.values.push_back(value);
+      }
+    }
+  } else {
+    ORPOSE_ASSIGN_OR_RETURN(boxes, ReadNpzOrNpy(spec, "crops"));
+  }
+  return SetCrops(boxes, spec, heatmaps);
+}
+
+Eigen::Matrix<double, 2, 3> HeatmapFromCropBox(const Eigen::Vector4d& box, int height,
+                                               int width) {
+  const double sx = width / (box[2] - box[0]), sy = height / (box[3] - box[1]);
+  Eigen::Matrix<double, 2, 3> affine;
+  affine << sx, 0.0, -box[0] * sx - 0.5, 0.0, sy, -box[1] * sy - 0.5;
+  return affine;
+}
+
+absl::StatusOr<std::vector<std::optional<Eigen::Matrix3Xd>>> MapTotalCaptureJoints(
+    const std::vector<std::string>& names, const std::vector<Eigen::Matrix3Xd>& frames,
+    const Skeleton& skeleton, const std::string& where) {
+  static const auto* kMap = new std::map<std::string, std::string>{
+      {"root", "Hips"},         {"rhip", "RightUpLeg"},   {"rkne", "RightLeg"},
+      {"rank", "RightFoot"},    {"lhip", "LeftUpLeg"},    {"lkne", "LeftLeg"},
+      {"lank", "LeftFoot"},     {"belly", "Spine2"},      {"neck", "Neck"},
+      {"nose", "Head"},         {"head", "Head"},         {"lsho", "LeftArm"},
+      {"lelb", "LeftForeArm"},  {"lwri", "LeftHand"},     {"rsho", "RightArm"},
+      {"relb", "RightForeArm"}, {"rwri", "RightHand"},    {"hip", "Hips"},
+      {"midhip", "Hips"},       {"pelvis", "Hips"}};
+  std::vector<int> column;
+  for (const std::string& joint : skeleton.joint_names) {
+    auto it = std::find(names.begin(), names.end(), joint);
+    if (it == names.end() && kMap->count(joint) > 0) {
+      it = std::find(names.begin(), names.end(), kMap->at(joint));
+    }
+    if (it == names.end()) {
+      return absl::NotFoundError(absl::StrCat(
+          where, ": skeleton '", skeleton.name, "' joint '", joint,
+          "' has no Total Capture joint (file joints: ", absl::StrJoin(names, ", "), ")"));
+    }
+    column.push_back(static_cast<int>(it - names.begin()));
+  }
+  std::vector<std::optional<Eigen::Matrix3Xd>> truth(frames.size());
+  for (size_t f = 0; f < frames.size(); ++f) {
+    Eigen::Matrix3Xd joints(3, skeleton.num_joints());
+    for (int j = 0; j < skeleton.num_joints(); ++j) joints.col(j) = frames[f].col(column[j]);
+    if (joints.allFinite()) truth[f] = joints;
+  }
+  return truth;
 }
 
 }  // namespace orpose

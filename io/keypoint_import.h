@@ -36,7 +36,8 @@ absl::StatusOr<std::vector<Eigen::Matrix3Xd>> ReadOpenPoseFolder(const std::stri
                                                                  int num_keypoints);
 
 // A numpy .npy file holding float32 or float64 [F, K, 3] (C order): frames of (u, v, c);
-// NaN (or c = 0 with u = v = 0) is "not detected".
+// NaN (or c = 0 with u = v = 0) is "not detected". An .npz archive (np.savez, stored or
+// compressed) is read too: its only array, or the one named `keypoints`.
 absl::StatusOr<std::vector<Eigen::Matrix3Xd>> ReadKeypointsNpy(const std::string& path,
                                                                int num_keypoints);
 
@@ -64,6 +65,43 @@ absl::StatusOr<std::vector<std::optional<Eigen::Matrix3Xd>>> ReadGroundTruthCsv(
 // (from 1) is frame f − 1; a marker with an empty cell makes that frame missing.
 absl::StatusOr<std::vector<std::optional<Eigen::Matrix3Xd>>> ReadGroundTruthTrc(
     const std::string& path, const Skeleton& skeleton);
+
+// Detector heatmaps of a capture, [F, V, J, H, W] (J in the skeleton's joint order), and per
+// frame and view the crop box (x0, y0, x1, y1) in image pixels that the maps cover.
+struct ImportedHeatmaps {
+  int frames = 0, views = 0, joints = 0, height = 0, width = 0;
+  std::vector<float> values;         // [F][V][J][H][W]
+  std::vector<Eigen::Vector4d> crops;  // F × V boxes, frame-major; empty until read
+  const float* frame(int f) const {
+    return values.data() + static_cast<size_t>(f) * views * joints * height * width;
+  }
+};
+
+// The maps from a .npy (the array), an .npz (array `heatmaps`; `crops` [F, V, 4] too when
+// present) or an HDF5 file (datasets /heatmaps and optional /crops, any float type).
+// InvalidArgument naming the file when the shape is not [F, `views`, `joints`, H, W].
+absl::StatusOr<ImportedHeatmaps> ReadHeatmapArray(const std::string& path, int views,
+                                                  int joints);
+
+// The crop boxes of `heatmaps` from `spec`: "x0,y0,x1,y1" (one box for every frame and view)
+// or a .npy/.npz file of [F, V, 4] or [V, 4] (one box per view for every frame). Boxes must
+// have x1 > x0, y1 > y0 and finite values. Errors name the spec and the frame and view.
+absl::Status ReadCropBoxes(const std::string& spec, ImportedHeatmaps* heatmaps);
+
+// The heatmap_from_image affine of a crop box: the box's edges map to the outer edges of the
+// map's pixels (pixel centres at integers), x_heatmap = (u − x0) · W / (x1 − x0) − 0.5.
+Eigen::Matrix<double, 2, 3> HeatmapFromCropBox(const Eigen::Vector4d& box, int height, int width);
+
+// Ground truth from Total Capture's joint names (gt_skel_gbl_pos.txt: Hips, Spine, Spine1,
+// Spine2, Spine3, Neck, Head, RightShoulder, RightArm, RightForeArm, RightHand, LeftShoulder,
+// ..., RightUpLeg, RightLeg, RightFoot, LeftUpLeg, LeftLeg, LeftFoot): `frames` are 3 × N in
+// `names`' order (mm, as parsed by sim::ParsePositionTable). Each skeleton joint takes the
+// Total Capture joint of its own name, else by the map of kTotalCaptureJointMap (root = Hips,
+// rhip = RightUpLeg, ..., belly = Spine2, neck = Neck, nose = Head). NotFound naming a joint
+// without a source; a frame with a non-finite value is missing.
+absl::StatusOr<std::vector<std::optional<Eigen::Matrix3Xd>>> MapTotalCaptureJoints(
+    const std::vector<std::string>& names, const std::vector<Eigen::Matrix3Xd>& frames,
+    const Skeleton& skeleton, const std::string& where);
 
 }  // namespace orpose
 

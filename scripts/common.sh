@@ -11,7 +11,7 @@ ORPOSE_PACKAGES=(
   libceres-dev libeigen3-dev libsuitesparse-dev libopencv-dev libgflags-dev
   libgoogle-glog-dev libyaml-cpp-dev libhdf5-dev libabsl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libhwy-dev nlohmann-json3-dev libtomlplusplus-dev
+  libhwy-dev nlohmann-json3-dev libtomlplusplus-dev libzip-dev
   python3-numpy python3-matplotlib python3-h5py
   pybind11-dev python3-dev python3-pytest
   slurm-wlm munge
