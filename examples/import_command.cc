@@ -406,14 +406,17 @@ absl::Status Import(const CommandContext& context) {
   }
   ORPOSE_RETURN_IF_ERROR(writer->Close());
   std::cout << absl::StrFormat(
-      "orpose import: wrote %s: %d frames, %d cameras, skeleton %s, %s, %d IMUs, %s, bone "
-      "lengths %s (%d frames with every joint triangulated)\n",
+      "orpose import: wrote %s: %d frames, %d cameras, skeleton %s, %s, %s, %s, bone lengths "
+      "%s (%d frames with every joint triangulated)\n",
       FLAGS_out, num_frames, cameras.size(), skeleton.name,
+      header.imu_limb_names.empty() ? std::string("no IMUs")
+                                    : absl::StrCat(header.imu_limb_names.size(), " IMUs"),
       header.has_heatmaps ? (header.has_keypoints ? "keypoints + heatmaps" : "heatmaps")
                           : "keypoints",
-      header.imu_limb_names.size(),
       header.has_ground_truth ? "ground truth" : "no ground truth",
-      FLAGS_bone_lengths.empty() ? "estimated from the keypoints" : FLAGS_bone_lengths,
+      !FLAGS_bone_lengths.empty() ? FLAGS_bone_lengths
+      : per_view.empty()          ? "estimated from the heatmap peaks"
+                                  : "estimated from the keypoints",
       complete_frames);
   return absl::OkStatus();
 }

@@ -75,6 +75,28 @@ absl::Status SelectShard(const ExperimentRequest& request, const ExperimentConfi
   return absl::OkStatus();
 }
 
+// orpsm and ORN fuse the IMUs: on a dataset without them (B = 0) they are refused before the
+// run rather than failing every frame (without IMUs orpsm is psm; ask for psm).
+absl::Status CheckImusForStages(const ExperimentRequest& request, const ExperimentConfig& config,
+                                const DatasetHeader& header) {
+  if (!header.imu_limb_names.empty()) return absl::OkStatus();
+  const std::string no_imus = absl::StrCat("the dataset ", config.dataset_path,
+                                           " has no IMUs (/skeleton/imu_limb_names is empty, B = 0)");
+  if (config.fusion.type != FusionOptions::Type::kNone) {
+    return absl::InvalidArgumentError(absl::StrCat(request.config_path, ": fusion: ORN needs imu "
+                                                   "directions, but ", no_imus,
+                                                   "; use fusion: {type: none}"));
+  }
+  for (size_t i = 0; i < config.stages.size(); ++i) {
+    if (config.stages[i].type == "orpsm") {
+      return absl::InvalidArgumentError(absl::StrCat(
+          request.config_path, ": pipeline[", i, "]: orpsm needs imu directions, but ", no_imus,
+          "; use psm (orpsm without IMUs is psm)"));
+    }
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 absl::StatusOr<ExperimentResult> RunExperiment(const ExperimentRequest& request,
@@ -88,6 +110,7 @@ absl::StatusOr<ExperimentResult> RunExperiment(const ExperimentRequest& request,
                           LoadDatasetSkeleton(header, config.dataset_path));
   ORPOSE_ASSIGN_OR_RETURN(const std::vector<double> bone_lengths,
                           ReadBoneLengths(request, config, header, skeleton));
+  ORPOSE_RETURN_IF_ERROR(CheckImusForStages(request, config, header));
   ORPOSE_ASSIGN_OR_RETURN(std::vector<int64_t> rows,
                           SelectRows(request, config, reader->num_frames()));
   const bool sharded = request.shard_count > 1;
