@@ -43,6 +43,18 @@ absl::StatusOr<cv::Mat> ReadMatrix(const cv::FileStorage& storage, const std::st
         node >> values;
         matrix = cv::Mat(values, true).reshape(1, 1);
       } else {
+        // OpenCV allocates rows × cols before it looks at the data: bound them first.
+        const cv::FileNode node_rows = node["rows"], node_cols = node["cols"];
+        const cv::FileNode data = node["data"];
+        if (!node.isMap() || !node_rows.isInt() || !node_cols.isInt() || !data.isSeq() ||
+            static_cast<int>(node_rows) < 1 || static_cast<int>(node_rows) > 64 ||
+            static_cast<int>(node_cols) < 1 || static_cast<int>(node_cols) > 64 ||
+            data.size() != static_cast<size_t>(static_cast<int>(node_rows)) *
+                               static_cast<int>(node_cols)) {
+          return absl::InvalidArgumentError(absl::StrCat(
+              path, ": ", key, ": expected an opencv-matrix with rows and cols in 1..64 and "
+              "rows × cols data values"));
+        }
         node >> matrix;
       }
     } catch (const cv::Exception& error) {

@@ -96,7 +96,7 @@ Eigen::Matrix<double, 2, 3> HeatmapFromCropBox(const Eigen::Vector4d& box, int h
 // Spine2, Spine3, Neck, Head, RightShoulder, RightArm, RightForeArm, RightHand, LeftShoulder,
 // ..., RightUpLeg, RightLeg, RightFoot, LeftUpLeg, LeftLeg, LeftFoot): `frames` are 3 × N in
 // `names`' order (mm, as parsed by sim::ParsePositionTable). Each skeleton joint takes the
-// Total Capture joint of its own name, else by the map of kTotalCaptureJointMap (root = Hips,
+// Total Capture joint of its own name, else by the map of docs/own_data.md (root = Hips,
 // rhip = RightUpLeg, ..., belly = Spine2, neck = Neck, nose = Head). NotFound naming a joint
 // without a source; a frame with a non-finite value is missing.
 absl::StatusOr<std::vector<std::optional<Eigen::Matrix3Xd>>> MapTotalCaptureJoints(

@@ -5,6 +5,7 @@
 #   scripts/fuzz.sh [target...]      targets: config dataset bvh table openpose toml opencv npy
 #                                    ground_truth sensors (default: all)
 # Findings (crash-*, leak-*, timeout-*, oom-*) land in build-fuzz/fuzz/findings/<target>/.
+# The fuzzers run at nice 19 (FUZZ_NICE) so that they take only idle CPU on a shared machine.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD="${FUZZ_BUILD_DIR:-$ROOT/build-fuzz}"
@@ -13,9 +14,11 @@ TARGETS=("$@")
 [ ${#TARGETS[@]} -eq 0 ] && TARGETS=(config dataset bvh table openpose toml opencv npy ground_truth sensors)
 SEEDS="$ROOT/tests/fuzz/seeds"
 
-CC=clang CXX=clang++ cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DORPOSE_FUZZ=ON \
-  >/dev/null
-cmake --build "$BUILD" -j"${JOBS:-2}" --target "${TARGETS[@]/%/_fuzzer}"
+if [ -z "${FUZZ_NO_BUILD:-}" ]; then  # FUZZ_NO_BUILD=1: run what is built (parallel runs)
+  CC=clang CXX=clang++ cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DORPOSE_FUZZ=ON \
+    >/dev/null
+  cmake --build "$BUILD" -j"${JOBS:-2}" --target "${TARGETS[@]/%/_fuzzer}"
+fi
 
 for target in "${TARGETS[@]}"; do
   corpus="$BUILD/fuzz/corpus/$target"
