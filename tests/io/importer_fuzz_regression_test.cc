@@ -1,0 +1,45 @@
+// Inputs the importer fuzzers (tests/fuzz/) found, kept as regressions: each must be refused
+// with a message naming the file and key, within bounded memory.
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "io/calibration.h"
+
+namespace orpose {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string Write(const std::string& name, const std::string& text) {
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            (std::to_string(::getpid()) + "_" + name)).string();
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(ImporterFuzzRegressionTest, OpenCvMatrixWithBogusColsIsRefusedBeforeAllocating) {
+  // opencv_fuzzer: a second `cols` key after a malformed one made OpenCV allocate without bound.
+  const std::string path = Write(
+      "oom.yml",
+      "%YAML:1.0\n---\nimage_width: 1920\nimage_height: 1080\ncamera_matrix: !!opencv-matrix\n"
+      "   rows: 3\n   cols: dt 3\n   cols: 1\n   dt: d\n   data: [ 100., 200., 5000. ]\n");
+  const absl::StatusOr<Camera> camera = ReadOpenCvCamera(path, 1.0);
+  ASSERT_FALSE(camera.ok());
+  EXPECT_THAT(camera.status().message(), HasSubstr(path));
+  EXPECT_THAT(camera.status().message(), HasSubstr("camera_matrix"));
+  const std::string huge = Write(
+      "huge.yml",
+      "%YAML:1.0\n---\ncamera_matrix: !!opencv-matrix\n   rows: 300000\n   cols: 300000\n"
+      "   dt: d\n   data: [ 1. ]\n");
+  EXPECT_THAT(ReadOpenCvCamera(huge, 1.0).status().message(),
+              HasSubstr("camera_matrix: expected an opencv-matrix with rows and cols in 1..64"));
+}
+
+}  // namespace
+}  // namespace orpose
