@@ -22,6 +22,11 @@ absl::StatusOr<cv::FileStorage> OpenStorage(const std::string& path) {
     if (!storage.isOpened()) {
       return absl::InvalidArgumentError(absl::StrCat(path, ": not an OpenCV FileStorage file"));
     }
+    // cv::FileStorage::operator[] throws on anything but a mapping.
+    if (!storage.root().isMap()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(path, ": expected a mapping of keys at the top of the file"));
+    }
     return storage;
   } catch (const cv::Exception& error) {
     return absl::InvalidArgumentError(absl::StrCat(path, ": ", error.msg));
@@ -44,8 +49,9 @@ absl::StatusOr<cv::Mat> ReadMatrix(const cv::FileStorage& storage, const std::st
         matrix = cv::Mat(values, true).reshape(1, 1);
       } else {
         // OpenCV allocates rows × cols before it looks at the data: bound them first.
-        const cv::FileNode node_rows = node["rows"], node_cols = node["cols"];
-        const cv::FileNode data = node["data"];
+        const cv::FileNode node_rows = node.isMap() ? node["rows"] : cv::FileNode();
+        const cv::FileNode node_cols = node.isMap() ? node["cols"] : cv::FileNode();
+        const cv::FileNode data = node.isMap() ? node["data"] : cv::FileNode();
         if (!node.isMap() || !node_rows.isInt() || !node_cols.isInt() || !data.isSeq() ||
             static_cast<int>(node_rows) < 1 || static_cast<int>(node_rows) > 64 ||
             static_cast<int>(node_cols) < 1 || static_cast<int>(node_cols) > 64 ||
@@ -124,9 +130,18 @@ absl::StatusOr<int> ReadInt(const cv::FileStorage& storage, const std::string& p
   return absl::InvalidArgumentError(absl::StrCat(path, ": missing ", absl::StrJoin(keys, " or ")));
 }
 
-}  // namespace
+// Runs `read`, turning an OpenCV exception (its FileNode accessors throw on malformed files)
+// into InvalidArgument naming `path`.
+template <typename Read>
+auto CatchOpenCv(const std::string& path, const Read& read) -> decltype(read()) {
+  try {
+    return read();
+  } catch (const cv::Exception& error) {
+    return absl::InvalidArgumentError(absl::StrCat(path, ": ", error.msg));
+  }
+}
 
-absl::StatusOr<Camera> ReadOpenCvCamera(const std::string& path, double scale_to_mm) {
+absl::StatusOr<Camera> ReadOpenCvCameraUnguarded(const std::string& path, double scale_to_mm) {
   ORPOSE_ASSIGN_OR_RETURN(cv::FileStorage storage, OpenStorage(path));
   std::string name = std::filesystem::path(path).stem().string();
   if (!storage["name"].empty() && storage["name"].isString()) name = storage["name"].string();
@@ -143,9 +158,9 @@ absl::StatusOr<Camera> ReadOpenCvCamera(const std::string& path, double scale_to
                           width, height);
 }
 
-absl::StatusOr<std::vector<Camera>> ReadEasyMocap(const std::string& intri_path,
-                                                  const std::string& extri_path,
-                                                  double scale_to_mm) {
+absl::StatusOr<std::vector<Camera>> ReadEasyMocapUnguarded(const std::string& intri_path,
+                                                           const std::string& extri_path,
+                                                           double scale_to_mm) {
   ORPOSE_ASSIGN_OR_RETURN(cv::FileStorage intri, OpenStorage(intri_path));
   ORPOSE_ASSIGN_OR_RETURN(cv::FileStorage extri, OpenStorage(extri_path));
   std::vector<std::string> names;
@@ -181,6 +196,20 @@ absl::StatusOr<std::vector<Camera>> ReadEasyMocap(const std::string& intri_path,
     cameras.push_back(camera);
   }
   return cameras;
+}
+
+}  // namespace
+
+absl::StatusOr<Camera> ReadOpenCvCamera(const std::string& path, double scale_to_mm) {
+  return CatchOpenCv(path, [&] { return ReadOpenCvCameraUnguarded(path, scale_to_mm); });
+}
+
+absl::StatusOr<std::vector<Camera>> ReadEasyMocap(const std::string& intri_path,
+                                                  const std::string& extri_path,
+                                                  double scale_to_mm) {
+  return CatchOpenCv(absl::StrCat(intri_path, " + ", extri_path), [&] {
+    return ReadEasyMocapUnguarded(intri_path, extri_path, scale_to_mm);
+  });
 }
 
 }  // namespace orpose

@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <map>
 #include <mutex>
 
 #include "core/status_macros.h"
@@ -94,10 +95,10 @@ absl::StatusOr<FileLayout> LayoutOf(hid_t object) {
   return layout;
 }
 
-// Checks the global heap collection at `address` as H5HG's loader walks it and returns the size
-// of its object `index`.
-absl::StatusOr<uint64_t> HeapObjectSize(const FileLayout& layout, uint64_t address,
-                                        uint64_t index) {
+// Checks the global heap collection at `address` as H5HG's loader walks it and returns the
+// sizes of its objects by index (the free-space object 0 left out).
+absl::StatusOr<std::map<uint64_t, uint64_t>> HeapObjectSizes(const FileLayout& layout,
+                                                             uint64_t address) {
   const size_t header_size = 8 + layout.sizeof_size;  // "GCOL", version, 3 reserved, size
   const size_t object_header_size = 8 + layout.sizeof_size;  // index, refs, 4 reserved, size
   if (address > layout.size || layout.base > layout.size - address ||
@@ -123,8 +124,7 @@ absl::StatusOr<uint64_t> HeapObjectSize(const FileLayout& layout, uint64_t addre
   if (::pread(layout.descriptor, collection.data(), size, start) != static_cast<ssize_t>(size)) {
     return absl::DataLossError("cannot read the global heap");
   }
-  bool found = false;
-  uint64_t found_size = 0;
+  std::map<uint64_t, uint64_t> sizes;
   uint64_t offset = header_size;
   while (offset < size) {
     if (size - offset < object_header_size) break;  // too small for an object: free space
@@ -140,17 +140,10 @@ absl::StatusOr<uint64_t> HeapObjectSize(const FileLayout& layout, uint64_t addre
       return absl::DataLossError(absl::StrCat("global heap collection at ", address,
                                               " has a corrupt object at offset ", offset));
     }
-    if (object_index == index && index != 0) {
-      found = true;
-      found_size = object_size;
-    }
+    if (object_index != 0) sizes[object_index] = object_size;
     offset += need;
   }
-  if (!found) {
-    return absl::DataLossError(absl::StrCat("global heap collection at ", address,
-                                            " has no object ", index));
-  }
-  return found_size;
+  return sizes;
 }
 
 }  // namespace
@@ -186,19 +179,33 @@ absl::Status CheckStringDescriptors(hid_t object, const std::vector<uint8_t>& ra
                                    layout.status().message()));
   }
   const size_t width = 8 + layout->sizeof_addr;
+  std::map<uint64_t, std::map<uint64_t, uint64_t>> collections;  // checked once each
   for (size_t at = 0; at + width <= raw.size(); at += width) {
     const uint64_t length = LittleEndian(raw.data() + at, 4);
     const uint64_t address = LittleEndian(raw.data() + at + 4, layout->sizeof_addr);
     const uint64_t index = LittleEndian(raw.data() + at + 4 + layout->sizeof_addr, 4);
     if (address == 0 && length == 0) continue;  // a null string: no heap object
-    absl::StatusOr<uint64_t> size = HeapObjectSize(*layout, address, index);
-    if (size.ok() && *size != length) {
-      size = absl::DataLossError(absl::StrCat("string ", at / width, " has length ", length,
-                                              " but its heap object holds ", *size, " bytes"));
+    absl::Status problem;
+    if (collections.count(address) == 0) {
+      absl::StatusOr<std::map<uint64_t, uint64_t>> sizes = HeapObjectSizes(*layout, address);
+      if (sizes.ok()) collections[address] = *std::move(sizes);
+      problem = sizes.status();
     }
-    if (!size.ok()) {
+    if (problem.ok()) {
+      const std::map<uint64_t, uint64_t>& sizes = collections[address];
+      const auto object = sizes.find(index);
+      if (object == sizes.end()) {
+        problem = absl::DataLossError(absl::StrCat("global heap collection at ", address,
+                                                   " has no object ", index));
+      } else if (object->second != length) {
+        problem = absl::DataLossError(absl::StrCat("string ", at / width, " has length ", length,
+                                                   " but its heap object holds ", object->second,
+                                                   " bytes"));
+      }
+    }
+    if (!problem.ok()) {
       return FieldError(absl::StatusCode::kDataLoss, path, field,
-                        absl::StrCat("corrupt variable-length string: ", size.status().message()));
+                        absl::StrCat("corrupt variable-length string: ", problem.message()));
     }
   }
   return absl::OkStatus();

@@ -5,7 +5,8 @@
 #   scripts/fuzz.sh [target...]      targets: config dataset bvh table openpose toml opencv npy
 #                                    ground_truth sensors (default: all)
 # Findings (crash-*, leak-*, timeout-*, oom-*) land in build-fuzz/fuzz/findings/<target>/.
-# The fuzzers run at nice 19 (FUZZ_NICE) so that they take only idle CPU on a shared machine.
+# The fuzzers run at nice 19 (FUZZ_NICE) so that they take only idle CPU on a shared machine;
+# FUZZ_TIMEOUT (s, default 10) is the wall-clock limit per input: raise it on a loaded machine.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD="${FUZZ_BUILD_DIR:-$ROOT/build-fuzz}"
@@ -46,7 +47,7 @@ for target in "${TARGETS[@]}"; do
   echo "== $target: ${SECONDS_PER_TARGET} s" >&2
   ASAN_OPTIONS="detect_leaks=0:${ASAN_OPTIONS:-}" nice -n "${FUZZ_NICE:-19}" \
     "$BUILD/fuzz/${target}_fuzzer" "$corpus" -max_total_time="$SECONDS_PER_TARGET" \
-    -max_len="$max_len" -rss_limit_mb=2048 -timeout=10 -artifact_prefix="$findings/" \
+    -max_len="$max_len" -rss_limit_mb=2048 -timeout="${FUZZ_TIMEOUT:-10}" -artifact_prefix="$findings/" \
     -print_final_stats=1 2>&1 | grep -E "^(#[0-9]+.*DONE|stat::number_of_executed_units|stat::peak_rss_mb|==.*ERROR|SUMMARY)" || true
   echo "findings: $(ls "$findings" | wc -l) in $findings" >&2
 done

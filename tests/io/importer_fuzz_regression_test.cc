@@ -41,5 +41,19 @@ TEST(ImporterFuzzRegressionTest, OpenCvMatrixWithBogusColsIsRefusedBeforeAllocat
               HasSubstr("camera_matrix: expected an opencv-matrix with rows and cols in 1..64"));
 }
 
+TEST(ImporterFuzzRegressionTest, OpenCvFileWhoseTopIsNotAMappingIsRefused) {
+  // opencv_fuzzer: cv::FileStorage::operator[] threw (uncaught: abort) on a top-level scalar.
+  const std::string path = Write(
+      "scalar.yml", "%YAML:1.0\n--matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
+                    "   data: [ 1000., 0., 960., 0., 1000., 540.,col5000. ]\n");
+  const absl::StatusOr<Camera> camera = ReadOpenCvCamera(path, 1.0);
+  ASSERT_FALSE(camera.ok());
+  EXPECT_THAT(camera.status().message(), HasSubstr(path));
+  EXPECT_FALSE(ReadEasyMocap(path, path, 1.0).ok());
+  const std::string list = Write("list.yml", "%YAML:1.0\n---\n- 1\n- 2\n");
+  EXPECT_THAT(ReadOpenCvCamera(list, 1.0).status().message(),
+              HasSubstr("expected a mapping of keys at the top of the file"));
+}
+
 }  // namespace
 }  // namespace orpose
