@@ -30,6 +30,8 @@ absl::StatusOr<cv::FileStorage> OpenStorage(const std::string& path) {
     return storage;
   } catch (const cv::Exception& error) {
     return absl::InvalidArgumentError(absl::StrCat(path, ": ", error.msg));
+  } catch (const std::exception& error) {  // OpenCV's parser also lets std:: errors through
+    return absl::InvalidArgumentError(absl::StrCat(path, ": cannot parse (", error.what(), ")"));
   }
 }
 
@@ -138,6 +140,8 @@ auto CatchOpenCv(const std::string& path, const Read& read) -> decltype(read()) 
     return read();
   } catch (const cv::Exception& error) {
     return absl::InvalidArgumentError(absl::StrCat(path, ": ", error.msg));
+  } catch (const std::exception& error) {
+    return absl::InvalidArgumentError(absl::StrCat(path, ": cannot parse (", error.what(), ")"));
   }
 }
 

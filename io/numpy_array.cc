@@ -2,6 +2,7 @@
 
 #include <zip.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -197,13 +198,16 @@ absl::StatusOr<NumpyArray> ReadNumpyArray(const std::string& path, const std::st
   if (file == nullptr) {
     return Bad(where, absl::StrCat("cannot read the member: ", zip_strerror(archive->get())));
   }
-  bytes.resize(stat.size);
+  // Grown as the data arrives (1 MiB at a time), so that a stated size is never allocated
+  // before the archive delivers it.
+  constexpr uint64_t kChunk = uint64_t{1} << 20;
   uint64_t read = 0;
   while (read < stat.size) {
-    const zip_int64_t got = zip_fread(file.get(), bytes.data() + read, stat.size - read);
+    bytes.resize(std::min<uint64_t>(stat.size, read + kChunk));
+    const zip_int64_t got = zip_fread(file.get(), bytes.data() + read, bytes.size() - read);
     if (got <= 0) {
-      return Bad(where, absl::StrCat("truncated or corrupt member: ",
-                                     zip_file_strerror(file.get())));
+      return Bad(where, absl::StrCat("truncated or corrupt member (", read, " of ", stat.size,
+                                     " bytes): ", zip_file_strerror(file.get())));
     }
     read += static_cast<uint64_t>(got);
   }

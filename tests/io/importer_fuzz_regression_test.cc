@@ -10,6 +10,8 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "io/calibration.h"
+#include "io/keypoint_import.h"
+#include "io/numpy_array.h"
 
 namespace orpose {
 namespace {
@@ -53,6 +55,26 @@ TEST(ImporterFuzzRegressionTest, OpenCvFileWhoseTopIsNotAMappingIsRefused) {
   const std::string list = Write("list.yml", "%YAML:1.0\n---\n- 1\n- 2\n");
   EXPECT_THAT(ReadOpenCvCamera(list, 1.0).status().message(),
               HasSubstr("expected a mapping of keys at the top of the file"));
+}
+
+// The fuzzers' own inputs (tests/fuzz/seeds/regressions/).
+std::string Regression(const std::string& name) {
+  return std::string(ORPOSE_CONFIG_DIR) + "/../tests/fuzz/seeds/regressions/" + name;
+}
+
+TEST(ImporterFuzzRegressionTest, OpenCvParserLengthErrorIsAStatus) {
+  // opencv_fuzzer: cv::FileStorage's parser threw std::length_error (not a cv::Exception).
+  const std::string path = Regression("opencv_length_error.yml");
+  const absl::StatusOr<Camera> camera = ReadOpenCvCamera(path, 1.0);
+  ASSERT_FALSE(camera.ok());
+  EXPECT_THAT(camera.status().message(), HasSubstr(path));
+}
+
+TEST(ImporterFuzzRegressionTest, NpzMemberStatedLargerThanItsDataIsRefusedWithoutAllocating) {
+  // npy_fuzzer: a member stating ~2 GiB made the reader allocate it before reading.
+  const std::string path = Regression("npz_stated_size.npz");
+  EXPECT_FALSE(ReadNumpyArray(path, "").ok());
+  EXPECT_FALSE(ReadKeypointsNpy(path, 3).ok());
 }
 
 }  // namespace
