@@ -10,7 +10,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
-#include "io/npy.h"
+#include "io/numpy_array.h"
 
 namespace orpose {
 namespace {
@@ -41,12 +41,17 @@ absl::StatusOr<std::vector<double>> Numbers(const std::string& path, int line,
 
 absl::StatusOr<std::vector<ImuDirections>> ReadImuDirectionsNpy(const std::string& path,
                                                                 int num_limbs) {
-  absl::StatusOr<NpyFrames> read =
-      ReadNpyFrames(path, num_limbs, " (frames, IMU limbs, xyz)");
+  absl::StatusOr<NumpyArray> read = ReadNumpyArray(path, "");
   if (!read.ok()) return read.status();
+  const std::vector<int64_t>& shape = read->shape;
+  if (shape.size() != 3 || shape[1] != num_limbs || shape[2] != 3) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(path, ": shape: expected (F, ", num_limbs, ", 3) (frames, IMU limbs, xyz), ",
+                     "found (", absl::StrJoin(shape, ", "), ")"));
+  }
   const std::vector<double>& values = read->values;
-  std::vector<ImuDirections> frames(read->frames, ImuDirections(3, num_limbs));
-  for (int64_t f = 0; f < read->frames; ++f) {
+  std::vector<ImuDirections> frames(shape[0], ImuDirections(3, num_limbs));
+  for (int64_t f = 0; f < shape[0]; ++f) {
     for (int b = 0; b < num_limbs; ++b) {
       const double* v = &values[(f * num_limbs + b) * 3];
       Eigen::Vector3d direction(v[0], v[1], v[2]);
