@@ -170,7 +170,7 @@ TEST(ImuFileTest, BadRecordingsAreErrorsNamingTheFile) {
       {{"imu.mode=file", FileOverride(npy)}, "has 5 rows"},
       {{"imu.mode=file", FileOverride(wrong_shape)}, "shape: expected (F, 8, 3)"},
       {{"imu.mode=file", FileOverride(not_unit)}, "frame 0, limb 0: expected a unit direction"},
-      {{"imu.mode=file", FileOverride(TempPath("absent.npy"))}, "cannot open"},
+      {{"imu.mode=file", FileOverride(TempPath("absent.npy"))}, "no such file"},
       {{"imu.mode=file",
         "imu.files=[{sequence: walk, path: " + npy + "}]"},
        "no test source named 'walk'; the test sources: builtin_walk_reach_crouch"},
