@@ -22,25 +22,9 @@ namespace orpose {
 absl::StatusOr<std::vector<ImuDirections>> ReadImuDirectionsNpy(const std::string& path,
                                                                 int num_limbs);
 
-// A Total Capture `*_Xsens.sensors` (or `*_Xsens_AuxFields.sensors`) file: a line
-// "<sensors> <frames>", then per frame a line with the frame number followed by one line per
-// sensor: "<name> w x y z" and its other fields (acceleration, ...), ignored. The quaternion
-// is the sensor's orientation in its inertial frame (inertial_from_sensor).
-struct TotalCaptureSensors {
-  std::vector<std::string> names;                           // in the file's order
-  std::vector<std::vector<Eigen::Quaterniond>> frames;      // [frame][sensor]
-};
-absl::StatusOr<TotalCaptureSensors> ReadTotalCaptureSensors(const std::string& path);
-
-// A Total Capture calibration file (`*_calib_imu_ref.txt`: world_from_inertial per sensor,
-// `*_calib_imu_bone.txt`: bone_from_sensor): a line with the number of sensors, then one line
-// per sensor "<name> x y z w" (the quaternion in x y z w order).
-absl::StatusOr<std::map<std::string, Eigen::Quaterniond>> ReadTotalCaptureCalibration(
-    const std::string& path);
-
 // The limb directions of every frame of a Total Capture recording: limb b from the sensor
 // named sensor_of_limb[b], with its two calibrations and `limb_axis_in_bone`
-// (LimbDirectionFromSensor, core/imu.h). NotFound naming the file when a sensor is absent.
+// (LimbDirectionFromSensor, core/imu.h); the files are read by io/imu_import.h. NotFound naming the file when a sensor is absent.
 absl::StatusOr<std::vector<ImuDirections>> ReadTotalCaptureDirections(
     const std::string& sensors_path, const std::string& calib_ref_path,
     const std::string& calib_bone_path, const std::vector<std::string>& sensor_of_limb,

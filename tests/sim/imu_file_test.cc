@@ -280,24 +280,5 @@ TEST(ImuFileTest, TotalCaptureSensorFilesGiveTheLimbDirections) {
   for (const std::string& path : {sensors_path, ref_path, bone_path}) std::remove(path.c_str());
 }
 
-TEST(ImuFileTest, TotalCaptureReadersNameTheLine) {
-  const std::string path = TempPath("bad.sensors");
-  {
-    std::ofstream out(path);
-    out << "2\t1\n1\nHead 1 0 0 0\nPelvis 1 0 x 0\n";
-  }
-  const absl::StatusOr<TotalCaptureSensors> sensors = ReadTotalCaptureSensors(path);
-  ASSERT_FALSE(sensors.ok());
-  EXPECT_THAT(std::string(sensors.status().message()), HasSubstr(path + ":4: expected a number"));
-  {
-    std::ofstream out(path);
-    out << "2\nHead 0 0 0 1\n";
-  }
-  const auto calibration = ReadTotalCaptureCalibration(path);
-  ASSERT_FALSE(calibration.ok());
-  EXPECT_THAT(std::string(calibration.status().message()), HasSubstr(":3: file ends after 1 of 2"));
-  std::remove(path.c_str());
-}
-
 }  // namespace
 }  // namespace orpose::sim
