@@ -68,7 +68,7 @@ class ImportFormatsTest : public ::testing::Test {
     ASSERT_TRUE(reader.ok()) << reader.status();
     header_ = (*reader)->header();
     for (int f = 0; f < kFrames; ++f) frames_.push_back(*(*reader)->ReadFrame(f));
-    ASSERT_TRUE(WriteAniposeToml(header_.cameras, Path("calib.toml"), 1000.0).ok());
+    ASSERT_TRUE(WriteAniposeToml(header_.rigs[0].cameras, Path("calib.toml"), 1000.0).ok());
   }
   void TearDown() override { fs::remove_all(dir_); }
   std::string Path(const std::string& name) const { return (dir_ / name).string(); }
@@ -206,7 +206,7 @@ TEST_F(ImportFormatsTest, HeatmapsImuAndTotalCaptureGroundTruth) {
 TEST_F(ImportFormatsTest, NpzKeypointsAndSolversWithoutImus) {
   // Keypoints per camera as .npz [F, J, 3], from the heatmaps' peaks.
   std::vector<std::string> sources;
-  for (size_t v = 0; v < header_.cameras.size(); ++v) {
+  for (size_t v = 0; v < header_.rigs[0].cameras.size(); ++v) {
     std::vector<float> values;
     for (const Frame& frame : frames_) {
       for (int j = 0; j < frame.heatmaps.joints(); ++j) {
@@ -215,7 +215,7 @@ TEST_F(ImportFormatsTest, NpzKeypointsAndSolversWithoutImus) {
                                      float(peak.pixel_in_image.y()), 0.9f});
       }
     }
-    sources.push_back(Path(header_.cameras[v].name + ".npz"));
+    sources.push_back(Path(header_.rigs[0].cameras[v].name + ".npz"));
     WriteNpz(sources.back(), "keypoints",
              Npy({kFrames, static_cast<int64_t>(header_.joint_names.size()), 3}, values));
   }
