@@ -8,6 +8,7 @@
 #include "absl/strings/str_join.h"
 #include "core/status_macros.h"
 #include "io/calibration.h"
+#include "io/config.h"
 #include "opencv2/core.hpp"
 
 namespace orpose {
@@ -16,6 +17,20 @@ namespace {
 absl::StatusOr<cv::FileStorage> OpenStorage(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) {
     return absl::NotFoundError(absl::StrCat(path, ": no such file"));
+  }
+  // OpenCV 4.6's YAML parser can loop without end on malformed input (a fuzzer finding,
+  // docs/reliability.md), so a YAML file is first parsed by yaml-cpp with the config bounds
+  // (linear time): only a well-formed document reaches cv::FileStorage. OpenCV's "%YAML:1.0"
+  // directive is not YAML 1.2 and is blanked first (keeping the line numbers); XML is left to
+  // OpenCV.
+  ORPOSE_ASSIGN_OR_RETURN(std::string text,
+                          ReadRegularFile(path, kMaxConfigBytes, "OpenCV FileStorage file"));
+  const std::size_t first = text.find_first_not_of(" \t\r\n");
+  if (first != std::string::npos && text[first] != '<') {
+    if (text.compare(first, 6, "%YAML:") == 0) {
+      text.erase(first, text.find('\n', first) - first);
+    }
+    ORPOSE_RETURN_IF_ERROR(LoadYamlDocument(text, path).status());
   }
   try {
     cv::FileStorage storage(path, cv::FileStorage::READ);

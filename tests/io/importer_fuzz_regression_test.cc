@@ -26,15 +26,15 @@ std::string Write(const std::string& name, const std::string& text) {
 }
 
 TEST(ImporterFuzzRegressionTest, OpenCvMatrixWithBogusColsIsRefusedBeforeAllocating) {
-  // opencv_fuzzer: a second `cols` key after a malformed one made OpenCV allocate without bound.
+  // opencv_fuzzer: a second `cols` key after a malformed one made OpenCV allocate without bound;
+  // the repeated key is now refused by the YAML check before OpenCV parses the file.
   const std::string path = Write(
       "oom.yml",
       "%YAML:1.0\n---\nimage_width: 1920\nimage_height: 1080\ncamera_matrix: !!opencv-matrix\n"
       "   rows: 3\n   cols: dt 3\n   cols: 1\n   dt: d\n   data: [ 100., 200., 5000. ]\n");
   const absl::StatusOr<Camera> camera = ReadOpenCvCamera(path, 1.0);
   ASSERT_FALSE(camera.ok());
-  EXPECT_THAT(camera.status().message(), HasSubstr(path));
-  EXPECT_THAT(camera.status().message(), HasSubstr("camera_matrix"));
+  EXPECT_THAT(camera.status().message(), HasSubstr(path + ":8: invalid YAML"));
   const std::string huge = Write(
       "huge.yml",
       "%YAML:1.0\n---\ncamera_matrix: !!opencv-matrix\n   rows: 300000\n   cols: 300000\n"
@@ -68,6 +68,16 @@ TEST(ImporterFuzzRegressionTest, OpenCvParserLengthErrorIsAStatus) {
   const absl::StatusOr<Camera> camera = ReadOpenCvCamera(path, 1.0);
   ASSERT_FALSE(camera.ok());
   EXPECT_THAT(camera.status().message(), HasSubstr(path));
+}
+
+TEST(ImporterFuzzRegressionTest, OpenCvParserHangIsRefusedByTheYamlCheck) {
+  // opencv_fuzzer: this 227-byte file kept OpenCV 4.6's FileStorage parser busy for > 20 s
+  // CPU; yaml-cpp refuses it first, in linear time.
+  const std::string path = Regression("opencv_parser_hang.yml");
+  const absl::StatusOr<Camera> camera = ReadOpenCvCamera(path, 1.0);
+  ASSERT_FALSE(camera.ok());
+  EXPECT_THAT(camera.status().message(), HasSubstr(path));
+  EXPECT_THAT(camera.status().message(), HasSubstr("invalid YAML"));
 }
 
 TEST(ImporterFuzzRegressionTest, NpzMemberStatedLargerThanItsDataIsRefusedWithoutAllocating) {
