@@ -92,7 +92,9 @@ const std::vector<Command>& Commands() {
       {"plot", &RunPlotCommand,
        "orpose plot --plot_run DIR --out FIGDIR [--plot_frame N]\n"
        "  PNG figures of a run: per-joint errors per stage, error over time, a frame's 3D\n"
-       "  skeleton against the ground truth (python3 + matplotlib)."},
+       "  skeleton against the ground truth, and each view's crop (the frame's heatmaps, max\n"
+       "  over joints) with the joints projected into it (python3 + matplotlib; the crops need\n"
+       "  the run's dataset and the orpose module, build/python)."},
   };
   return kCommands;
 }

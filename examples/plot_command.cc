@@ -1,5 +1,7 @@
 // `orpose plot`: PNG figures of a run (scripts/plot_run.py, run with Debian's /usr/bin/python3
-// and matplotlib): per-joint errors per stage, the error over time, a 3D skeleton of a frame.
+// and matplotlib): per-joint errors per stage, the error over time, a 3D skeleton of a frame and
+// each view's crop with the frame's joints (through the orpose module next to this binary:
+// build/bin/orpose → build/python).
 
 #include <sys/wait.h>
 
@@ -12,7 +14,7 @@
 #include "gflags/gflags.h"
 
 DEFINE_string(plot_run, "", "plot: a run's output folder (holding predictions.h5)");
-DEFINE_int32(plot_frame, 0, "plot: the row of the run whose 3D skeleton to draw");
+DEFINE_int32(plot_frame, 0, "plot: the row of the run whose 3D skeleton and crops to draw");
 
 namespace orpose {
 
@@ -27,9 +29,16 @@ int RunPlotCommand(const CommandContext& context) {
   }
   const std::string script = std::string(ORPOSE_CONFIG_DIR) + "/../scripts/plot_run.py";
   auto quote = [](const std::string& text) { return "'" + text + "'"; };
+  std::error_code error;
+  const std::filesystem::path binary = std::filesystem::read_symlink("/proc/self/exe", error);
+  std::string python_path = (binary.parent_path().parent_path() / "python").string();
+  if (const char* inherited = std::getenv("PYTHONPATH"); inherited && *inherited) {
+    python_path = absl::StrCat(python_path, ":", inherited);
+  }
   const std::string command =
-      absl::StrCat("/usr/bin/python3 ", quote(script), " ", quote(FLAGS_plot_run), " ",
-                   quote(FLAGS_out), " ", FLAGS_plot_frame, " ", quote(ORPOSE_CONFIG_DIR));
+      absl::StrCat("PYTHONPATH=", quote(python_path), " /usr/bin/python3 ", quote(script), " ",
+                   quote(FLAGS_plot_run), " ", quote(FLAGS_out), " ", FLAGS_plot_frame, " ",
+                   quote(ORPOSE_CONFIG_DIR));
   const int status = std::system(command.c_str());
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     return ReportError("plot", absl::InvalidArgumentError(absl::StrCat(

@@ -7,8 +7,12 @@ writes into OUT_DIR:
   errors_per_joint.png  mean error per joint, one bar per pipeline stage (needs ground truth)
   error_over_time.png   per stage the mean joint error of every frame (needs ground truth)
   skeleton_frame<N>.png the last stage's pose of row N against the ground truth, in 3D
+  crops_frame<N>.png    per view row N's heatmaps (max over joints, the crop as the heatmap sees
+                        it) with the last stage's joints and the ground truth projected into it
+                        (needs the run's dataset and the orpose module on PYTHONPATH)
 """
 import os
+import subprocess
 import sys
 
 import h5py
@@ -36,6 +40,44 @@ def parents_of(config_dir, joint_names):
     sys.exit(f"plot_run.py: no skeleton in {folder} has the joints {joint_names}")
 
 
+def plot_crops(dataset, row, pose, stage, truth, parents, path):
+    """Per view the max over joints of the row's heatmaps, the pose and truth drawn in it."""
+    if not dataset or not os.path.exists(dataset) or row < 0:
+        print(f"orpose plot: skipped {path}: the run's dataset '{dataset}' (row {row}) is not found")
+        return None
+    # Probe in a child: a module built with the sanitizers aborts an uninstrumented python.
+    if subprocess.run([sys.executable, "-c", "import orpose"], capture_output=True).returncode:
+        print(f"orpose plot: skipped {path}: the orpose module does not import (PYTHONPATH)")
+        return None
+    import orpose
+    data = orpose.Dataset(dataset)
+    frame = data[row]
+    cameras = data.rigs[frame["rig"]]
+    fig, axes = plt.subplots(1, len(cameras), figsize=(3.2 * len(cameras), 3.6), squeeze=False)
+    for v, (ax, camera) in enumerate(zip(axes[0], cameras)):
+        ax.imshow(frame["heatmaps"][v].max(axis=0), cmap="gray")  # pixel centres at integers
+        for points, label, color in ((pose, stage, "tab:blue"), (truth, "ground truth", "tab:red")):
+            if points is None:
+                continue
+            finite = np.isfinite(points).all(axis=1)  # NaN joints: no result / not set
+            pixels, valid = camera.project(np.where(finite[:, None], points, 0.0))
+            crop = frame["crops"][v]  # image pixel (u, v) → heatmap pixel A · (u, v, 1)
+            hm = np.where((valid & finite)[:, None], pixels @ crop[:, :2].T + crop[:, 2], np.nan)
+            for j, p in enumerate(parents):
+                if p >= 0:
+                    ax.plot(*zip(hm[p], hm[j]), color=color, linewidth=1)
+            ax.scatter(*hm.T, color=color, s=10, label=label)
+        ax.set_title(camera.name or f"view {v}")
+        ax.axis("off")
+    axes[0][0].legend(loc="lower left", fontsize=7)
+    source = "heatmaps" + (" rendered from the keypoints" if frame["heatmaps_from_keypoints"] else "")
+    fig.suptitle(f"dataset frame {row}: {source}, max over joints")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
 def main():
     run_dir, out_dir, frame, config_dir = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4]
     os.makedirs(out_dir, exist_ok=True)
@@ -44,6 +86,9 @@ def main():
         stages = strings(f["/stage_names"])
         names = strings(f["/joint_names"])
         truth = f["/ground_truth_mm"][()] if "/ground_truth_mm" in f else None
+        dataset = f.attrs["dataset"]
+        dataset = dataset.decode() if isinstance(dataset, bytes) else str(dataset)
+        rows = f["/frames/frame_index"][()]  # each row's frame in the dataset
     if not 0 <= frame < joints.shape[1]:
         sys.exit(f"plot_run.py: --frame {frame} outside [0, {joints.shape[1]})")
     written = []
@@ -99,6 +144,10 @@ def main():
     written.append(os.path.join(out_dir, f"skeleton_frame{frame}.png"))
     fig.savefig(written[-1], dpi=100)
     plt.close(fig)
+    crops = plot_crops(dataset, int(rows[frame]), joints[-1, frame], stages[-1],
+                       None if truth is None else truth[frame], parents,
+                       os.path.join(out_dir, f"crops_frame{frame}.png"))
+    written += [crops] if crops else []
     for path in written:
         print(f"orpose plot: wrote {path}")
 

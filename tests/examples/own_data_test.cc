@@ -121,6 +121,15 @@ TEST_F(OwnDataTest, ImportRunExport) {
     for (const char* figure : {"errors_per_joint.png", "error_over_time.png", "skeleton_frame10.png"}) {
       EXPECT_GT(fs::file_size(Path("figures/") + figure), 10000u) << figure;
     }
+    // The crops figure needs the orpose module beside the binary (a sanitizer build's module
+    // does not load into the uninstrumented python: then the figure is skipped, saying so).
+    const std::string python = fs::path(ORPOSE_CLI_PATH).parent_path().parent_path() / "python";
+    if (std::system(("PYTHONPATH=" + python + " /usr/bin/python3 -c 'import orpose' 2>/dev/null")
+                        .c_str()) == 0) {
+      EXPECT_GT(fs::file_size(Path("figures/crops_frame10.png")), 10000u) << plot.output;
+    } else {
+      EXPECT_THAT(plot.output, HasSubstr("skipped")) << plot.output;
+    }
   }
 
   const CommandResult bad_stage = RunCli("export --run " + Path("results") +
