@@ -43,7 +43,8 @@ def parents_of(config_dir, joint_names):
 def plot_crops(dataset, row, pose, stage, truth, parents, path):
     """Per view the max over joints of the row's heatmaps, the pose and truth drawn in it."""
     if not dataset or not os.path.exists(dataset) or row < 0:
-        print(f"orpose plot: skipped {path}: the run's dataset '{dataset}' (row {row}) is not found")
+        print(f"orpose plot: skipped {path}: the run's dataset '{dataset}' (row {row}) "
+              "is not found")
         return None
     # Probe in a child: a module built with the sanitizers aborts an uninstrumented python.
     if subprocess.run([sys.executable, "-c", "import orpose"], capture_output=True).returncode:
@@ -70,7 +71,8 @@ def plot_crops(dataset, row, pose, stage, truth, parents, path):
         ax.set_title(camera.name or f"view {v}")
         ax.axis("off")
     axes[0][0].legend(loc="lower left", fontsize=7)
-    source = "heatmaps" + (" rendered from the keypoints" if frame["heatmaps_from_keypoints"] else "")
+    rendered = frame["heatmaps_from_keypoints"]
+    source = "heatmaps rendered from the keypoints" if rendered else "heatmaps"
     fig.suptitle(f"dataset frame {row}: {source}, max over joints")
     fig.tight_layout()
     fig.savefig(path, dpi=100)
