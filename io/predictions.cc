@@ -327,8 +327,8 @@ absl::Status PredictionsWriter::CreateFile() {
   if (absl::Status reserved = hdf5::ReserveFileSpace(file, bytes, path_); !reserved.ok()) {
     return Fail(reserved);
   }
-  const int64_t unset_index = -1;
-  const int32_t zero = 0;
+  const int64_t unset_index = -1, first_frame = 0;  // fill values of the int64 fields
+  const int32_t zero = 0;                            // and of the int32 ones
   absl::Status status = absl::OkStatus();
   for (const char* group : {"/frames", "/labels"}) {
     if (status.ok()) status = CreateGroup(file, group, path_);
@@ -355,7 +355,7 @@ absl::Status PredictionsWriter::CreateFile() {
   }
   if (status.ok()) {
     status = CreateChunked(file, kFrameInSequence, H5T_STD_I64LE, H5T_NATIVE_INT64, {frames}, 0,
-                           &zero, path_);
+                           &first_frame, path_);
   }
   return status.ok() ? status : Fail(status);
 }
