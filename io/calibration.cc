@@ -1,6 +1,7 @@
 #include "io/calibration.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -120,11 +121,12 @@ absl::StatusOr<std::vector<Camera>> ReadTotalCaptureCalibration(const std::strin
     return values;
   };
   ORPOSE_ASSIGN_OR_RETURN(const std::vector<double> head, numbers(0, 2, "camera count, distortion order"));
-  const int count = static_cast<int>(head[0]);
-  if (count < 1 || count > 1000 || head[0] != count) {
+  // Range first: casting a double outside int's range is undefined (an opencv_fuzzer finding).
+  if (!(head[0] >= 1 && head[0] <= 1000 && head[0] == std::floor(head[0]))) {
     return absl::InvalidArgumentError(
         absl::StrCat(path, ": line 1: expected a camera count, found ", head[0]));
   }
+  const int count = static_cast<int>(head[0]);
   std::vector<Camera> cameras;
   size_t line = 1;
   for (int c = 0; c < count; ++c) {
@@ -144,8 +146,13 @@ absl::StatusOr<std::vector<Camera>> ReadTotalCaptureCalibration(const std::strin
     K(0, 2) = f[2];
     K(1, 2) = f[3];
     // Bounds: min_row max_row min_col max_col (inclusive pixel indices).
-    const int width = static_cast<int>(bounds[3] - bounds[2] + 1);
-    const int height = static_cast<int>(bounds[1] - bounds[0] + 1);
+    const double width_px = bounds[3] - bounds[2] + 1, height_px = bounds[1] - bounds[0] + 1;
+    if (!(width_px >= 1 && width_px <= 1e6 && height_px >= 1 && height_px <= 1e6)) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          path, ": camera block ", c + 1, ": image bounds give ", width_px, " × ", height_px,
+          " pixels; expected 1 to 10⁶ a side"));
+    }
+    const int width = static_cast<int>(width_px), height = static_cast<int>(height_px);
     ORPOSE_ASSIGN_OR_RETURN(
         Camera camera,
         CameraFromOpenCv(absl::StrCat(path, " (camera block ", c + 1, ")"), name, K, {k[0]}, R,

@@ -80,6 +80,18 @@ TEST(ImporterFuzzRegressionTest, OpenCvParserHangIsRefusedByTheYamlCheck) {
   EXPECT_THAT(camera.status().message(), HasSubstr("invalid YAML"));
 }
 
+TEST(ImporterFuzzRegressionTest, TotalCaptureNumbersOutsideIntAreRefusedBeforeTheCast) {
+  // opencv_fuzzer (UBSan): a camera count or image bounds beyond int's range were cast to int.
+  const std::string count = Write("count.txt", "1e300 1\n");
+  EXPECT_THAT(ReadTotalCaptureCalibration(count, 1000.0).status().message(),
+              HasSubstr("line 1: expected a camera count"));
+  const std::string bounds = Write(
+      "bounds.txt",
+      "1 1\n0 1e300 0 1919\n1000 1000 960 540\n0\n1 0 0\n0 1 0\n0 0 1\n0 0 5\n");
+  EXPECT_THAT(ReadTotalCaptureCalibration(bounds, 1000.0).status().message(),
+              HasSubstr("camera block 1: image bounds give"));
+}
+
 TEST(ImporterFuzzRegressionTest, NpzMemberStatedLargerThanItsDataIsRefusedWithoutAllocating) {
   // npy_fuzzer: a member stating ~2 GiB made the reader allocate it before reading.
   const std::string path = Regression("npz_stated_size.npz");
