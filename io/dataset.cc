@@ -420,6 +420,12 @@ absl::Status ValidateHeader(const DatasetHeader& header, const std::string& path
   return absl::OkStatus();
 }
 
+void SetAffines(const std::vector<Affine2d>& heatmap_from_image, HeatmapStack* heatmaps) {
+  for (std::size_t v = 0; v < heatmap_from_image.size(); ++v) {
+    heatmaps->set_heatmap_from_image(v, heatmap_from_image[v]);
+  }
+}
+
 std::string FrameField(const char* field, int64_t row) {
   return absl::StrCat(field, " (frame ", row, ")");
 }
@@ -556,7 +562,7 @@ class Hdf5DatasetReader : public DatasetReader {
   absl::Status ReadSequenceTables();
   absl::StatusOr<Frame> Read(int64_t index, bool with_heatmaps);
   // The crop affines of frame `index` into `heatmaps`.
-  absl::Status ReadAffines(int64_t index, HeatmapStack* heatmaps);
+  absl::StatusOr<std::vector<Affine2d>> ReadAffines(int64_t index);
 
   std::string path_;
   Handle file_;  // declared first: closed after the datasets
@@ -835,7 +841,6 @@ absl::Status Hdf5DatasetReader::OpenFrames() {
   const int64_t views = header_.num_views();
   const std::string camera_names = RigGroup(header_, 0) + kCameraNames;
   const int64_t joints = header_.joint_names.size();
-  const int64_t limbs = header_.imu_limb_names.size();
   header_.has_heatmaps = LinkExists(file, kHeatmaps) || !LinkExists(file, kKeypoints);
   header_.has_keypoints = LinkExists(file, kKeypoints);
   if (!header_.has_heatmaps) return OpenKeypointFrames();
@@ -1019,7 +1024,8 @@ absl::StatusOr<Frame> Hdf5DatasetReader::Read(int64_t index, bool with_heatmaps)
     ORPOSE_RETURN_IF_ERROR(ReadRows(heatmaps_, index, 1, H5T_NATIVE_FLOAT,
                                     frame.heatmaps.values().data(), path_,
                                     FrameField(kHeatmaps, index)));
-    ORPOSE_RETURN_IF_ERROR(ReadAffines(index, &frame.heatmaps));
+    ORPOSE_ASSIGN_OR_RETURN(const std::vector<Affine2d> affines, ReadAffines(index));
+    SetAffines(affines, &frame.heatmaps);
   }
   // Row-major [B][3] is the column-major storage of the 3 × B matrix (same for [J][3]).
   frame.imu_directions.resize(3, header_.imu_limb_names.size());
@@ -1432,38 +1438,35 @@ absl::Status Hdf5DatasetWriter::Close() {
 
 }  // namespace
 
-absl::Status Hdf5DatasetReader::ReadAffines(int64_t index, HeatmapStack* heatmaps) {
-  const int views = heatmaps->views();
+absl::StatusOr<std::vector<Affine2d>> Hdf5DatasetReader::ReadAffines(int64_t index) {
+  const int views = header_.num_views();
   std::vector<double> affines(views * 6);
   ORPOSE_RETURN_IF_ERROR(ReadRows(affines_, index, 1, H5T_NATIVE_DOUBLE, affines.data(), path_,
                                   FrameField(kAffines, index)));
+  std::vector<Affine2d> heatmap_from_image(views);
   for (int v = 0; v < views; ++v) {
-    Affine2d affine;
     for (int r = 0; r < 2; ++r) {
-      for (int c = 0; c < 3; ++c) affine(r, c) = affines[v * 6 + r * 3 + c];
+      for (int c = 0; c < 3; ++c) heatmap_from_image[v](r, c) = affines[v * 6 + r * 3 + c];
     }
-    heatmaps->set_heatmap_from_image(v, affine);
   }
-  return absl::OkStatus();
+  return heatmap_from_image;
 }
 
 absl::StatusOr<FetchedFrame> Hdf5DatasetReader::FetchFrame(int64_t index) {
   if (!raw_heatmap_filters_.has_value()) {
     ORPOSE_ASSIGN_OR_RETURN(Frame frame, ReadFrame(index));
-    return FetchedFrame{std::move(frame), {}, {}, 0, false};
+    return FetchedFrame{std::move(frame), {}, {}, {}, 0, false};
   }
   ORPOSE_ASSIGN_OR_RETURN(Frame frame, Read(index, false));
   ScopedHdf5Silence silence;
-  const int views = header_.num_views();
-  frame.heatmaps = HeatmapStack(views, header_.joint_names.size(), header_.heatmap_height,
-                                header_.heatmap_width);
-  ORPOSE_RETURN_IF_ERROR(ReadAffines(index, &frame.heatmaps));
+  ORPOSE_ASSIGN_OR_RETURN(std::vector<Affine2d> affines, ReadAffines(index));
   ORPOSE_ASSIGN_OR_RETURN(
       hdf5::RawChunk chunk,
       hdf5::ReadRawChunk(heatmaps_.handle.get(), *raw_heatmap_filters_,
                          {static_cast<hsize_t>(index), 0, 0, 0, 0}, path_,
                          FrameField(kHeatmaps, index)));
-  FetchedFrame fetched{std::move(frame), std::move(chunk.bytes), {}, chunk.skipped, true};
+  FetchedFrame fetched{std::move(frame), std::move(affines), std::move(chunk.bytes), {},
+                       chunk.skipped, true};
   fetched.filters.assign(chunk.filters.begin(), chunk.filters.end());
   return fetched;
 }
@@ -1471,6 +1474,10 @@ absl::StatusOr<FetchedFrame> Hdf5DatasetReader::FetchFrame(int64_t index) {
 absl::Status Hdf5DatasetReader::DecodeFrame(FetchedFrame* fetched) const {
   if (!fetched->pending) return absl::OkStatus();
   Frame& frame = fetched->frame;
+  // Allocated here, on the decoding thread, rather than by FetchFrame's.
+  frame.heatmaps = HeatmapStack(header_.num_views(), header_.joint_names.size(),
+                                header_.heatmap_height, header_.heatmap_width);
+  SetAffines(fetched->heatmap_from_image, &frame.heatmaps);
   std::vector<float>& values = frame.heatmaps.values();
   const std::string field = FrameField(kHeatmaps, frame.index);
   hdf5::RawChunk chunk{std::move(fetched->heatmaps),
@@ -1485,7 +1492,7 @@ absl::Status Hdf5DatasetReader::DecodeFrame(FetchedFrame* fetched) const {
 
 absl::StatusOr<FetchedFrame> DatasetReader::FetchFrame(int64_t index) {
   ORPOSE_ASSIGN_OR_RETURN(Frame frame, ReadFrame(index));
-  return FetchedFrame{std::move(frame), {}, {}, 0, false};
+  return FetchedFrame{std::move(frame), {}, {}, {}, 0, false};
 }
 
 absl::Status DatasetReader::DecodeFrame(FetchedFrame*) const { return absl::OkStatus(); }

@@ -53,7 +53,8 @@ std::vector<CameraRig> SingleRig(std::vector<Camera> cameras, std::string name =
 // A frame read in two steps (DatasetReader::FetchFrame, then DecodeFrame), so that the
 // costly part can run on another thread than the reader's.
 struct FetchedFrame {
-  Frame frame;                          // complete but for the heatmap values when `pending`
+  Frame frame;                          // complete but for the heatmaps when `pending`
+  std::vector<Affine2d> heatmap_from_image;  // the heatmaps' crops when `pending`, per view
   std::vector<unsigned char> heatmaps;  // the heatmap chunk as stored (still filtered)
   std::vector<int> filters;             // H5Z filter ids, in the order applied
   uint32_t skipped_filters = 0;         // bit i set: filters[i] was not applied

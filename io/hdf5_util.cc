@@ -317,10 +317,45 @@ absl::StatusOr<RawChunk> ReadRawChunk(hid_t dataset, const std::vector<H5Z_filte
   return chunk;
 }
 
+namespace {
+
+// Inflates the zlib stream `in` into exactly `out_bytes` at `out`. With `checked` (a
+// Fletcher32 sum over these compressed bytes has matched) the stream's own Adler-32 of the
+// inflated bytes is not recomputed: the 2-byte header is read, the deflate data inflated raw
+// and the 4-byte trailer left unread (zlib spends as long on Adler-32 as on inflating).
+bool Inflate(const std::vector<unsigned char>& in, bool checked, unsigned char* out,
+             std::size_t out_bytes) {
+  std::size_t skip = 0;
+  int window_bits = MAX_WBITS;
+  if (checked) {
+    // RFC 1950: CMF (method 8, window <= 32 KiB), FLG (no preset dictionary), a multiple of 31.
+    if (in.size() < 2 || (in[0] & 0x0f) != Z_DEFLATED || (in[0] >> 4) > 7 || (in[1] & 0x20) != 0 ||
+        ((in[0] << 8) | in[1]) % 31 != 0) {
+      return false;
+    }
+    skip = 2;
+    window_bits = -MAX_WBITS;
+  }
+  z_stream stream{};
+  if (inflateInit2(&stream, window_bits) != Z_OK) return false;
+  stream.next_in = const_cast<unsigned char*>(in.data() + skip);
+  stream.avail_in = static_cast<uInt>(in.size() - skip);
+  stream.next_out = out;
+  stream.avail_out = static_cast<uInt>(out_bytes);
+  const int result = inflate(&stream, Z_FINISH);
+  const bool complete = result == Z_STREAM_END && stream.total_out == out_bytes;
+  inflateEnd(&stream);
+  return complete;
+}
+
+}  // namespace
+
 absl::Status UnfilterChunk(RawChunk chunk, void* out, std::size_t out_bytes,
                            const std::string& path, const std::string& field) {
   std::vector<unsigned char>& bytes = chunk.bytes;
   std::vector<unsigned char> next;
+  bool checked = false;    // a Fletcher32 sum over the current bytes has matched
+  bool in_out = false;     // the last filter undone wrote straight into `out`
   for (std::size_t i = chunk.filters.size(); i-- > 0;) {
     if ((chunk.skipped >> i) & 1u) continue;
     switch (chunk.filters[i]) {
@@ -337,17 +372,25 @@ absl::Status UnfilterChunk(RawChunk chunk, void* out, std::size_t out_bytes,
                             "the Fletcher32 checksum does not match: the data is corrupt");
         }
         bytes.resize(length);
+        checked = true;
         break;
       }
       case H5Z_FILTER_DEFLATE: {
-        next.resize(out_bytes);
-        uLongf length = out_bytes;
-        if (::uncompress(next.data(), &length, bytes.data(), bytes.size()) != Z_OK ||
-            length != out_bytes) {
+        // The last filter to undo inflates into `out` itself.
+        const uint32_t earlier = (1u << i) - 1;  // filters applied before deflate
+        const bool last = (chunk.skipped & earlier) == earlier;
+        if (!last) next.resize(out_bytes);
+        unsigned char* target = last ? static_cast<unsigned char*>(out) : next.data();
+        if (!Inflate(bytes, checked, target, out_bytes)) {
           return FieldError(absl::StatusCode::kDataLoss, path, field,
                             "the chunk does not inflate to its size: the data is corrupt");
         }
-        bytes.swap(next);
+        if (last) {
+          in_out = true;
+        } else {
+          bytes.swap(next);
+        }
+        checked = false;
         break;
       }
       case H5Z_FILTER_SHUFFLE: {
@@ -360,12 +403,14 @@ absl::Status UnfilterChunk(RawChunk chunk, void* out, std::size_t out_bytes,
         }
         std::copy(bytes.begin() + n * kElement, bytes.end(), next.begin() + n * kElement);
         bytes.swap(next);
+        checked = false;
         break;
       }
       default:
         return FieldError(absl::StatusCode::kInternal, path, field, "unexpected filter");
     }
   }
+  if (in_out) return absl::OkStatus();
   if (bytes.size() != out_bytes) {
     return FieldError(absl::StatusCode::kDataLoss, path, field,
                       absl::StrCat("the chunk holds ", bytes.size(), " bytes, expected ",

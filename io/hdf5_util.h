@@ -105,8 +105,9 @@ absl::StatusOr<RawChunk> ReadRawChunk(hid_t dataset, const std::vector<H5Z_filte
                                       const std::vector<hsize_t>& offset, const std::string& path,
                                       const std::string& field);
 // Undoes the chunk's filters in reverse order into `out` (`out_bytes`, elements of 4 bytes):
-// verifies the Fletcher32 checksum as HDF5 does, inflates, unshuffles. No HDF5 calls: safe
-// on any thread. Errors (DataLoss) name `path`/`field`.
+// verifies the Fletcher32 checksum as HDF5 does, inflates, unshuffles. Where the Fletcher32
+// sum covered the deflated bytes, zlib's Adler-32 of the inflated bytes is not checked again.
+// No HDF5 calls: safe on any thread. Errors (DataLoss) name `path`/`field`.
 absl::Status UnfilterChunk(RawChunk chunk, void* out, std::size_t out_bytes,
                            const std::string& path, const std::string& field);
 
