@@ -595,7 +595,25 @@ absl::StatusOr<std::unique_ptr<DatasetReader>> Hdf5DatasetReader::Open(const std
     return absl::InvalidArgumentError(absl::StrCat(path, ": not an HDF5 file (no HDF5 signature)"));
   }
   std::unique_ptr<Hdf5DatasetReader> reader(new Hdf5DatasetReader(path));
-  reader->file_ = Handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  // The metadata cache fixed at 256 KiB: a run walks the heatmaps' chunk index once, front to
+  // back, and HDF5's adaptive default (2 MiB, growing to 32 MiB) kept every index node it had
+  // visited, so memory grew with the frames read (HDF5 counts a node's 4 KB on disk, it holds
+  // ≈ 18 KB in memory: 6.5 MB for 20 000 one-frame chunks; 256 KiB hold ≈ 60 nodes).
+  Handle access(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  H5AC_cache_config_t cache{};
+  cache.version = H5AC__CURR_CACHE_CONFIG_VERSION;
+  if (!access.valid() || H5Pget_mdc_config(access.get(), &cache) < 0) {
+    return Hdf5Failure(path, "/", "creating the file access properties");
+  }
+  cache.set_initial_size = true;
+  cache.initial_size = cache.min_size = cache.max_size = std::size_t{1} << 18;
+  cache.incr_mode = H5C_incr__off;
+  cache.flash_incr_mode = H5C_flash_incr__off;
+  cache.decr_mode = H5C_decr__off;
+  if (H5Pset_mdc_config(access.get(), &cache) < 0) {
+    return Hdf5Failure(path, "/", "setting the metadata cache size");
+  }
+  reader->file_ = Handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, access.get()), H5Fclose);
   if (!reader->file_.valid()) {
     return absl::DataLossError(absl::StrCat(
         path, ": cannot open the HDF5 file: truncated or corrupt (", TakeHdf5Error(), ")"));

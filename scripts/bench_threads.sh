@@ -5,8 +5,9 @@
 #
 # Runs each config with --threads 1 and 2 in turn, REPEATS times (default 3), alternating so
 # that a change in the machine's load hits both, and prints a Markdown table: the median wall
-# and user CPU seconds per thread count and the ratio of the median walls. Defaults: the three
-# configs of the issue (tc_orpsm:2000 tc_orpsm_refine:2000 ablation_orn_orpsm:400).
+# and user CPU seconds per thread count, the ratio of the median walls, and the median and
+# range of the ratios of each adjacent pair (a pair shares the machine's state best). Defaults:
+# the three configs of the issue (tc_orpsm:2000 tc_orpsm_refine:2000 ablation_orn_orpsm:400).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 [[ $# -ge 1 ]] || { sed -n 2,9p "$0"; exit 2; }
@@ -25,8 +26,8 @@ median() { sort -g | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : (
 
 echo "uptime before: $(uptime)"
 echo
-echo "| config | frames | threads 1: wall / user s | threads 2: wall / user s | speed-up (wall) |"
-echo "|---|---|---|---|---|"
+echo "| config | frames | runs | threads 1: wall / user s | threads 2: wall / user s | speed-up: median walls | per pair: median (min–max) |"
+echo "|---|---|---|---|---|---|---|"
 for run in "${runs[@]}"; do
   config=${run%%:*}
   frames=${run##*:}
@@ -42,7 +43,10 @@ for run in "${runs[@]}"; do
   wall1=$(cut -d' ' -f1 "$out/times_1" | median); user1=$(cut -d' ' -f2 "$out/times_1" | median)
   wall2=$(cut -d' ' -f1 "$out/times_2" | median); user2=$(cut -d' ' -f2 "$out/times_2" | median)
   ratio=$(awk -v a="$wall1" -v b="$wall2" 'BEGIN {printf "%.2f", a / b}')
-  echo "| \`$config\` | $frames | $wall1 / $user1 | $wall2 / $user2 | ${ratio}× |"
+  paste -d' ' "$out/times_1" "$out/times_2" | awk '{print $1 / $3}' > "$out/pairs"
+  pair=$(median < "$out/pairs")
+  range=$(sort -g "$out/pairs" | awk 'NR == 1 {lo = $1} {hi = $1} END {printf "%.2f–%.2f", lo, hi}')
+  echo "| \`$config\` | $frames | $repeats × 2 | $wall1 / $user1 | $wall2 / $user2 | ${ratio}× | $(printf %.2f "$pair")× ($range) |"
   rm -f "$out/times_1" "$out/times_2"
 done
 echo
