@@ -141,18 +141,16 @@ absl::StatusOr<ExperimentResult> RunExperiment(const ExperimentRequest& request,
       ORPOSE_RETURN_IF_ERROR(CheckFrameRate(config, context, frame.info));
     }
   }
-  // Frames stream into the result set as they finish; with a sequence stage they are kept
-  // until it has run.
+  // Frames stream into the result set as they finish, through the sequence stages if any.
   ORPOSE_ASSIGN_OR_RETURN(std::unique_ptr<RunOutputWriter> writer,
                           RunOutputWriter::Open(config, skeleton, rows.size()));
-  const FrameSink sink = [&writer](FrameOutput frame) { return writer->Add(frame); };
-  std::vector<FrameObservations> observations;  // for the sequence stages
+  SequenceStages sequence_stages = SequenceStages::Create(
+      config, context, [&writer](FrameOutput frame) { return writer->Add(frame); });
   ORPOSE_ASSIGN_OR_RETURN(StageOutputs outputs,
                           RunFrameStages(config, context, reader.get(), std::move(rows),
-                                         &observations, sink, progress));
+                                         sequence_stages.input(), progress));
   outputs.estimated_bone_lengths = std::move(estimates);
-  ORPOSE_RETURN_IF_ERROR(RunSequenceStages(config, context, observations, &outputs, progress));
-  if (!outputs.poses.empty()) ORPOSE_RETURN_IF_ERROR(AddKeptFrames(outputs, writer.get()));
+  ORPOSE_RETURN_IF_ERROR(sequence_stages.Finish(progress, &outputs));
   outputs.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ORPOSE_ASSIGN_OR_RETURN(const ExperimentResult result,

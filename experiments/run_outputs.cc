@@ -409,17 +409,4 @@ absl::StatusOr<ExperimentResult> RunOutputWriter::Commit(const ExperimentRequest
   return result;
 }
 
-absl::Status AddKeptFrames(const StageOutputs& outputs, RunOutputWriter* writer) {
-  const std::size_t num_stages = outputs.poses.size();
-  for (std::size_t f = 0; f < outputs.rows.size(); ++f) {
-    FrameOutput frame{outputs.rows[f], outputs.infos[f], outputs.truths[f], {}, {}};
-    for (std::size_t s = 0; s < num_stages; ++s) {
-      frame.poses.push_back(outputs.poses[s][f]);
-      frame.has_pose.push_back(outputs.has_pose[s][f]);
-    }
-    ORPOSE_RETURN_IF_ERROR(writer->Add(frame));
-  }
-  return absl::OkStatus();
-}
-
 }  // namespace orpose

@@ -57,8 +57,6 @@ class RunOutputWriter {
   bool committed_ = false;
 };
 
-// Adds the frames kept in `outputs` (a run with sequence stages), in order.
-absl::Status AddKeptFrames(const StageOutputs& outputs, RunOutputWriter* writer);
 
 }  // namespace orpose
 

@@ -1,5 +1,6 @@
 #include "experiments/run_stages.h"
 
+#include <malloc.h>
 #include <time.h>
 
 #include <algorithm>
@@ -8,6 +9,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <deque>
+#include <future>
 #include <mutex>
 #include <thread>
 #include <utility>
@@ -87,16 +89,6 @@ class ProgressLine {
   Clock::time_point last_ = Clock::now();
 };
 
-// Waits for `threads` while printing progress of `done` out of `total`.
-void JoinWithProgress(std::vector<std::thread>* threads, const std::atomic<std::size_t>& done,
-                      std::size_t total, ProgressLine* line) {
-  while (done.load() < total) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    line->Update(done.load());
-  }
-  for (std::thread& thread : *threads) thread.join();
-}
-
 // A bounded first-in first-out queue of frames from the reader to the workers.
 class FrameQueue {
  public:
@@ -164,6 +156,7 @@ struct FrameSlot {
   FrameResult result;
   FrameInfo info;
   std::optional<Eigen::Matrix3Xd> truth;
+  FrameObservations observations;  // for the sequence stages
   bool ready = false;  // the worker is done with it
 };
 
@@ -223,137 +216,26 @@ double ClipFrameRateHz(const RunContext& context, const FrameInfo& info) {
   return info.frame_rate_hz > 0.0 ? info.frame_rate_hz : context.frame_rate_hz;
 }
 
-void SolveWindow(const RunContext& context, const std::vector<FrameObservations>& observations,
-                 const StageOutputs& outputs, std::size_t s, std::size_t begin, std::size_t end,
-                 SequenceSolver* solver, WindowResult* result) {
-  const std::vector<FrameObservations> clip(observations.begin() + begin,
-                                            observations.begin() + end);
-  const std::vector<PoseEstimate> initial(outputs.poses[s - 1].begin() + begin,
-                                          outputs.poses[s - 1].begin() + end);
+// Solves one window of a clip: `clip` its frames, `initial` the previous stage's poses.
+WindowResult SolveWindow(const RunContext& context, const std::vector<FrameObservations>& clip,
+                         const std::vector<PoseEstimate>& initial, SequenceSolver* solver) {
+  WindowResult result;
   const FrameInfo& info = clip.front().info;
   const SequenceProblem problem{context.skeleton, context.rigs[info.rig].cameras,
                                 BoneLengthsOf(context, info), clip, initial,
                                 ClipFrameRateHz(context, info)};
   const double start = ThreadCpuMs();
   absl::StatusOr<std::vector<SolveResult>> results = solver->SolveSequence(problem);
-  result->record.cpu_ms = ThreadCpuMs() - start;
+  result.record.cpu_ms = ThreadCpuMs() - start;
   if (!results.ok() || results->size() != clip.size()) {
-    result->record.failure =
+    result.record.failure =
         results.ok() ? "wrong number of poses returned" : std::string(results.status().message());
-    return;
+    return result;
   }
-  result->record.ok = true;
-  if (!results->empty()) result->record.summary = results->front().summary;
-  for (SolveResult& solved : *results) result->poses.push_back(std::move(solved.pose));
-}
-
-// The clips of the run: [begin, end) of consecutive frames of one sequence.
-std::vector<std::pair<std::size_t, std::size_t>> Clips(
-    const std::vector<FrameObservations>& observations) {
-  std::vector<std::pair<std::size_t, std::size_t>> clips;
-  for (std::size_t begin = 0, end = 0; begin < observations.size(); begin = end) {
-    end = begin + 1;
-    while (end < observations.size() &&
-           observations[end].info.sequence == observations[begin].info.sequence) {
-      ++end;
-    }
-    clips.emplace_back(begin, end);
-  }
-  return clips;
-}
-
-// Sequence stage s over every clip, the windows shared out among `threads` workers.
-absl::Status RunSequenceStage(const ExperimentConfig& config, const RunContext& context,
-                              const std::vector<FrameObservations>& observations, std::size_t s,
-                              StageOutputs* outputs, std::ostream& progress) {
-  StageLog& log = outputs->logs[s];
-  const std::vector<bool>& seeded = outputs->has_pose[s - 1];
-  struct Task {
-    std::size_t clip;
-    SequenceWindow window;  // frames relative to the clip's start
-  };
-  const std::vector<std::pair<std::size_t, std::size_t>> clips = Clips(observations);
-  std::vector<Task> tasks;
-  std::vector<bool> clip_seeded(clips.size());
-  for (std::size_t c = 0; c < clips.size(); ++c) {
-    const auto [begin, end] = clips[c];
-    clip_seeded[c] =
-        std::find(seeded.begin() + begin, seeded.begin() + end, false) == seeded.begin() + end;
-    if (!clip_seeded[c]) continue;
-    for (const SequenceWindow& window :
-         SequenceWindows(end - begin, config.sequence_window, config.sequence_overlap)) {
-      tasks.push_back({c, window});
-    }
-  }
-  const int threads = std::max(1, std::min<int>(config.threads, tasks.size()));
-  std::vector<std::unique_ptr<SequenceSolver>> solvers;
-  for (int t = 0; t < threads; ++t) {
-    ORPOSE_ASSIGN_OR_RETURN(SolverStage stage, CreateSolverStage(config.stage_configs[s]));
-    solvers.push_back(std::move(stage.sequence_solver));
-  }
-  std::vector<WindowResult> results(tasks.size());
-  std::atomic<std::size_t> next{0}, done{0};
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) {
-    pool.emplace_back([&, solver = solvers[t].get()] {
-      for (std::size_t i = next++; i < tasks.size(); i = next++) {
-        const std::size_t offset = clips[tasks[i].clip].first;
-        SolveWindow(context, observations, *outputs, s, offset + tasks[i].window.begin,
-                    offset + tasks[i].window.end, solver, &results[i]);
-        ++done;
-      }
-    });
-  }
-  ProgressLine line(progress, absl::StrCat(config.stages[s].type, " windows"), tasks.size());
-  JoinWithProgress(&pool, done, tasks.size(), &line);
-
-  // In clip order: a clip with a failed window keeps the previous stage's poses.
-  std::size_t i = 0;
-  for (std::size_t c = 0; c < clips.size(); ++c) {
-    const auto [begin, end] = clips[c];
-    const long frames = static_cast<long>(end - begin);
-    if (!clip_seeded[c]) {
-      RecordFailure(absl::StrCat("sequence '", observations[begin].info.sequence,
-                                 "': the previous stage failed on some of its frames"),
-                    frames, &log);
-    }
-    std::size_t first = i;
-    bool ok = clip_seeded[c];
-    for (; i < tasks.size() && tasks[i].clip == c; ++i) {
-      log.time_ms += results[i].record.cpu_ms;
-      ok = ok && results[i].record.ok;
-    }
-    if (clip_seeded[c] && !ok) {
-      for (std::size_t k = first; k < i; ++k) {
-        if (!results[k].record.ok) {
-          RecordFailure(results[k].record.failure, frames, &log);
-          break;
-        }
-      }
-    }
-    for (std::size_t k = first; ok && k < i; ++k) {
-      RecordSummary(results[k].record.summary, &log);
-      const std::vector<double>& estimated = results[k].record.summary.estimated_bone_lengths_mm;
-      if (!estimated.empty()) {
-        auto& [sums, solves] = log.estimated_bone_lengths_mm[observations[begin].info.subject];
-        sums.resize(estimated.size(), 0.0);
-        for (std::size_t b = 0; b < estimated.size(); ++b) sums[b] += estimated[b];
-        ++solves;
-      }
-      const SequenceWindow& window = tasks[k].window;
-      for (std::size_t f = window.keep_begin; f < window.keep_end; ++f) {
-        outputs->poses[s][begin + f] = std::move(results[k].poses[f - window.begin]);
-        outputs->has_pose[s][begin + f] = true;
-      }
-    }
-    if (!ok) {
-      for (std::size_t f = begin; f < end; ++f) {
-        outputs->poses[s][f] = outputs->poses[s - 1][f];
-        outputs->has_pose[s][f] = outputs->has_pose[s - 1][f];
-      }
-    }
-  }
-  return absl::OkStatus();
+  result.record.ok = true;
+  if (!results->empty()) result.record.summary = results->front().summary;
+  for (SolveResult& solved : *results) result.poses.push_back(std::move(solved.pose));
+  return result;
 }
 
 }  // namespace
@@ -378,9 +260,8 @@ std::vector<SequenceWindow> SequenceWindows(std::size_t length, int window, int 
 
 absl::StatusOr<StageOutputs> RunFrameStages(const ExperimentConfig& config,
                                             const RunContext& context, DatasetReader* reader,
-                                            std::vector<int64_t> rows,
-                                            std::vector<FrameObservations>* observations,
-                                            const FrameSink& sink, std::ostream& progress) {
+                                            std::vector<int64_t> rows, const FrameSink& sink,
+                                            std::ostream& progress) {
   const std::size_t num_stages = config.stages.size();
   const std::size_t num_frames = rows.size();
   StageOutputs outputs;
@@ -388,14 +269,6 @@ absl::StatusOr<StageOutputs> RunFrameStages(const ExperimentConfig& config,
   outputs.logs.resize(num_stages);
   outputs.threads = std::max(1, config.threads);
   const bool has_sequence_stage = config.stages.back().sequence_solver != nullptr;
-  const bool keep = has_sequence_stage || sink == nullptr;  // the frames stay in `outputs`
-  if (keep) {
-    outputs.infos.resize(num_frames);
-    outputs.truths.resize(num_frames);
-    outputs.poses.assign(num_stages, std::vector<PoseEstimate>(num_frames));
-    outputs.has_pose.assign(num_stages, std::vector<bool>(num_frames, false));
-  }
-  if (has_sequence_stage) observations->assign(num_frames, FrameObservations{});
 
   std::vector<FrameWorker> workers;
   for (int t = 0; t < outputs.threads; ++t) {
@@ -421,7 +294,7 @@ absl::StatusOr<StageOutputs> RunFrameStages(const ExperimentConfig& config,
         slot.result.decode_ms = ThreadCpuMs() - start;
         if (slot.result.decode_status.ok()) {
           ProcessFrame(config, context, &fetched.frame, worker, &slot.result,
-                       has_sequence_stage ? &(*observations)[f] : nullptr);
+                       has_sequence_stage ? &slot.observations : nullptr);
         }
         std::lock_guard<std::mutex> lock(slots_mutex);
         slot.ready = true;
@@ -443,7 +316,8 @@ absl::StatusOr<StageOutputs> RunFrameStages(const ExperimentConfig& config,
     outputs.read_ms += result.decode_ms;
     outputs.fusion_ms += result.fusion_ms;
     FrameOutput frame{outputs.rows[handed], std::move(slot.info), std::move(slot.truth),
-                      std::move(result.poses), std::vector<bool>(num_stages, false)};
+                      std::move(result.poses), std::vector<bool>(num_stages, false),
+                      std::move(slot.observations)};
     frame.poses.resize(num_stages);
     for (std::size_t s = 0; s < result.records.size(); ++s) {
       const SolveRecord& record = result.records[s];
@@ -456,16 +330,7 @@ absl::StatusOr<StageOutputs> RunFrameStages(const ExperimentConfig& config,
       frame.has_pose[s] = result.answered[s] != 0;
     }
     slot = FrameSlot();
-    if (keep) {
-      outputs.infos[handed] = std::move(frame.info);
-      outputs.truths[handed] = std::move(frame.truth);
-      for (std::size_t s = 0; s < num_stages; ++s) {
-        outputs.poses[s][handed] = std::move(frame.poses[s]);
-        outputs.has_pose[s][handed] = frame.has_pose[s];
-      }
-    } else {
-      ORPOSE_RETURN_IF_ERROR(sink(std::move(frame)));
-    }
+    ORPOSE_RETURN_IF_ERROR(sink(std::move(frame)));
     ++handed;
     return absl::OkStatus();
   };
@@ -517,17 +382,264 @@ absl::Status CheckFrameRate(const ExperimentConfig& config, const RunContext& co
       "' needs (its temporal terms are per second); give it with --set frame_rate_hz=<Hz>"));
 }
 
-absl::Status RunSequenceStages(const ExperimentConfig& config, const RunContext& context,
-                               const std::vector<FrameObservations>& observations,
-                               StageOutputs* outputs, std::ostream& progress) {
-  for (std::size_t s = 0; s < config.stages.size(); ++s) {
-    if (config.stages[s].sequence_solver == nullptr) continue;
-    for (const auto& [begin, end] : Clips(observations)) {
-      ORPOSE_RETURN_IF_ERROR(CheckFrameRate(config, context, observations[begin].info));
+// Sequence stage s between the stage before it and `downstream` (see SequenceStages).
+class SequenceStream {
+ public:
+  SequenceStream(const ExperimentConfig& config, const RunContext& context, std::size_t s,
+                 FrameSink downstream)
+      : config_(config),
+        context_(context),
+        s_(s),
+        downstream_(std::move(downstream)),
+        window_(static_cast<std::size_t>(std::max(config.sequence_window, 0))),
+        step_(window_ > 0 ? window_ - static_cast<std::size_t>(config.sequence_overlap) : 0),
+        max_in_flight_(static_cast<std::size_t>(std::max(1, config.threads))) {}
+
+  absl::Status Add(FrameOutput frame) {
+    if (received_ > 0 && frame.info.sequence != sequence_) ORPOSE_RETURN_IF_ERROR(EndClip(nullptr));
+    if (received_ == 0) sequence_ = frame.info.sequence;
+    inputs_.push_back({frame.observations, frame.poses[s_ - 1], frame.has_pose[s_ - 1]});
+    frames_.push_back(std::move(frame));
+    ++received_;
+    // A window starting at k · step is one of SequenceWindows(length) whatever the clip's
+    // length turns out to be, once its frames are in.
+    while (window_ > 0 && received_ >= next_begin_ + window_) {
+      Schedule(next_begin_, next_begin_ + window_);
+      next_begin_ += step_;
     }
-    ORPOSE_RETURN_IF_ERROR(RunSequenceStage(config, context, observations, s, outputs, progress));
+    return Emit(false, nullptr);
+  }
+
+  // Ends the last clip and passes every frame on.
+  absl::Status Finish(std::ostream& progress) {
+    if (received_ == 0) return absl::OkStatus();
+    ProgressLine line(progress, absl::StrCat(config_.stages[s_].type, " windows"),
+                      SequenceWindows(received_, config_.sequence_window,
+                                      config_.sequence_overlap).size());
+    return EndClip(&line);
+  }
+
+  const StageLog& log() const { return log_; }
+
+ private:
+  struct Input {
+    FrameObservations observations;
+    PoseEstimate initial;  // the previous stage's pose
+    bool seeded;           // the previous stage answered
+  };
+  struct Window {
+    std::size_t begin, end;  // frames of the clip
+    std::string subject;
+    std::future<WindowResult> solving;
+    std::optional<WindowResult> result;
+  };
+
+  // Solves frames [begin, end) of the clip, on its own thread and solver.
+  void Schedule(std::size_t begin, std::size_t end) {
+    std::vector<FrameObservations> clip;
+    std::vector<PoseEstimate> initial;
+    bool seeded = true;
+    for (std::size_t f = begin; f < end; ++f) {
+      const Input& input = inputs_[f - inputs_begin_];
+      clip.push_back(input.observations);
+      initial.push_back(input.initial);
+      seeded = seeded && input.seeded;
+    }
+    Window window{begin, end, clip.front().info.subject, {}, std::nullopt};
+    if (!seeded) {
+      window.result.emplace();
+      window.result->record.failure = absl::StrCat(
+          WindowName(clip), ": the previous stage failed on some of its frames");
+    } else {
+      while (InFlight() >= max_in_flight_) Collect(FirstInFlight(), nullptr);
+      window.solving = std::async(
+          std::launch::async, [this, clip = std::move(clip), initial = std::move(initial)] {
+            WindowResult result = SolveWindowWithNewSolver(clip, initial);
+            // The window's problem (≈ 120 KB a frame) is freed: hand its pages back, or glibc's
+            // per-thread arenas keep them and the run's peak RSS drifts up with its length.
+            malloc_trim(0);
+            if (!result.record.ok) {
+              result.record.failure = absl::StrCat(WindowName(clip), ": ", result.record.failure);
+            }
+            return result;
+          });
+    }
+    windows_.push_back(std::move(window));
+    ++scheduled_;
+    // Frames before this window's start are no later window's input (the last window of a
+    // clip may start before k · step, never before the window before it).
+    while (inputs_begin_ < begin && !inputs_.empty()) {
+      inputs_.pop_front();
+      ++inputs_begin_;
+    }
+  }
+
+  WindowResult SolveWindowWithNewSolver(const std::vector<FrameObservations>& clip,
+                                        const std::vector<PoseEstimate>& initial) const {
+    absl::StatusOr<SolverStage> stage = CreateSolverStage(config_.stage_configs[s_]);
+    if (!stage.ok()) {
+      WindowResult failed;
+      failed.record.failure = std::string(stage.status().message());
+      return failed;
+    }
+    return SolveWindow(context_, clip, initial, stage->sequence_solver.get());
+  }
+
+  static std::string WindowName(const std::vector<FrameObservations>& clip) {
+    return absl::StrCat("sequence '", clip.front().info.sequence, "', frames ",
+                        clip.front().info.frame_in_sequence, "–",
+                        clip.back().info.frame_in_sequence);
+  }
+
+  std::size_t InFlight() const {
+    std::size_t count = 0;
+    for (const Window& window : windows_) count += window.solving.valid();
+    return count;
+  }
+  Window& FirstInFlight() {
+    for (Window& window : windows_) {
+      if (window.solving.valid()) return window;
+    }
+    return windows_.front();  // not reached: InFlight() > 0
+  }
+
+  void Collect(Window& window, ProgressLine* line) {
+    if (window.result.has_value()) return;
+    while (window.solving.wait_for(std::chrono::milliseconds(100)) != std::future_status::ready) {
+      if (line != nullptr) line->Update(retired_);
+    }
+    window.result = window.solving.get();
+  }
+
+  // The end of the frames windows_[i] answers; unknown until the next window or the clip's
+  // end is known. Overlaps are split at their middle (SequenceWindows).
+  std::optional<std::size_t> KeepEnd(std::size_t i) const {
+    if (i + 1 < windows_.size()) return (windows_[i + 1].begin + windows_[i].end) / 2;
+    if (clip_ended_) return windows_[i].end;
+    return std::nullopt;
+  }
+
+  // The front window into the stage's log (windows retire in clip order).
+  void Retire(std::size_t keep_end, ProgressLine* line) {
+    Window& window = windows_.front();
+    Collect(window, line);
+    const SolveRecord& record = window.result->record;
+    log_.time_ms += record.cpu_ms;
+    if (record.ok) {
+      RecordSummary(record.summary, &log_);
+      const std::vector<double>& estimated = record.summary.estimated_bone_lengths_mm;
+      if (!estimated.empty()) {
+        auto& [sums, solves] = log_.estimated_bone_lengths_mm[window.subject];
+        sums.resize(estimated.size(), 0.0);
+        for (std::size_t b = 0; b < estimated.size(); ++b) sums[b] += estimated[b];
+        ++solves;
+      }
+    } else {
+      RecordFailure(record.failure, static_cast<long>(keep_end - retired_keep_begin_), &log_);
+    }
+    retired_keep_begin_ = keep_end;
+    windows_.pop_front();
+    ++retired_;
+  }
+
+  // Passes on the frames whose window is solved, in order; with `wait`, waits for them.
+  absl::Status Emit(bool wait, ProgressLine* line) {
+    while (!frames_.empty() && !windows_.empty()) {
+      const std::size_t f = emitted_;
+      std::optional<std::size_t> keep_end = KeepEnd(0);
+      while (keep_end.has_value() && f >= *keep_end) {
+        Retire(*keep_end, line);
+        if (windows_.empty()) return absl::OkStatus();
+        keep_end = KeepEnd(0);
+      }
+      if (!keep_end.has_value()) return absl::OkStatus();
+      Window& owner = windows_.front();
+      if (!owner.result.has_value()) {
+        if (!wait && owner.solving.wait_for(std::chrono::seconds(0)) != std::future_status::ready) {
+          return absl::OkStatus();
+        }
+        Collect(owner, line);
+      }
+      FrameOutput& frame = frames_.front();
+      if (owner.result->record.ok) {
+        frame.poses[s_] = owner.result->poses[f - owner.begin];
+        frame.has_pose[s_] = true;
+      } else {  // the previous stage's pose
+        frame.poses[s_] = frame.poses[s_ - 1];
+        frame.has_pose[s_] = frame.has_pose[s_ - 1];
+      }
+      ORPOSE_RETURN_IF_ERROR(downstream_(std::move(frame)));
+      frames_.pop_front();
+      ++emitted_;
+    }
+    return absl::OkStatus();
+  }
+
+  // The clip is complete: its last windows, then every frame passed on.
+  absl::Status EndClip(ProgressLine* line) {
+    const std::vector<SequenceWindow> windows =
+        SequenceWindows(received_, config_.sequence_window, config_.sequence_overlap);
+    if (scheduled_ > windows.size()) return absl::InternalError("sequence windows out of step");
+    for (std::size_t k = scheduled_; k < windows.size(); ++k) {
+      Schedule(windows[k].begin, windows[k].end);
+    }
+    clip_ended_ = true;
+    ORPOSE_RETURN_IF_ERROR(Emit(true, line));
+    while (!windows_.empty()) Retire(KeepEnd(0).value_or(received_), line);
+    sequence_.clear();
+    received_ = next_begin_ = scheduled_ = retired_ = emitted_ = retired_keep_begin_ = 0;
+    clip_ended_ = false;
+    inputs_.clear();
+    inputs_begin_ = 0;
+    frames_.clear();
+    return absl::OkStatus();
+  }
+
+  const ExperimentConfig& config_;
+  const RunContext& context_;
+  std::size_t s_;
+  FrameSink downstream_;
+  std::size_t window_, step_, max_in_flight_;
+  StageLog log_;
+  // The current clip.
+  std::string sequence_;
+  std::size_t received_ = 0;    // its frames so far
+  std::size_t next_begin_ = 0;  // the start of its next window
+  std::size_t scheduled_ = 0, retired_ = 0;  // its windows
+  std::size_t emitted_ = 0;     // frames passed on
+  std::size_t retired_keep_begin_ = 0;
+  bool clip_ended_ = false;
+  std::deque<Input> inputs_;  // from frame inputs_begin_: the inputs of windows to come
+  std::size_t inputs_begin_ = 0;
+  std::deque<FrameOutput> frames_;  // from frame emitted_: not passed on yet
+  std::deque<Window> windows_;      // scheduled, not retired
+};
+
+SequenceStages::SequenceStages(SequenceStages&&) noexcept = default;
+SequenceStages& SequenceStages::operator=(SequenceStages&&) noexcept = default;
+SequenceStages::~SequenceStages() = default;
+
+SequenceStages SequenceStages::Create(const ExperimentConfig& config, const RunContext& context,
+                                      FrameSink sink) {
+  SequenceStages stages;
+  stages.streams_.resize(config.stages.size());
+  for (std::size_t s = config.stages.size(); s-- > 0;) {
+    if (config.stages[s].sequence_solver == nullptr) break;
+    stages.streams_[s] = std::make_unique<SequenceStream>(config, context, s, std::move(sink));
+    sink = [stream = stages.streams_[s].get()](FrameOutput frame) {
+      return stream->Add(std::move(frame));
+    };
+  }
+  stages.input_ = std::move(sink);
+  return stages;
+}
+
+absl::Status SequenceStages::Finish(std::ostream& progress, StageOutputs* outputs) {
+  for (std::size_t s = 0; s < streams_.size(); ++s) {
+    if (streams_[s] == nullptr) continue;
+    ORPOSE_RETURN_IF_ERROR(streams_[s]->Finish(progress));
+    outputs->logs[s] = streams_[s]->log();
   }
   return absl::OkStatus();
 }
-
 }  // namespace orpose

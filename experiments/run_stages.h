@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -27,7 +28,7 @@ namespace orpose {
 struct StageLog {
   double time_ms = 0.0;  // summed over the run
   long failed_frames = 0;  // frames where the stage failed and the previous pose was kept
-  long solves = 0;       // frames for a frame stage, clips for a sequence stage
+  long solves = 0;       // frames for a frame stage, windows for a sequence stage
   double iterations = 0.0;
   double initial_cost = 0.0, final_cost = 0.0;
   long costed = 0;
@@ -41,10 +42,6 @@ struct StageLog {
 // What the 2D stage and the pipeline produced for the selected frames.
 struct StageOutputs {
   std::vector<int64_t> rows;                    // the dataset rows read, in order
-  std::vector<FrameInfo> infos;                 // per frame
-  std::vector<std::optional<Eigen::Matrix3Xd>> truths;
-  std::vector<std::vector<PoseEstimate>> poses;  // [stage][frame]
-  std::vector<std::vector<bool>> has_pose;       // [stage][frame]; false: no answer (NaN)
   std::vector<StageLog> logs;                    // per stage
   double fusion_ms = 0.0;                        // CPU, summed over the run
   double read_ms = 0.0;                          // CPU of reading the frames, summed
@@ -63,6 +60,7 @@ struct FrameOutput {
   std::optional<Eigen::Matrix3Xd> truth;
   std::vector<PoseEstimate> poses;  // [stage]
   std::vector<bool> has_pose;       // [stage]; false: no answer
+  FrameObservations observations;   // what the sequence stages need; empty without them
 };
 // Takes the frames of a run one by one; an error ends the run.
 using FrameSink = std::function<absl::Status(FrameOutput)>;
@@ -87,34 +85,55 @@ struct RunContext {
 // frame with its rig's cameras, context.rigs[info.rig]), each
 // seeded by the one before; a stage that fails keeps the previous stage's pose. At most
 // 2 frames per worker are queued and 4 per worker (+ 2) are between their read and their
-// hand-over. Without sequence stages and with a `sink`, the frames go to `sink` in frame order
-// (on the calling thread, as they finish) and StageOutputs' per-frame vectors stay empty; else
-// they are kept there. Every result is the same for any thread count.
-// Times are CPU times of the thread doing the work. Sequence stages get their observations
-// in `observations` (filled only when the pipeline has one). `progress` gets a line every
+// hand-over. The frames go to `sink` in frame order (on the calling thread, as they finish),
+// with their observations when the pipeline has sequence stages (give it
+// SequenceStages::input()). Every result is the same for any thread count.
+// Times are CPU times of the thread doing the work. `progress` gets a line every
 // few seconds with frames done, frames/s and an ETA.
 absl::StatusOr<StageOutputs> RunFrameStages(const ExperimentConfig& config,
                                             const RunContext& context, DatasetReader* reader,
-                                            std::vector<int64_t> rows,
-                                            std::vector<FrameObservations>* observations,
-                                            const FrameSink& sink, std::ostream& progress);
+                                            std::vector<int64_t> rows, const FrameSink& sink,
+                                            std::ostream& progress);
 
 // An error naming the sequence when the pipeline has a sequence stage and the frame's
 // sequence has no frame rate (neither the dataset's nor context.frame_rate_hz).
 absl::Status CheckFrameRate(const ExperimentConfig& config, const RunContext& context,
                             const FrameInfo& info);
 
-// Runs the sequence stages, each clip (consecutive frames of one sequence) in one problem with
-// its rig's cameras and its frame rate (the dataset's, else context.frame_rate_hz; a clip
-// with neither is an error naming the sequence and the `frame_rate_hz` key),
-// seeded by the stage before, clips in parallel on config.threads workers; a clip the stage
-// cannot answer keeps the previous poses. With config.sequence_window = W > 0, a clip longer
-// than W is solved in windows of W frames, each starting W - overlap after the one before
-// (the last one ends at the clip's end); a frame takes its pose from the window in which it
-// lies farthest from an edge, so the overlaps are split at their middle.
-absl::Status RunSequenceStages(const ExperimentConfig& config, const RunContext& context,
-                               const std::vector<FrameObservations>& observations,
-                               StageOutputs* outputs, std::ostream& progress);
+class SequenceStream;
+
+// The pipeline's sequence stages as filters between the frame stages and a sink: frames go in
+// and come out in frame order, each with the sequence stages' poses added. A stage solves each
+// clip (consecutive frames of one sequence) with its rig's cameras and its frame rate (the
+// dataset's, else context.frame_rate_hz), seeded by the stage before. With
+// config.sequence_window = W > 0, a clip longer than W is solved in windows of W frames, each
+// starting W - overlap after the one before (the last one ends at the clip's end); a frame
+// takes its pose from the window in which it lies farthest from an edge, so the overlaps are
+// split at their middle. A window is solved as soon as its frames have come in, at most
+// config.threads at once, each by its own solver; a frame leaves once the window that answers
+// it is solved. Memory: the frames of one window plus those of the windows being solved,
+// whatever the clip's length (W = 0: the whole clip). A window the stage cannot answer (or
+// whose seed lacks a frame) keeps the previous stage's poses for the frames it answers.
+// Results are the same for any thread count.
+class SequenceStages {
+ public:
+  // Without sequence stages, input() is `sink` itself.
+  static SequenceStages Create(const ExperimentConfig& config, const RunContext& context,
+                               FrameSink sink);
+  SequenceStages(SequenceStages&&) noexcept;
+  SequenceStages& operator=(SequenceStages&&) noexcept;
+  ~SequenceStages();
+
+  const FrameSink& input() const { return input_; }
+  // After the last frame: solves what is left, passes every frame on and writes each sequence
+  // stage's log into outputs->logs. `progress` gets a line every few seconds while it waits.
+  absl::Status Finish(std::ostream& progress, StageOutputs* outputs);
+
+ private:
+  SequenceStages() = default;
+  std::vector<std::unique_ptr<SequenceStream>> streams_;  // in stage order
+  FrameSink input_;
+};
 
 // The [begin, end) windows that cover a clip of `length` frames (one when window is 0 or
 // not shorter than the clip), and for each the [keep_begin, keep_end) frames it answers.

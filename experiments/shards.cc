@@ -159,7 +159,7 @@ absl::Status AddPredictions(const Shard& shard, std::size_t num_stages, RunOutpu
                                               " stages, the config has ", num_stages));
     }
     for (int64_t f = 0; f < block.num_frames(); ++f) {
-      FrameOutput frame{block.frame_index[f], block.frame_info[f], std::nullopt, {}, {}};
+      FrameOutput frame{block.frame_index[f], block.frame_info[f], std::nullopt, {}, {}, {}};
       if (block.ground_truth_mm.has_value() &&
           !(*block.ground_truth_mm)[f].array().isNaN().all()) {
         frame.truth = (*block.ground_truth_mm)[f];

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <numeric>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -342,6 +343,64 @@ TEST_F(RunScaleTest, WindowedSequenceSolveMatchesTheWholeClip) {
   const absl::Status status = RunExperiment(bad, progress).status();
   EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(status.message(), HasSubstr("sequence.overlap"));
+}
+
+// Sequence stages pass frames on while the clip is still coming in: with windows of 4 frames
+// overlapping by 1 (step 3) and one thread, a frame leaves once the window after the one
+// that answers it has started, so at most (step + window) / 2 + step = 6 of a clip's 9 frames
+// wait at any time; frames leave in order; any thread count gives the same poses.
+TEST_F(RunScaleTest, SequenceStagesStreamWindowsInOrder) {
+  ExperimentRequest request = Request("sequence.yaml", "stream.unused", 1);
+  request.overrides = {"sequence={window: 4, overlap: 1}"};
+  absl::StatusOr<ExperimentConfig> config = LoadExperimentConfig(request);
+  ASSERT_TRUE(config.ok()) << config.status();
+  absl::StatusOr<std::unique_ptr<DatasetReader>> reader = DatasetReader::Open(config->dataset_path);
+  ASSERT_TRUE(reader.ok()) << reader.status();
+  absl::StatusOr<Skeleton> skeleton = LoadSkeletonPreset("totalcapture16");
+  ASSERT_TRUE(skeleton.ok());
+  const DatasetHeader& header = (*reader)->header();
+  ASSERT_TRUE(header.bone_length_template_mm.has_value());
+  const RunContext context{*skeleton, header.rigs, *header.bone_length_template_mm, 0.0, nullptr};
+  std::vector<int64_t> rows(18);
+  std::iota(rows.begin(), rows.end(), 0);
+
+  std::vector<std::vector<Eigen::Matrix3Xd>> poses_by_threads;
+  for (int threads : {1, 2, 3}) {
+    config->threads = threads;
+    std::vector<int64_t> passed_on;
+    std::vector<Eigen::Matrix3Xd> poses;
+    std::size_t frames_in = 0, most_waiting = 0;
+    SequenceStages stages =
+        SequenceStages::Create(*config, context, [&](FrameOutput frame) {
+          passed_on.push_back(frame.row);
+          EXPECT_TRUE(frame.has_pose[1]) << "row " << frame.row;
+          poses.push_back(frame.poses[1].joints);
+          return absl::OkStatus();
+        });
+    const FrameSink counted = [&](FrameOutput frame) {
+      ++frames_in;
+      most_waiting = std::max(most_waiting, frames_in - passed_on.size());
+      return stages.input()(std::move(frame));
+    };
+    std::ostringstream progress;
+    absl::StatusOr<StageOutputs> outputs =
+        RunFrameStages(*config, context, reader->get(), rows, counted, progress);
+    ASSERT_TRUE(outputs.ok()) << outputs.status();
+    ASSERT_TRUE(stages.Finish(progress, &*outputs).ok());
+    EXPECT_EQ(passed_on, rows) << "threads " << threads;
+    if (threads == 1) {
+      EXPECT_LE(most_waiting, 7u);  // 6 waiting, plus the one coming in
+    }
+    EXPECT_EQ(outputs->logs[1].solves, 6);           // windows [0, 4) [3, 7) [5, 9) per clip
+    EXPECT_EQ(outputs->logs[1].failed_frames, 0);
+    poses_by_threads.push_back(poses);
+  }
+  for (std::size_t t = 1; t < poses_by_threads.size(); ++t) {
+    ASSERT_EQ(poses_by_threads[t].size(), poses_by_threads[0].size());
+    for (std::size_t f = 0; f < poses_by_threads[0].size(); ++f) {
+      EXPECT_TRUE(poses_by_threads[t][f].cwiseEqual(poses_by_threads[0][f]).all()) << "frame " << f;
+    }
+  }
 }
 
 // A 2 × 2 grid: four runs in odometer order, one comparison row each; a second sweep skips
