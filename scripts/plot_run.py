@@ -40,6 +40,24 @@ def parents_of(config_dir, joint_names):
     sys.exit(f"plot_run.py: no skeleton in {folder} has the joints {joint_names}")
 
 
+def draw_bones(ax, points, parents, *style, label=None, **line):
+    """A line from each joint to its parent; `label` on the first bone only (one legend entry)."""
+    for j, p in enumerate(parents):
+        if p >= 0:
+            ax.plot(*zip(points[p], points[j]), *style, label=label if j == 1 else None, **line)
+
+
+def save_error_figure(fig, ax, title, path):
+    """Labels an error figure (y in mm, legend of the stages), writes it to `path`, returns it."""
+    ax.set_ylabel("mean joint error (mm)")
+    ax.set_title(title)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
 def plot_crops(dataset, row, pose, stage, truth, parents, path):
     """Per view the max over joints of the row's heatmaps, the pose and truth drawn in it."""
     if not dataset or not os.path.exists(dataset) or row < 0:
@@ -64,9 +82,7 @@ def plot_crops(dataset, row, pose, stage, truth, parents, path):
             pixels, valid = camera.project(np.where(finite[:, None], points, 0.0))
             crop = frame["crops"][v]  # image pixel (u, v) → heatmap pixel A · (u, v, 1)
             hm = np.where((valid & finite)[:, None], pixels @ crop[:, :2].T + crop[:, 2], np.nan)
-            for j, p in enumerate(parents):
-                if p >= 0:
-                    ax.plot(*zip(hm[p], hm[j]), color=color, linewidth=1)
+            draw_bones(ax, hm, parents, color=color, linewidth=1)
             ax.scatter(*hm.T, color=color, s=10, label=label)
         ax.set_title(camera.name or f"view {v}")
         ax.axis("off")
@@ -103,25 +119,15 @@ def main():
             ax.bar(np.arange(len(names)) + (s - (len(stages) - 1) / 2) * width, per_joint[s],
                    width, label=f"{stage} ({np.nanmean(errors[s]):.1f} mm)")
         ax.set_xticks(np.arange(len(names)), names, rotation=45)
-        ax.set_ylabel("mean joint error (mm)")
-        ax.set_title("Error per joint and stage")
-        ax.legend()
-        fig.tight_layout()
-        written.append(os.path.join(out_dir, "errors_per_joint.png"))
-        fig.savefig(written[-1], dpi=100)
-        plt.close(fig)
+        written.append(save_error_figure(fig, ax, "Error per joint and stage",
+                                         os.path.join(out_dir, "errors_per_joint.png")))
 
         fig, ax = plt.subplots(figsize=(9, 4))
         for s, stage in enumerate(stages):
             ax.plot(np.nanmean(errors[s], axis=1), label=stage, linewidth=1)
         ax.set_xlabel("row (frame of the run)")
-        ax.set_ylabel("mean joint error (mm)")
-        ax.set_title("Error over time")
-        ax.legend()
-        fig.tight_layout()
-        written.append(os.path.join(out_dir, "error_over_time.png"))
-        fig.savefig(written[-1], dpi=100)
-        plt.close(fig)
+        written.append(save_error_figure(fig, ax, "Error over time",
+                                         os.path.join(out_dir, "error_over_time.png")))
 
     skeleton, parents = parents_of(config_dir, names)
     fig = plt.figure(figsize=(6, 6))
@@ -130,10 +136,7 @@ def main():
     if truth is not None:
         poses.append((truth[frame], "ground truth", "tab:red", "--"))
     for pose, label, color, style in poses:
-        for j, p in enumerate(parents):
-            if p >= 0:
-                ax.plot(*zip(pose[p], pose[j]), style, color=color,
-                        label=label if j == 1 else None)
+        draw_bones(ax, pose, parents, style, color=color, label=label)
         ax.scatter(*pose.T, color=color, s=8)
     center = np.nanmean(poses[0][0], axis=0)
     for set_lim, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), center):
