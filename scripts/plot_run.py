@@ -11,6 +11,7 @@ writes into OUT_DIR:
                         it) with the last stage's joints and the ground truth projected into it
                         (needs the run's dataset and the orpose module on PYTHONPATH)
 """
+import argparse
 import os
 import subprocess
 import sys
@@ -97,7 +98,15 @@ def plot_crops(dataset, row, pose, stage, truth, parents, path):
 
 
 def main():
-    run_dir, out_dir, frame, config_dir = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4]
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0],
+                                     epilog=__doc__.split("\n", 3)[3],
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("run_dir", help="the run's output folder (holding predictions.h5)")
+    parser.add_argument("out_dir", help="the folder the PNGs are written into")
+    parser.add_argument("frame", type=int, help="the row of the run to draw in 3D and in the crops")
+    parser.add_argument("config_dir", help="the configs/ folder (its skeletons/ name the bones)")
+    args = parser.parse_args()
+    run_dir, out_dir, frame, config_dir = args.run_dir, args.out_dir, args.frame, args.config_dir
     os.makedirs(out_dir, exist_ok=True)
     with h5py.File(os.path.join(run_dir, "predictions.h5"), "r") as f:
         joints = f["/joints_mm"][()]  # [S, F, J, 3]
