@@ -2,7 +2,7 @@
 file(GLOB ORPOSE_TESTING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/testing/*.cc)
 if(ORPOSE_TESTING_SOURCES)
   add_library(orpose_testing STATIC ${ORPOSE_TESTING_SOURCES})
-  target_link_libraries(orpose_testing PUBLIC orpose::core orpose::io)
+  target_link_libraries(orpose_testing PUBLIC orpose::core orpose::io GTest::gtest)
   target_compile_definitions(orpose_testing PRIVATE ORPOSE_CLI_PATH="${CMAKE_BINARY_DIR}/bin/orpose")
 else()
   add_library(orpose_testing INTERFACE)

@@ -4,7 +4,6 @@
 
 #include <sys/resource.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <csignal>
 #include <cstdio>
@@ -20,6 +19,7 @@
 #include "io/predictions.h"
 #include "io/skeleton_io.h"
 #include "tests/testing/cli.h"
+#include "tests/testing/files.h"
 
 namespace orpose {
 namespace {
@@ -36,9 +36,7 @@ using testing::WriteFile;
 class CliReliabilityTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() /
-                        ("orpose_cli_reliability_test_" + std::to_string(::getpid())));
-    fs::create_directories(*dir_);
+    dir_ = new fs::path(testing::MakeTempDir("cli_reliability"));
     const absl::Status scene = testing::WriteSceneDataset(Data().string(), 3);
     ASSERT_TRUE(scene.ok()) << scene;
     WriteFile(Config(), "dataset: " + Data().string() +

@@ -16,6 +16,7 @@
 #include "io/skeleton_io.h"
 #include "nlohmann/json.hpp"
 #include "tests/testing/cli.h"
+#include "tests/testing/files.h"
 
 namespace orpose {
 namespace {
@@ -31,9 +32,7 @@ using testing::WriteFile;
 class CliTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / ("orpose_cli_test_" +
-                                                     std::to_string(::getpid())));
-    fs::create_directories(*dir_);
+    dir_ = new fs::path(testing::MakeTempDir("cli"));
     const absl::Status scene = testing::WriteSceneDataset((*dir_ / "scene.h5").string(), 6);
     ASSERT_TRUE(scene.ok()) << scene;
     WriteFile(*dir_ / "run.yaml",

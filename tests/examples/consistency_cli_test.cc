@@ -4,7 +4,6 @@
 // the solvers and fusion types in the help; `orpose info` refusing a preset mismatch and
 // naming the rendering size of a keypoint-only file.
 
-#include <unistd.h>
 
 #include <filesystem>
 #include <optional>
@@ -18,6 +17,7 @@
 #include "io/skeleton_io.h"
 #include "solvers/registry.h"
 #include "tests/testing/cli.h"
+#include "tests/testing/files.h"
 #include "tests/testing/scene.h"
 
 namespace orpose {
@@ -35,8 +35,7 @@ using testing::WriteFile;
 class ConsistencyCliTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() /
-                        ("orpose_consistency_test_" + std::to_string(::getpid())));
+    dir_ = new fs::path(testing::MakeTempDir("consistency"));
     fs::create_directories(*dir_ / "configs");
     const absl::Status scene = testing::WriteSceneDataset((*dir_ / "scene.h5").string(), 3);
     ASSERT_TRUE(scene.ok()) << scene;

@@ -5,7 +5,6 @@
 // dataset must hold the same heatmaps, crops, limb directions and ground truth. Then the
 // solvers on datasets without IMUs (B = 0).
 
-#include <unistd.h>
 #include <zip.h>
 
 #include <cmath>
@@ -22,6 +21,7 @@
 #include "io/calibration.h"
 #include "io/dataset.h"
 #include "tests/testing/cli.h"
+#include "tests/testing/files.h"
 
 namespace orpose {
 namespace {
@@ -32,20 +32,6 @@ using testing::CommandResult;
 using testing::RunCli;
 
 constexpr int kFrames = 4;
-
-// A .npy image of float32 values.
-std::string Npy(const std::vector<int64_t>& shape, const std::vector<float>& values) {
-  std::string dims;
-  for (int64_t d : shape) dims += std::to_string(d) + ", ";
-  std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (" + dims + "), }";
-  while ((10 + header.size() + 1) % 64 != 0) header += ' ';
-  header += '\n';
-  std::string bytes("\x93NUMPY\x01\x00", 8);
-  bytes += static_cast<char>(header.size() & 0xff);
-  bytes += static_cast<char>(header.size() >> 8);
-  return bytes + header +
-         std::string(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(float));
-}
 
 // A deflated one-member .npz, as np.savez_compressed writes it.
 void WriteNpz(const std::string& path, const std::string& member, const std::string& npy) {
@@ -61,8 +47,7 @@ void WriteNpz(const std::string& path, const std::string& member, const std::str
 class ImportFormatsTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("orpose_import_formats_" + std::to_string(::getpid()));
-    fs::create_directories(dir_);
+    dir_ = testing::MakeTempDir("import_formats");
     ASSERT_TRUE(testing::WriteSceneDataset(Path("scene.h5"), kFrames).ok());
     absl::StatusOr<std::unique_ptr<DatasetReader>> reader = DatasetReader::Open(Path("scene.h5"));
     ASSERT_TRUE(reader.ok()) << reader.status();
@@ -93,9 +78,9 @@ TEST_F(ImportFormatsTest, HeatmapsImuAndTotalCaptureGroundTruth) {
                                  float(y0 + height / a(1, 1))});
     }
   }
-  std::ofstream(Path("heatmaps.npy"), std::ios::binary)
-      << Npy({kFrames, views, joints, height, width}, maps);
-  std::ofstream(Path("crops.npy"), std::ios::binary) << Npy({kFrames, views, 4}, crops);
+  testing::WriteFile(Path("heatmaps.npy"),
+                     testing::NpyImage({kFrames, views, joints, height, width}, maps));
+  testing::WriteFile(Path("crops.npy"), testing::NpyImage({kFrames, views, 4}, crops));
 
   // IMUs: world_from_bone turns the bone's y axis onto the true limb direction; the sensors
   // report inertial_from_sensor = world_from_inertial⁻¹ · world_from_bone · bone_from_sensor.
@@ -216,8 +201,8 @@ TEST_F(ImportFormatsTest, NpzKeypointsAndSolversWithoutImus) {
       }
     }
     sources.push_back(Path(header_.rigs[0].cameras[v].name + ".npz"));
-    WriteNpz(sources.back(), "keypoints",
-             Npy({kFrames, static_cast<int64_t>(header_.joint_names.size()), 3}, values));
+    const int64_t joints = header_.joint_names.size();
+    WriteNpz(sources.back(), "keypoints", testing::NpyImage({kFrames, joints, 3}, values));
   }
   std::string arguments = "import --calib " + Path("calib.toml") + " --keypoint_format npy";
   for (const std::string& source : sources) arguments += " --keypoints " + source;

@@ -4,7 +4,6 @@
 // exit 2 naming the camera (rotations transposed, metres read as mm).
 
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -18,6 +17,7 @@
 #include "gtest/gtest.h"
 #include "nlohmann/json.hpp"
 #include "tests/testing/cli.h"
+#include "tests/testing/files.h"
 
 namespace orpose {
 namespace {
@@ -31,8 +31,7 @@ using testing::RunCli;
 class OwnDataTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / ("orpose_own_data_" + std::to_string(getpid())));
-    fs::create_directories(*dir_);
+    dir_ = new fs::path(testing::MakeTempDir("own_data"));
     const std::string configs = ORPOSE_CONFIG_DIR;
     synth_ = new CommandResult(RunCli("synth --config " + configs + "/sim/builtin.yaml --out " +
                                       (*dir_ / "sim.h5").string()));

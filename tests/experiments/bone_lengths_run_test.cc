@@ -14,6 +14,7 @@
 #include "io/dataset.h"
 #include "io/skeleton_io.h"
 #include "nlohmann/json.hpp"
+#include "tests/testing/files.h"
 #include "tests/testing/scene.h"
 
 namespace orpose {
@@ -24,8 +25,7 @@ namespace fs = std::filesystem;
 class BoneLengthsRunTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("orpose_bone_lengths_run_test_" + std::to_string(::getpid()));
-    fs::create_directories(dir_);
+    dir_ = testing::MakeTempDir("bone_lengths_run");
     absl::StatusOr<Skeleton> skeleton = LoadSkeletonPreset("totalcapture16");
     ASSERT_TRUE(skeleton.ok()) << skeleton.status();
     DatasetHeader header;

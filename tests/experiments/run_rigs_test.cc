@@ -18,6 +18,7 @@
 #include "io/dataset.h"
 #include "io/predictions.h"
 #include "io/skeleton_io.h"
+#include "tests/testing/files.h"
 #include "tests/testing/scene.h"
 
 namespace orpose {
@@ -28,10 +29,7 @@ namespace fs = std::filesystem;
 
 constexpr int kFramesPerSequence = 6;
 
-void WriteFile(const fs::path& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text;
-}
+using testing::WriteFile;
 
 struct Clip {
   std::string sequence, subject;
@@ -43,9 +41,7 @@ struct Clip {
 class RunRigsTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() /
-                        ("orpose_run_rigs_test_" + std::to_string(::getpid())));
-    fs::create_directories(*dir_);
+    dir_ = new fs::path(testing::MakeTempDir("run_rigs"));
     // Two calibrations of four cameras: a ring of 5.4 m and one of 4 m.
     rigs_ =
         new std::vector<CameraRig>{{"S9", testing::RingCameras(4, 5400.0)},

@@ -20,6 +20,7 @@
 #include "io/predictions.h"
 #include "io/skeleton_io.h"
 #include "nlohmann/json.hpp"
+#include "tests/testing/files.h"
 #include "tests/testing/scene.h"
 
 namespace orpose {
@@ -28,17 +29,8 @@ namespace {
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 
-void WriteFile(const fs::path& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text;
-}
-
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+using testing::ReadFile;
+using testing::WriteFile;
 
 nlohmann::json ReadJson(const fs::path& path) { return nlohmann::json::parse(ReadFile(path)); }
 
@@ -47,9 +39,7 @@ nlohmann::json ReadJson(const fs::path& path) { return nlohmann::json::parse(Rea
 class RunScaleTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() /
-                        ("orpose_run_scale_test_" + std::to_string(::getpid())));
-    fs::create_directories(*dir_);
+    dir_ = new fs::path(testing::MakeTempDir("run_scale"));
     absl::StatusOr<Skeleton> skeleton = LoadSkeletonPreset("totalcapture16");
     ASSERT_TRUE(skeleton.ok()) << skeleton.status();
     DatasetHeader header;

@@ -4,7 +4,6 @@
 #include "io/calibration.h"
 
 #include <hdf5.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -16,24 +15,15 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "io/skeleton_io.h"
+#include "tests/testing/files.h"
 #include "tests/testing/scene.h"
 
 namespace orpose {
 namespace {
 
 using ::testing::HasSubstr;
-
-std::string TempPath(const std::string& name) {
-  return (std::filesystem::path(::testing::TempDir()) /
-          ("orpose_calibration_" + std::to_string(getpid()) + "_" + name))
-      .string();
-}
-
-std::string WriteFile(const std::string& name, const std::string& text) {
-  const std::string path = TempPath(name);
-  std::ofstream(path) << text;
-  return path;
-}
+using testing::TempPath;
+using testing::WriteTempFile;
 
 // The hand-computed camera: rvec (π, 0, 0) → R = diag(1, −1, −1); t = (0.1, 0.2, 5.0) m;
 // K = [1000 0 960; 0 1000 540; 0 0 1]. X = (500, 300, 1000) mm = (0.5, 0.3, 1.0) m gives
@@ -55,7 +45,7 @@ void ExpectHandCamera(const Camera& camera, double tolerance = 1e-9) {
 constexpr char kPi[] = "3.14159265358979323846";
 
 TEST(AniposeTomlTest, ReadsTheHandMadeFile) {
-  const std::string path = WriteFile(
+  const std::string path = WriteTempFile(
       "hand.toml", absl::StrCat("[cam_0]\nname = \"A\"\nsize = [1920, 1080]\n"
                                 "matrix = [[1000.0, 0.0, 960.0], [0.0, 1000.0, 540.0], [0.0, 0.0, 1.0]]\n"
                                 "distortions = [0.0, 0.0, 0.0, 0.0, 0.0]\n"
@@ -73,14 +63,14 @@ TEST(AniposeTomlTest, ReadsTheHandMadeFile) {
 }
 
 TEST(AniposeTomlTest, ErrorsNameTheLineAndKey) {
-  const std::string path = WriteFile(
+  const std::string path = WriteTempFile(
       "bad.toml", "[cam_0]\nname = \"A\"\nsize = [1920, 1080]\n"
                   "matrix = [[1000.0, 0.0, 960.0], [0.0, 1000.0, 540.0], [0.0, 0.0, 1.0]]\n"
                   "distortions = [0.0]\nrotation = [0.0, 0.0]\ntranslation = [0.1, 0.2, 5.0]\n");
   absl::StatusOr<std::vector<Camera>> cameras = ReadAniposeToml(path, 1000.0);
   EXPECT_EQ(cameras.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(cameras.status().message(), HasSubstr(":6: [cam_0] rotation: expected 3 numbers"));
-  const std::string syntax = WriteFile("syntax.toml", "[cam_0\nname = 1\n");
+  const std::string syntax = WriteTempFile("syntax.toml", "[cam_0\nname = 1\n");
   EXPECT_THAT(ReadAniposeToml(syntax, 1000.0).status().message(), HasSubstr("syntax.toml:1"));
 }
 
@@ -161,12 +151,12 @@ constexpr char kOpenCvYaml[] =
     "T: !!opencv-matrix\n   rows: 3\n   cols: 1\n   dt: d\n   data: [ 100., 200., 5000. ]\n";
 
 TEST(OpenCvCalibrationTest, ReadsYamlAndXml) {
-  const std::string yaml = WriteFile("left.yml", kOpenCvYaml);
+  const std::string yaml = WriteTempFile("left.yml", kOpenCvYaml);
   absl::StatusOr<Camera> camera = ReadOpenCvCamera(yaml, 1.0);
   ASSERT_TRUE(camera.ok()) << camera.status();
   EXPECT_EQ(camera->name, TempPath("left").substr(TempPath("left").rfind('/') + 1));
   ExpectHandCamera(*camera);
-  const std::string xml = WriteFile(
+  const std::string xml = WriteTempFile(
       "right.xml",
       "<?xml version=\"1.0\"?>\n<opencv_storage>\n<name>right</name>\n"
       "<image_width>1920</image_width><image_height>1080</image_height>\n"
@@ -181,7 +171,7 @@ TEST(OpenCvCalibrationTest, ReadsYamlAndXml) {
   ASSERT_TRUE(both.ok()) << both.status();
   EXPECT_EQ((*both)[1].name, "right");
   ExpectHandCamera((*both)[1]);
-  const std::string missing = WriteFile("missing.yml", "%YAML:1.0\n---\nimage_width: 10\n");
+  const std::string missing = WriteTempFile("missing.yml", "%YAML:1.0\n---\nimage_width: 10\n");
   EXPECT_THAT(ReadOpenCvCamera(missing, 1.0).status().message(),
               HasSubstr("missing camera_matrix or K"));
 }
@@ -209,7 +199,7 @@ TEST(EasyMocapCalibrationTest, ReadsIntriAndExtri) {
 }
 
 TEST(TotalCaptureCalibrationTest, ReadsTheTextLayout) {
-  const std::string path = WriteFile("calibration.txt",
+  const std::string path = WriteTempFile("calibration.txt",
                                      "1 1\n0 1079 0 1919\n1000 1000 960 540\n0\n"
                                      "1 0 0\n0 -1 0\n0 0 -1\n0.1 0.2 5.0\n");
   absl::StatusOr<std::vector<Camera>> cameras =
@@ -219,7 +209,7 @@ TEST(TotalCaptureCalibrationTest, ReadsTheTextLayout) {
   EXPECT_EQ((*cameras)[0].width, 1920);
   EXPECT_EQ((*cameras)[0].height, 1080);
   ExpectHandCamera((*cameras)[0]);
-  const std::string short_file = WriteFile("short.txt", "1 1\n0 1079 0 1919\n1000 1000\n");
+  const std::string short_file = WriteTempFile("short.txt", "1 1\n0 1079 0 1919\n1000 1000\n");
   EXPECT_THAT(ReadTotalCaptureCalibration(short_file, 1000.0).status().message(),
               HasSubstr("non-empty line 3: expected 4 numbers (fx fy cx cy)"));
 }

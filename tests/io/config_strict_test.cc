@@ -9,6 +9,7 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "io/config.h"
+#include "tests/testing/files.h"
 
 namespace orpose {
 namespace {
@@ -72,8 +73,7 @@ TEST(ReadRegularFileTest, RefusesWhatIsNotASmallRegularFile) {
   const absl::StatusOr<std::string> too_long = ReadRegularFile(long_name, 100, "config file");
   ASSERT_FALSE(too_long.ok());
   EXPECT_THAT(too_long.status().message(), HasSubstr(long_name + ": cannot open the config file"));
-  const std::string path = (std::filesystem::temp_directory_path() /
-                            ("orpose_read_" + std::to_string(::getpid()))).string();
+  const std::string path = testing::TempPath("read");
   { std::ofstream(path) << std::string(101, 'x'); }
   EXPECT_THAT(ReadRegularFile(path, 100, "config file").status().message(),
               HasSubstr("has 101 bytes; at most 100"));

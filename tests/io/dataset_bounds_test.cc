@@ -10,6 +10,7 @@
 #include "gtest/gtest.h"
 #include "io/dataset.h"
 #include "tests/testing/cli.h"
+#include "tests/testing/files.h"
 
 namespace orpose {
 namespace {
@@ -19,9 +20,7 @@ using ::testing::HasSubstr;
 class DatasetBoundsTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    path_ = (std::filesystem::temp_directory_path() /
-             ("orpose_dataset_bounds_" + std::to_string(::getpid()) + ".h5"))
-                .string();
+    path_ = testing::TempPath("dataset_bounds.h5");
     ASSERT_TRUE(testing::WriteSceneDataset(path_, 2).ok());
   }
   void TearDown() override { std::filesystem::remove(path_); }

@@ -1,6 +1,5 @@
 // DatasetReader::FetchFrame + DecodeFrame (heatmaps inflated off the reading thread) equal
 // ReadFrame bit for bit, and a corrupt chunk is caught by its checksum.
-#include <unistd.h>
 
 #include <algorithm>
 #include <cstring>
@@ -12,6 +11,7 @@
 #include "gtest/gtest.h"
 #include "io/dataset.h"
 #include "tests/testing/cli.h"
+#include "tests/testing/files.h"
 
 namespace orpose {
 namespace {
@@ -46,7 +46,7 @@ void ExpectFetchEqualsRead(const std::string& path, int64_t max_frames) {
 }
 
 TEST(DatasetFetchTest, WrittenDatasetDecodesAsReadFrame) {
-  const std::string path = absl::StrCat(::testing::TempDir(), "/orpose_fetch_", getpid(), ".h5");
+  const std::string path = testing::TempPath("fetch.h5");
   ASSERT_TRUE(orpose::testing::WriteSceneDataset(path, 6).ok());
   ExpectFetchEqualsRead(path, 6);
 

@@ -2,7 +2,6 @@
 // frame by frame, and bytes the Fletcher32 checksum shows changed since writing.
 
 #include <hdf5.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -14,6 +13,7 @@
 #include "gtest/gtest.h"
 #include "io/dataset.h"
 #include "io/skeleton_io.h"
+#include "tests/testing/files.h"
 #include "tests/testing/scene.h"
 
 namespace orpose {
@@ -23,9 +23,7 @@ using ::testing::HasSubstr;
 constexpr int kFrames = 6;
 
 std::string WriteScene(const std::string& name) {
-  const std::string path =
-      (std::filesystem::temp_directory_path() / (name + std::to_string(::getpid()) + ".h5"))
-          .string();
+  const std::string path = testing::TempPath(name + ".h5");
   absl::StatusOr<Skeleton> skeleton = LoadSkeletonPreset("totalcapture16");
   EXPECT_TRUE(skeleton.ok()) << skeleton.status();
   DatasetHeader header;

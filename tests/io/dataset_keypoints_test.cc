@@ -2,7 +2,6 @@
 // written, read back with rendered heatmaps, and solved by triangulate → ceres_refine.
 
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -23,6 +22,7 @@
 #include "solvers/ceres_refine_solver.h"
 #include "solvers/sequence_refine_solver.h"
 #include "solvers/triangulate_solver.h"
+#include "tests/testing/files.h"
 #include "tests/testing/scene.h"
 
 namespace orpose {
@@ -33,11 +33,7 @@ using ::testing::HasSubstr;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kFrames = 3;
 
-std::string TempPath(const std::string& name) {
-  return (std::filesystem::path(::testing::TempDir()) /
-          ("orpose_keypoints_" + std::to_string(getpid()) + "_" + name))
-      .string();
-}
+using testing::TempPath;
 
 // The exact projections of `joints` as keypoints with confidence 0.9; joint 5 is undetected
 // in view 0.

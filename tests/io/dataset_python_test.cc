@@ -16,6 +16,7 @@
 #include "gtest/gtest.h"
 #include "io/dataset.h"
 #include "io/predictions.h"
+#include "tests/testing/files.h"
 
 namespace orpose {
 namespace {
@@ -106,9 +107,7 @@ TEST(DatasetPythonTest, H5pyReadsTheDocumentedLayout) {
   const std::filesystem::path script = std::filesystem::path(__FILE__).parent_path().parent_path() /
                                        "python" / "check_dataset_format.py";
   ASSERT_TRUE(std::filesystem::exists(script)) << script;
-  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) /
-                                    absl::StrCat("orpose_dataset_python_test_", getpid());
-  std::filesystem::create_directories(dir);
+  const std::filesystem::path dir = testing::MakeTempDir("dataset_python");
   const std::string dataset_path = (dir / "pattern.h5").string();
   const std::string predictions_path = (dir / "predictions.h5").string();
 

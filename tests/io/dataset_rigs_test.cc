@@ -4,7 +4,6 @@
 // reader.
 
 #include <hdf5.h>
-#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -15,6 +14,7 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "io/dataset.h"
+#include "tests/testing/files.h"
 #include "tests/testing/scene.h"
 
 namespace orpose {
@@ -25,23 +25,7 @@ namespace fs = std::filesystem;
 
 constexpr int kViews = 3, kFrames = 6;
 
-fs::path TempPath(const std::string& name) {
-  static const fs::path* dir = [] {
-    auto* path =
-        new fs::path(fs::temp_directory_path() / ("orpose_dataset_rigs_test_" +
-                                                  std::to_string(::getpid())));
-    fs::create_directories(*path);
-    return path;
-  }();
-  return *dir / name;
-}
-
-class RemoveTempDir : public ::testing::Environment {
- public:
-  void TearDown() override { fs::remove_all(TempPath("").parent_path()); }
-};
-const auto* const kRemoveTempDir =
-    ::testing::AddGlobalTestEnvironment(new RemoveTempDir);
+using testing::TempPath;
 
 DatasetHeader Header(std::vector<CameraRig> rigs) {
   DatasetHeader header;
@@ -203,7 +187,7 @@ TEST(DatasetRigsTest, WriterRefusesInconsistentRigsAndRates) {
   std::vector<CameraRig> uneven = TwoRigs();
   uneven[1].cameras.pop_back();
   absl::StatusOr<std::unique_ptr<DatasetWriter>> writer =
-      DatasetWriter::Create(TempPath("uneven.h5").string(), Header(uneven));
+      DatasetWriter::Create(TempPath("uneven.h5"), Header(uneven));
   ASSERT_FALSE(writer.ok());
   EXPECT_THAT(writer.status().message(),
               HasSubstr("/rigs/close: expected 3 cameras (as /rigs/far; every "
@@ -212,17 +196,17 @@ TEST(DatasetRigsTest, WriterRefusesInconsistentRigsAndRates) {
 
   std::vector<CameraRig> twins = TwoRigs();
   twins[1].name = "far";
-  writer = DatasetWriter::Create(TempPath("twins.h5").string(), Header(twins));
+  writer = DatasetWriter::Create(TempPath("twins.h5"), Header(twins));
   ASSERT_FALSE(writer.ok());
   EXPECT_THAT(writer.status().message(), HasSubstr("duplicate rig name 'far'"));
 
   twins[1].name = "a/b";
-  writer = DatasetWriter::Create(TempPath("slash.h5").string(), Header(twins));
+  writer = DatasetWriter::Create(TempPath("slash.h5"), Header(twins));
   ASSERT_FALSE(writer.ok());
   EXPECT_THAT(writer.status().message(), HasSubstr("without '/'"));
 
   writer =
-      DatasetWriter::Create(TempPath("switch.h5").string(), Header(TwoRigs()));
+      DatasetWriter::Create(TempPath("switch.h5"), Header(TwoRigs()));
   ASSERT_TRUE(writer.ok());
   ASSERT_TRUE((*writer)->Append(TestFrame(0, 0, 0, 60.0, 60.0)).ok());
   absl::Status status = (*writer)->Append(TestFrame(1, 1, 1, 60.0, 60.0));

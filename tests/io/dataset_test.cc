@@ -17,6 +17,7 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "io/skeleton_io.h"
+#include "tests/testing/files.h"
 
 namespace orpose {
 namespace {
@@ -27,24 +28,7 @@ using ::testing::HasSubstr;
 constexpr int kViews = 3, kJoints = 4, kLimbs = 3, kHeight = 6, kWidth = 5, kFrames = 7;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// A directory of this process's files, removed when the tests end.
-const std::filesystem::path& TempDir() {
-  static const std::filesystem::path* dir = [] {
-    auto* path = new std::filesystem::path(std::filesystem::path(::testing::TempDir()) /
-                                           ("orpose_dataset_test_" + std::to_string(getpid())));
-    std::filesystem::create_directories(*path);
-    return path;
-  }();
-  return *dir;
-}
-
-class RemoveTempDir : public ::testing::Environment {
- public:
-  void TearDown() override { std::filesystem::remove_all(TempDir()); }
-};
-const auto* const kRemoveTempDir = ::testing::AddGlobalTestEnvironment(new RemoveTempDir);
-
-std::string TempPath(const std::string& name) { return (TempDir() / name).string(); }
+using testing::TempPath;
 
 // Three cameras: one per distortion model, each with its own pose and intrinsics.
 std::vector<Camera> TestCameras() {

@@ -3,7 +3,6 @@
 // advance). The files are made here: a vlen string attribute, then its heap collection damaged.
 
 #include <hdf5.h>
-#include <unistd.h>
 
 #include <cstring>
 #include <filesystem>
@@ -18,6 +17,7 @@
 #include "io/dataset.h"
 #include "io/hdf5_util.h"
 #include "io/predictions.h"
+#include "tests/testing/files.h"
 
 namespace orpose {
 namespace {
@@ -28,9 +28,7 @@ using ::testing::HasSubstr;
 // its bytes at the first global heap collection ("GCOL") and returns the path.
 std::string WriteDamaged(const std::string& name, const std::string& value,
                          const std::function<void(std::vector<char>&, size_t)>& damage) {
-  const std::string path =
-      (std::filesystem::temp_directory_path() / (name + std::to_string(::getpid()) + ".h5"))
-          .string();
+  const std::string path = testing::TempPath(name + ".h5");
   {
     hdf5::Handle file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
                       H5Fclose);

@@ -3,7 +3,6 @@
 // a damaged chunk is refused: by Fletcher32 where the file has it, by zlib's Adler-32 where not.
 
 #include <hdf5.h>
-#include <unistd.h>
 
 #include <cstring>
 #include <filesystem>
@@ -13,6 +12,7 @@
 
 #include "gtest/gtest.h"
 #include "io/hdf5_util.h"
+#include "tests/testing/files.h"
 
 namespace orpose {
 namespace {
@@ -25,11 +25,8 @@ struct Filters {
 
 // A [kRows][kValues] float dataset, one chunk per row, written through HDF5's filters.
 std::string WriteFiltered(const Filters& filters, std::vector<float>* values) {
-  const std::string path = (std::filesystem::temp_directory_path() /
-                            ("orpose_unfilter_" + std::to_string(::getpid()) + "_" +
-                             std::to_string(filters.shuffle) + std::to_string(filters.fletcher32) +
-                             ".h5"))
-                               .string();
+  const std::string path = testing::TempPath("unfilter_" + std::to_string(filters.shuffle) +
+                                              std::to_string(filters.fletcher32) + ".h5");
   std::mt19937 random(7);
   std::uniform_real_distribution<float> uniform(0.0f, 1.0f);
   values->resize(kRows * kValues);

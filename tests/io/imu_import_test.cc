@@ -4,7 +4,6 @@
 
 #include "io/imu_import.h"
 
-#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -14,18 +13,13 @@
 #include "gtest/gtest.h"
 #include "io/dataset.h"
 #include "io/skeleton_io.h"
+#include "tests/testing/files.h"
 
 namespace orpose {
 namespace {
 
 using ::testing::HasSubstr;
-
-std::string Write(const std::string& name, const std::string& text) {
-  const std::string path = (std::filesystem::temp_directory_path() /
-                            (std::to_string(::getpid()) + "_" + name)).string();
-  std::ofstream(path) << text;
-  return path;
-}
+using testing::WriteTempFile;
 
 Skeleton TotalCapture16() { return *LoadSkeletonPreset("totalcapture16"); }
 
@@ -49,7 +43,7 @@ std::string SensorsText() {
 
 TEST(TotalCaptureSensorsTest, ReadsFramesInWxyzOrder) {
   absl::StatusOr<SensorReadings> readings =
-      ReadTotalCaptureSensors(Write("a.sensors", SensorsText()));
+      ReadTotalCaptureSensors(WriteTempFile("a.sensors", SensorsText()));
   ASSERT_TRUE(readings.ok()) << readings.status();
   ASSERT_EQ(readings->names.size(), 9u);
   ASSERT_EQ(readings->frames.size(), 2u);
@@ -60,13 +54,13 @@ TEST(TotalCaptureSensorsTest, ReadsFramesInWxyzOrder) {
 }
 
 TEST(TotalCaptureSensorsTest, ErrorsNameTheLine) {
-  const std::string path = Write("b.sensors", "2 1\n1\nA 1 0 0 0\nB 1 0 zero 0\n");
+  const std::string path = WriteTempFile("b.sensors", "2 1\n1\nA 1 0 0 0\nB 1 0 zero 0\n");
   EXPECT_THAT(ReadTotalCaptureSensors(path).status().message(),
               HasSubstr(path + ":4: expected a quaternion (w x y z) after 'B'"));
-  const std::string short_file = Write("c.sensors", "2 3\n1\nA 1 0 0 0\n");
+  const std::string short_file = WriteTempFile("c.sensors", "2 3\n1\nA 1 0 0 0\n");
   EXPECT_THAT(ReadTotalCaptureSensors(short_file).status().message(),
               HasSubstr("expected 3 frames of 1 + 2 lines"));
-  const std::string order = Write("d.sensors", "1 2\n1\nA 1 0 0 0\n2\nB 1 0 0 0\n");
+  const std::string order = WriteTempFile("d.sensors", "1 2\n1\nA 1 0 0 0\n2\nB 1 0 0 0\n");
   EXPECT_THAT(ReadTotalCaptureSensors(order).status().message(),
               HasSubstr(":5: expected sensor 'A'"));
 }
@@ -81,14 +75,14 @@ TEST(TotalCaptureCalibrationTest, ReadsXyzwAndComposes) {
     bone += name + "\t0 0 0 1\n";
   }
   absl::StatusOr<std::map<std::string, Eigen::Quaterniond>> world_from_inertial =
-      ReadTotalCaptureImuCalibration(Write("ref.txt", ref));
+      ReadTotalCaptureImuCalibration(WriteTempFile("ref.txt", ref));
   absl::StatusOr<std::map<std::string, Eigen::Quaterniond>> bone_from_sensor =
-      ReadTotalCaptureImuCalibration(Write("bone.txt", bone));
+      ReadTotalCaptureImuCalibration(WriteTempFile("bone.txt", bone));
   ASSERT_TRUE(world_from_inertial.ok()) << world_from_inertial.status();
   ASSERT_TRUE(bone_from_sensor.ok()) << bone_from_sensor.status();
   EXPECT_NEAR(world_from_inertial->at("R_UpLeg").x(), std::sqrt(0.5), 1e-8);
   absl::StatusOr<SensorReadings> readings =
-      ReadTotalCaptureSensors(Write("e.sensors", SensorsText()));
+      ReadTotalCaptureSensors(WriteTempFile("e.sensors", SensorsText()));
   ASSERT_TRUE(readings.ok());
   const Skeleton skeleton = TotalCapture16();
   absl::StatusOr<std::vector<int>> sensors = SensorOfEachLimb(*readings, skeleton, "e");
@@ -105,11 +99,13 @@ TEST(TotalCaptureCalibrationTest, ReadsXyzwAndComposes) {
   EXPECT_TRUE(directions[1].col(4).hasNaN());  // lsho-lelb = L_UpArm, missing in frame 2
   // A calibration without one of the sensors names it.
   absl::StatusOr<std::map<std::string, Eigen::Quaterniond>> partial =
-      ReadTotalCaptureImuCalibration(Write("partial.txt", "1\nHead 0 0 0 1\n"));
+      ReadTotalCaptureImuCalibration(WriteTempFile("partial.txt", "1\nHead 0 0 0 1\n"));
   ASSERT_TRUE(partial.ok());
   EXPECT_THAT(BoneOrientations(*readings, *sensors, *partial, {}, "e").status().message(),
               HasSubstr("the reference calibration has no sensor 'R_UpLeg'"));
-  EXPECT_THAT(ReadTotalCaptureImuCalibration(Write("bad.txt", "2\nA 0 0 0 1\n")).status().message(),
+  EXPECT_THAT(ReadTotalCaptureImuCalibration(WriteTempFile("bad.txt", "2\nA 0 0 0 1\n"))
+                  .status()
+                  .message(),
               HasSubstr(":1: expected the sensor count"));
 }
 
@@ -128,7 +124,8 @@ TEST(QuaternionTableTest, CsvAndAxisFit) {
     row1 += b == 0 ? ",,,," : ",1,0,0,0";
   }
   absl::StatusOr<SensorReadings> readings =
-      ReadQuaternionTable(Write("q.csv", header + "\n" + row0 + "\n" + row1 + "\n"), skeleton);
+      ReadQuaternionTable(WriteTempFile("q.csv", header + "\n" + row0 + "\n" + row1 + "\n"),
+                          skeleton);
   ASSERT_TRUE(readings.ok()) << readings.status();
   ASSERT_EQ(readings->frames.size(), 2u);
   EXPECT_FALSE(readings->frames[1][0].coeffs().allFinite());
@@ -152,7 +149,9 @@ TEST(QuaternionTableTest, CsvAndAxisFit) {
   EXPECT_NEAR(errors[0], 0.0, 1e-6);
   EXPECT_THAT(FitLimbAxes(*bones, {std::nullopt}, skeleton, &errors).status().message(),
               HasSubstr("cannot fit the axis of IMU limb rhip-rkne"));
-  EXPECT_THAT(ReadQuaternionTable(Write("r.csv", "frame,a_w\n"), skeleton).status().message(),
+  EXPECT_THAT(ReadQuaternionTable(WriteTempFile("r.csv", "frame,a_w\n"), skeleton)
+                  .status()
+                  .message(),
               HasSubstr(":1: expected the header frame,<limb>_w"));
 }
 

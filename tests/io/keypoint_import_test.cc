@@ -4,7 +4,6 @@
 
 #include "io/keypoint_import.h"
 
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdint>
@@ -19,6 +18,7 @@
 #include "io/pose_export.h"
 #include "io/skeleton_io.h"
 #include "nlohmann/json.hpp"
+#include "tests/testing/files.h"
 
 namespace orpose {
 namespace {
@@ -26,19 +26,8 @@ namespace {
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 
-fs::path TempDir(const std::string& name) {
-  const fs::path dir = fs::path(::testing::TempDir()) /
-                       ("orpose_keypoint_import_" + std::to_string(getpid())) / name;
-  fs::create_directories(dir);
-  return dir;
-}
-
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+using testing::MakeTempDir;
+using testing::ReadFile;
 
 // A BODY_25 person whose keypoint k is at (10 k + offset, 20 k, confidence); keypoint 3 is
 // (0, 0, 0): not detected.
@@ -54,7 +43,7 @@ nlohmann::json Person(double offset, double confidence) {
 }
 
 TEST(OpenPoseFolderTest, ReadsFramesInNameOrderAndTheMostConfidentPerson) {
-  const fs::path dir = TempDir("cam1");
+  const fs::path dir = MakeTempDir("cam1");
   std::ofstream(dir / "v_000000000001_keypoints.json")
       << nlohmann::json({{"version", 1.3}, {"people", {Person(0.0, 0.2), Person(5.0, 0.9)}}});
   std::ofstream(dir / "v_000000000000_keypoints.json")
@@ -78,25 +67,14 @@ TEST(OpenPoseFolderTest, ReadsFramesInNameOrderAndTheMostConfidentPerson) {
             absl::StatusCode::kNotFound);
 }
 
-// Writes a .npy of shape (F, K, 3) with `descr` '<f8' or '<f4'.
+// Writes a .npy of shape (F, K, 3), '<f8' for double and '<f4' for float values.
 template <typename T>
 void WriteNpy(const fs::path& path, const std::vector<T>& values, int frames, int keypoints) {
-  std::string header = "{'descr': '" + std::string(sizeof(T) == 8 ? "<f8" : "<f4") +
-                       "', 'fortran_order': False, 'shape': (" + std::to_string(frames) + ", " +
-                       std::to_string(keypoints) + ", 3), }";
-  while ((10 + header.size() + 1) % 64 != 0) header += ' ';
-  header += '\n';
-  std::ofstream out(path, std::ios::binary);
-  out.write("\x93NUMPY\x01\x00", 8);
-  const uint16_t length = static_cast<uint16_t>(header.size());
-  out.put(static_cast<char>(length & 0xff));
-  out.put(static_cast<char>(length >> 8));
-  out << header;
-  out.write(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(T));
+  testing::WriteFile(path, testing::NpyImage({frames, keypoints, 3}, values));
 }
 
 TEST(NpyKeypointsTest, ReadsFloat64AndFloat32) {
-  const fs::path dir = TempDir("npy");
+  const fs::path dir = MakeTempDir("npy");
   std::vector<double> values;
   for (int f = 0; f < 2; ++f) {
     for (int k = 0; k < 4; ++k) values.insert(values.end(), {100.0 * f + k, 50.0 + k, 0.8});
@@ -165,7 +143,7 @@ TEST(GroundTruthCsvTest, ReadsTheLayoutAndMarksEmptyCellsMissing) {
   track.frames = {0, 2};
   track.poses = {Eigen::Matrix3Xd::Constant(3, 16, 12.5), Eigen::Matrix3Xd::Constant(3, 16, -3.0)};
   track.poses[1](1, 4) = NAN;
-  const fs::path path = TempDir("gt") / "gt.csv";
+  const fs::path path = MakeTempDir("gt") / "gt.csv";
   ASSERT_TRUE(WritePoseCsv(track, path.string()).ok());
   EXPECT_THAT(ReadFile(path), HasSubstr("frame,root_x,root_y,root_z,rhip_x"));
   absl::StatusOr<std::vector<std::optional<Eigen::Matrix3Xd>>> truth =
@@ -189,7 +167,7 @@ TEST(PoseExportTest, TrcIsYUpWithRateUnitsAndEmptyMissingCells) {
   pose << 1, 4, 2, 5, 3, 6;  // a = (1, 2, 3), b = (4, 5, 6)
   track.poses = {pose, pose};
   track.poses[1](0, 1) = NAN;
-  const fs::path path = TempDir("trc") / "out.trc";
+  const fs::path path = MakeTempDir("trc") / "out.trc";
   ASSERT_TRUE(WriteTrc(track, 30.0, path.string()).ok());
   std::istringstream lines(ReadFile(path));
   std::vector<std::string> rows;
@@ -204,7 +182,7 @@ TEST(PoseExportTest, TrcIsYUpWithRateUnitsAndEmptyMissingCells) {
   EXPECT_FALSE(WriteTrc(track, 0.0, path.string()).ok());
 
   // Read back as ground truth for a two-joint skeleton: the Z-up frame and frame numbers return.
-  const fs::path skeleton_file = TempDir("trc") / "ab.yaml";
+  const fs::path skeleton_file = MakeTempDir("trc") / "ab.yaml";
   std::ofstream(skeleton_file) << "name: ab\njoints:\n  - {name: a, group: other}\n"
                                   "  - {name: b, parent: a, group: other}\n";
   absl::StatusOr<Skeleton> ab = LoadSkeletonFile(skeleton_file.string());
@@ -217,7 +195,7 @@ TEST(PoseExportTest, TrcIsYUpWithRateUnitsAndEmptyMissingCells) {
   EXPECT_LT((*(*truth)[0] - pose).norm(), 1e-9);
   EXPECT_FALSE((*truth)[1].has_value());  // marker b is blank in frame 2
 
-  const fs::path json = TempDir("json") / "out.json";
+  const fs::path json = MakeTempDir("json") / "out.json";
   ASSERT_TRUE(WritePoseJson(track, 30.0, json.string()).ok());
   const nlohmann::json document = nlohmann::json::parse(ReadFile(json));
   EXPECT_EQ(document["units"], "mm");

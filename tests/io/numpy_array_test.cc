@@ -3,7 +3,6 @@
 
 #include "io/numpy_array.h"
 
-#include <unistd.h>
 #include <zip.h>
 
 #include <cstring>
@@ -14,29 +13,14 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "io/keypoint_import.h"
+#include "tests/testing/files.h"
 
 namespace orpose {
 namespace {
 
 using ::testing::HasSubstr;
-
-std::string TempPath(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / (std::to_string(::getpid()) + "_" + name))
-      .string();
-}
-
-// A .npy image of float64 values with the given shape ("(2, 3)").
-std::string Npy(const std::string& shape, const std::vector<double>& values) {
-  std::string header = "{'descr': '<f8', 'fortran_order': False, 'shape': " + shape + ", }";
-  while ((10 + header.size() + 1) % 64 != 0) header += ' ';
-  header += '\n';
-  std::string bytes("\x93NUMPY\x01\x00", 8);
-  bytes += static_cast<char>(header.size() & 0xff);
-  bytes += static_cast<char>(header.size() >> 8);
-  bytes += header;
-  bytes.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(double));
-  return bytes;
-}
+using testing::NpyImage;
+using testing::TempPath;
 
 // An .npz of `members` (name → .npy image), deflated or stored.
 std::string WriteNpz(const std::string& name, const std::map<std::string, std::string>& members,
@@ -57,13 +41,16 @@ std::string WriteNpz(const std::string& name, const std::map<std::string, std::s
 }
 
 TEST(NumpyArrayTest, ParsesNpy) {
-  absl::StatusOr<NumpyArray> array = ParseNpy(Npy("(2, 3)", {1, 2, 3, 4, 5, 6}), "a.npy");
+  absl::StatusOr<NumpyArray> array =
+      ParseNpy(NpyImage({2, 3}, std::vector<double>{1, 2, 3, 4, 5, 6}), "a.npy");
   ASSERT_TRUE(array.ok()) << array.status();
   EXPECT_EQ(array->shape, (std::vector<int64_t>{2, 3}));
   EXPECT_EQ(array->values[5], 6.0);
-  EXPECT_THAT(ParseNpy(Npy("(2, 4)", {1, 2, 3}), "a.npy").status().message(),
+  EXPECT_THAT(ParseNpy(NpyImage({2, 4}, std::vector<double>{1, 2, 3}), "a.npy").status().message(),
               HasSubstr("a.npy: expected 64 bytes for shape (2, 4), found 24"));
-  EXPECT_THAT(ParseNpy(Npy("(99999, 99999, 99999)", {}), "a.npy").status().message(),
+  EXPECT_THAT(ParseNpy(NpyImage({99999, 99999, 99999}, std::vector<double>{}), "a.npy")
+                  .status()
+                  .message(),
               HasSubstr("more than 268435456 values"));
   EXPECT_THAT(ParseNpy("\x93NUMPY", "a.npy").status().message(), HasSubstr("not a .npy file"));
 }
@@ -73,8 +60,8 @@ TEST(NumpyArrayTest, ReadsStoredAndDeflatedNpz) {
   for (int i = 0; i < 2 * 3 * 3; ++i) keypoints.push_back(i % 3 == 2 ? 0.9 : 10.0 + i);
   for (bool deflate : {false, true}) {
     const std::string path = WriteNpz(deflate ? "c.npz" : "s.npz",
-                                      {{"keypoints", Npy("(2, 3, 3)", keypoints)},
-                                       {"other", Npy("(1,)", {7})}},
+                                      {{"keypoints", NpyImage({2, 3, 3}, keypoints)},
+                                       {"other", NpyImage({1}, std::vector<double>{7})}},
                                       deflate);
     absl::StatusOr<NumpyArray> other = ReadNumpyArray(path, "other");
     ASSERT_TRUE(other.ok()) << other.status();
@@ -98,8 +85,8 @@ TEST(HeatmapArrayTest, ReadsMapsAndCrops) {
   for (size_t i = 0; i < maps.size(); ++i) maps[i] = 0.01 * i;
   const std::string path = WriteNpz(
       "h.npz",
-      {{"heatmaps", Npy("(2, 1, 2, 2, 3)", maps)},
-       {"crops", Npy("(2, 1, 4)", {100, 50, 160, 90, 0, 0, 30, 20})}},
+      {{"heatmaps", NpyImage({2, 1, 2, 2, 3}, maps)},
+       {"crops", NpyImage({2, 1, 4}, std::vector<double>{100, 50, 160, 90, 0, 0, 30, 20})}},
       true);
   absl::StatusOr<ImportedHeatmaps> heatmaps = ReadHeatmapArray(path, 1, 2);
   ASSERT_TRUE(heatmaps.ok()) << heatmaps.status();

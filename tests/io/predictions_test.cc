@@ -11,18 +11,14 @@
 #include "absl/strings/str_cat.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/testing/files.h"
 
 namespace orpose {
 namespace {
 
 using ::testing::AllOf;
 using ::testing::HasSubstr;
-
-std::string TempPath(const std::string& name) {
-  return (std::filesystem::path(::testing::TempDir()) /
-          ("orpose_predictions_test_" + std::to_string(getpid()) + "_" + name))
-      .string();
-}
+using testing::TempPath;
 
 const std::vector<std::string> kJointNames = {"root", "hip", "knee"};
 const std::vector<std::string> kStages = {"triangulate", "orpsm", "triangulate"};

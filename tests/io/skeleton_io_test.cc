@@ -7,6 +7,7 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "io/skeleton_io.h"
+#include "tests/testing/files.h"
 #include "tests/testing/scene.h"
 
 namespace orpose {
@@ -15,12 +16,8 @@ namespace {
 using ::testing::ElementsAre;
 using ::testing::ElementsAreArray;
 using ::testing::HasSubstr;
-
-std::string WriteTemp(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + "/" + name;
-  std::ofstream(path) << text;
-  return path;
-}
+using testing::TempPath;
+using testing::WriteTempFile;
 
 std::vector<std::pair<std::string, std::string>> NamedPairs(const Skeleton& s,
                                                             const std::vector<Bone>& bones) {
@@ -115,14 +112,14 @@ imu_limbs:
 )";
 
 TEST(SkeletonFileTest, ReadsASmallFile) {
-  const absl::StatusOr<Skeleton> s = LoadSkeletonFile(WriteTemp("tiny.yaml", kGoodFile));
+  const absl::StatusOr<Skeleton> s = LoadSkeletonFile(WriteTempFile("tiny.yaml", kGoodFile));
   ASSERT_TRUE(s.ok()) << s.status();
   EXPECT_THAT(s->parents, ElementsAre(-1, 0, 1));
   EXPECT_THAT(s->imu_limb_bones, ElementsAre(1));
 }
 
 TEST(SkeletonFileTest, ParentsMayComeAfterTheirChildren) {
-  const absl::StatusOr<Skeleton> s = LoadSkeletonFile(WriteTemp("order.yaml", R"(name: order
+  const absl::StatusOr<Skeleton> s = LoadSkeletonFile(WriteTempFile("order.yaml", R"(name: order
 joints:
   - {name: a, group: other}
   - {name: c, parent: b, group: other}
@@ -143,7 +140,7 @@ struct BadFileCase {
 class SkeletonBadFileTest : public ::testing::TestWithParam<BadFileCase> {};
 
 TEST_P(SkeletonBadFileTest, NamesFileKeyAndProblem) {
-  const std::string path = WriteTemp(GetParam().name + ".yaml", GetParam().text);
+  const std::string path = WriteTempFile(GetParam().name + ".yaml", GetParam().text);
   const absl::StatusOr<Skeleton> s = LoadSkeletonFile(path);
   ASSERT_FALSE(s.ok());
   EXPECT_EQ(s.status().code(), absl::StatusCode::kInvalidArgument) << s.status();
@@ -192,7 +189,7 @@ TEST(SkeletonFileTest, MissingFileIsAnError) {
   EXPECT_THAT(s.status().message(), HasSubstr("/nonexistent/skeleton.yaml"));
 }
 
-Skeleton Tiny() { return *LoadSkeletonFile(WriteTemp("tiny.yaml", kGoodFile)); }
+Skeleton Tiny() { return *LoadSkeletonFile(WriteTempFile("tiny.yaml", kGoodFile)); }
 
 TEST(BoneLengthsTest, LengthsAndTheirMean) {
   const Skeleton s = Tiny();
@@ -233,7 +230,7 @@ TEST(BoneLengthsTest, FileRoundTrip) {
   ASSERT_TRUE(s.ok());
   std::vector<double> lengths;
   for (int b = 0; b < s->num_bones(); ++b) lengths.push_back(100.0 + 17.123456789012 * b);
-  const std::string path = ::testing::TempDir() + "/lengths.yaml";
+  const std::string path = TempPath("lengths.yaml");
   ASSERT_TRUE(WriteBoneLengthsFile(*s, lengths, path).ok());
   const absl::StatusOr<std::vector<double>> read = LoadBoneLengthsFile(*s, path);
   ASSERT_TRUE(read.ok()) << read.status();
@@ -256,7 +253,7 @@ TEST(BoneLengthsTest, BadFilesAreErrors) {
       {"skeleton: tiny\n", "bone_lengths_mm"},
   };
   for (const Case& c : cases) {
-    const std::string path = WriteTemp("bad_lengths.yaml", c.text);
+    const std::string path = WriteTempFile("bad_lengths.yaml", c.text);
     const absl::StatusOr<std::vector<double>> read = LoadBoneLengthsFile(s, path);
     ASSERT_FALSE(read.ok()) << c.text;
     EXPECT_THAT(read.status().message(), HasSubstr(c.part)) << c.text;

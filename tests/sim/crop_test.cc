@@ -5,7 +5,6 @@
 #include <random>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -16,6 +15,7 @@
 #include "sim/detector.h"
 #include "sim/synthesize.h"
 #include "tests/testing/cli.h"
+#include "tests/testing/files.h"
 #include "tests/testing/scene.h"
 #include "yaml-cpp/yaml.h"
 
@@ -24,12 +24,7 @@ namespace {
 
 using ::testing::HasSubstr;
 using ::testing::Not;
-
-std::string TempPath(const std::string& name) {
-  const char* dir = std::getenv("TEST_TMPDIR");
-  return std::string(dir != nullptr ? dir : "/tmp") + "/orpose_crop_test_" +
-         std::to_string(getpid()) + "_" + name;
-}
+using orpose::testing::TempPath;
 
 Eigen::Vector2d ToHeatmap(const Affine2d& affine, const Camera& camera,
                           const Eigen::Vector3d& point) {

@@ -6,7 +6,6 @@
 #include <map>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 
 #include "Eigen/Geometry"
 #include "absl/strings/str_replace.h"
@@ -18,6 +17,7 @@
 #include "io/imu_recording.h"
 #include "sim/imu_model.h"
 #include "sim/synthesize.h"
+#include "tests/testing/files.h"
 #include "yaml-cpp/yaml.h"
 
 namespace orpose::sim {
@@ -27,11 +27,7 @@ using ::testing::HasSubstr;
 
 std::string BuiltinConfig() { return ConfigDir() + "/sim/builtin.yaml"; }
 
-std::string TempPath(const std::string& name) {
-  const char* dir = std::getenv("TEST_TMPDIR");
-  return std::string(dir != nullptr ? dir : "/tmp") + "/orpose_imu_file_test_" +
-         std::to_string(getpid()) + "_" + name;
-}
+using orpose::testing::TempPath;
 
 // The built-in clip cut short (1 s of walking at 30 Hz, every 2nd frame: 15 frames).
 std::vector<std::string> ShortClip() {
@@ -47,25 +43,13 @@ std::vector<std::string> With(std::vector<std::string> overrides,
 
 // Writes a float64 .npy [F, B, 3].
 void WriteNpy(const std::string& path, const std::vector<ImuDirections>& frames) {
-  const int limbs = frames.empty() ? 0 : static_cast<int>(frames[0].cols());
-  std::string header = "{'descr': '<f8', 'fortran_order': False, 'shape': (" +
-                       std::to_string(frames.size()) + ", " + std::to_string(limbs) + ", 3), }";
-  while ((10 + header.size() + 1) % 64 != 0) header += ' ';
-  header += '\n';
-  std::ofstream out(path, std::ios::binary);
-  out.write("\x93NUMPY\x01\x00", 8);
-  const uint16_t length = static_cast<uint16_t>(header.size());
-  out.put(static_cast<char>(length & 0xff));
-  out.put(static_cast<char>(length >> 8));
-  out << header;
+  const int64_t limbs = frames.empty() ? 0 : frames[0].cols();
+  std::vector<double> values;  // a frame's 3 × B columns are its B rows of 3
   for (const ImuDirections& frame : frames) {
-    for (int b = 0; b < limbs; ++b) {
-      for (int i = 0; i < 3; ++i) {
-        const double value = frame(i, b);
-        out.write(reinterpret_cast<const char*>(&value), sizeof(value));
-      }
-    }
+    values.insert(values.end(), frame.data(), frame.data() + 3 * limbs);
   }
+  testing::WriteFile(path,
+                     testing::NpyImage({static_cast<int64_t>(frames.size()), limbs, 3}, values));
 }
 
 struct Written {

@@ -2,8 +2,6 @@
 // sequence its rig and its frame rate (the source's rate over its subsampling),
 // and each sequence's heatmaps come from its own rig's cameras.
 
-#include <unistd.h>
-
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -15,16 +13,14 @@
 #include "io/config.h"
 #include "io/dataset.h"
 #include "sim/synthesize.h"
+#include "tests/testing/files.h"
 #include "yaml-cpp/yaml.h"
 
 namespace orpose::sim {
 namespace {
 
 using ::testing::HasSubstr;
-
-std::string TempPath(const std::string& name) {
-  return "/tmp/orpose_sim_rigs_test_" + std::to_string(getpid()) + "_" + name;
-}
+using orpose::testing::TempPath;
 
 // configs/sim/builtin.yaml with two rigs (the Total Capture-like ring and
 // four_opencv.yaml) and its source twice: "near" at 30 Hz every 2nd frame in rig

@@ -5,12 +5,12 @@
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "io/config.h"
 #include "io/dataset.h"
+#include "tests/testing/files.h"
 #include "yaml-cpp/yaml.h"
 
 namespace orpose::sim {
@@ -20,11 +20,7 @@ using ::testing::HasSubstr;
 
 std::string BuiltinConfig() { return ConfigDir() + "/sim/builtin.yaml"; }
 
-std::string TempPath(const std::string& name) {
-  const char* dir = std::getenv("TEST_TMPDIR");
-  return std::string(dir != nullptr ? dir : "/tmp") + "/orpose_sim_test_" +
-         std::to_string(getpid()) + "_" + name;
-}
+using orpose::testing::TempPath;
 
 TEST(SynthesizeTest, WritesADatasetWithHeaderAndFrames) {
   const std::string path = TempPath("builtin.h5");

@@ -1,8 +1,8 @@
 #ifndef ORPOSE_TESTS_TESTING_CLI_H_
 #define ORPOSE_TESTS_TESTING_CLI_H_
 
-// Helpers of the command-line tests (tests/examples/): running the built `orpose`, small files,
-// and a dataset rendered from known poses.
+// Helpers of the command-line tests (tests/examples/): running the built `orpose` and a dataset
+// rendered from known poses (small files: tests/testing/files.h).
 
 #include <string>
 
@@ -17,9 +17,6 @@ struct CommandResult {
 
 // Runs `orpose <arguments>` (ORPOSE_CLI_PATH) through the shell.
 CommandResult RunCli(const std::string& arguments);
-
-void WriteFile(const std::string& path, const std::string& text);
-std::string ReadFile(const std::string& path);
 
 // A totalcapture16 dataset at `path`: 4 ring cameras, 64 × 64 noise-free heatmaps of
 // `frames` standing poses (root moving 100 mm a frame), ground truth, the mean bone lengths.
