@@ -20,13 +20,11 @@ FusionOptions Options(FusionOptions::Type type) {
   return options;
 }
 
-class FusionSceneTest : public ::testing::Test {
+class FusionSceneTest : public testing::RingSceneTest {
  protected:
   void SetUp() override {
-    absl::StatusOr<Skeleton> skeleton = LoadSkeletonPreset("totalcapture16");
-    ASSERT_TRUE(skeleton.ok()) << skeleton.status();
-    skeleton_ = *skeleton;
-    cameras_ = testing::RingCameras(4);
+    RingSceneTest::SetUp();
+    if (HasFatalFailure()) return;
     pose_ =
         testing::StandingPose(skeleton_, Eigen::Vector3d(0.0, 0.0, 950.0), 0.6);
     frame_ = testing::RenderFrame(skeleton_, cameras_, pose_, 64, 2.0);
@@ -47,8 +45,6 @@ class FusionSceneTest : public ::testing::Test {
     std::fill(map, map + heatmaps->height() * heatmaps->width(), 0.0f);
   }
 
-  Skeleton skeleton_;
-  std::vector<Camera> cameras_;
   Eigen::Matrix3Xd pose_;
   Frame frame_;
   std::vector<double> bone_lengths_;

@@ -13,15 +13,8 @@
 namespace orpose {
 namespace {
 
-class BoneLengthEstimateTest : public ::testing::Test {
+class BoneLengthEstimateTest : public testing::RingSceneTest {
  protected:
-  void SetUp() override {
-    absl::StatusOr<Skeleton> skeleton = LoadSkeletonPreset("totalcapture16");
-    ASSERT_TRUE(skeleton.ok()) << skeleton.status();
-    skeleton_ = *skeleton;
-    cameras_ = testing::RingCameras(4);
-  }
-
   // Peaks of `pose` with `noise_px` Gaussian noise per coordinate, confidence `value`.
   std::vector<std::vector<HeatmapPeak>> Peaks(const Eigen::Matrix3Xd& pose, double noise_px,
                                               double value, std::mt19937_64* random) const {
@@ -38,9 +31,6 @@ class BoneLengthEstimateTest : public ::testing::Test {
     }
     return peaks;
   }
-
-  Skeleton skeleton_;
-  std::vector<Camera> cameras_;
 };
 
 // 200 frames of one pose moving about, 2 px peak noise (≈ 8 mm per view at 5 m), 10 % of the

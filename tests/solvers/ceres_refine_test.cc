@@ -23,13 +23,11 @@ absl::StatusOr<std::unique_ptr<PoseSolver>> FromYaml(const std::string& yaml) {
   return CreateCeresRefineSolver(*node);
 }
 
-class CeresRefineTest : public ::testing::Test {
+class CeresRefineTest : public testing::RingSceneTest {
  protected:
   void SetUp() override {
-    absl::StatusOr<Skeleton> skeleton = LoadSkeletonPreset("totalcapture16");
-    ASSERT_TRUE(skeleton.ok()) << skeleton.status();
-    skeleton_ = *skeleton;
-    cameras_ = testing::RingCameras(4);
+    RingSceneTest::SetUp();
+    if (HasFatalFailure()) return;
     truth_ = testing::StandingPose(skeleton_, Eigen::Vector3d(150.0, -80.0, 950.0), 0.7);
     bone_lengths_ = BoneLengths(skeleton_, truth_);
     frame_ = testing::RenderFrame(skeleton_, cameras_, truth_);
@@ -47,8 +45,6 @@ class CeresRefineTest : public ::testing::Test {
     return PoseProblem{skeleton_, cameras_, frame_, bone_lengths_, initial};
   }
 
-  Skeleton skeleton_;
-  std::vector<Camera> cameras_;
   Eigen::Matrix3Xd truth_;
   std::vector<double> bone_lengths_;
   Frame frame_;

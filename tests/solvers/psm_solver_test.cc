@@ -32,18 +32,7 @@ std::unique_ptr<PoseSolver> MakeSolver(const std::string& type, const std::strin
   return solver.ok() ? std::move(*solver) : nullptr;
 }
 
-class PsmSceneTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    absl::StatusOr<Skeleton> skeleton = LoadSkeletonPreset("totalcapture16");
-    ASSERT_TRUE(skeleton.ok()) << skeleton.status();
-    skeleton_ = *skeleton;
-    cameras_ = testing::RingCameras(4);
-  }
-
-  Skeleton skeleton_;
-  std::vector<Camera> cameras_;
-};
+class PsmSceneTest : public testing::RingSceneTest {};
 
 // The solver under each name and orientation potential, on noise-free heatmaps with ideal
 // IMUs and the true limb lengths as the template. 128 × 128 heatmaps (15.6 mm per pixel over

@@ -30,15 +30,8 @@ constexpr double kFrameRateHz = 30.0;
 
 // A smoothly moving clip with noisy 2D peaks (σ 3 px), exact IMU directions optionally rotated
 // by a constant offset, and a per-frame seed with 25 mm of independent noise.
-class SequenceRefineTest : public ::testing::Test {
+class SequenceRefineTest : public testing::RingSceneTest {
  protected:
-  void SetUp() override {
-    absl::StatusOr<Skeleton> skeleton = LoadSkeletonPreset("totalcapture16");
-    ASSERT_TRUE(skeleton.ok()) << skeleton.status();
-    skeleton_ = *skeleton;
-    cameras_ = testing::RingCameras(4);
-  }
-
   void MakeClip(int num_frames, const Eigen::Quaterniond& imu_offset_of_limb0) {
     std::mt19937_64 random(11);
     std::normal_distribution<double> pixel_noise(0.0, 3.0);
@@ -86,8 +79,6 @@ class SequenceRefineTest : public ::testing::Test {
     return sum / poses.size();
   }
 
-  Skeleton skeleton_;
-  std::vector<Camera> cameras_;
   std::vector<double> bone_lengths_;
   std::vector<Eigen::Matrix3Xd> truth_;
   std::vector<FrameObservations> frames_;

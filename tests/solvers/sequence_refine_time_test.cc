@@ -47,15 +47,8 @@ FrameObservations Observe(const std::vector<Camera>& cameras, const Eigen::Matri
   return frame;
 }
 
-class SequenceRefineTimeTest : public ::testing::Test {
+class SequenceRefineTimeTest : public testing::RingSceneTest {
  protected:
-  void SetUp() override {
-    absl::StatusOr<Skeleton> skeleton = LoadSkeletonPreset("totalcapture16");
-    ASSERT_TRUE(skeleton.ok()) << skeleton.status();
-    skeleton_ = *skeleton;
-    cameras_ = testing::RingCameras(4);
-  }
-
   // `pose(t)` sampled at `rate_hz` for `seconds`, observed exactly, seeded with the truth.
   template <typename PoseAt>
   void MakeClip(double rate_hz, double seconds, const PoseAt& pose_at, double pixel_noise = 0.0) {
@@ -78,8 +71,6 @@ class SequenceRefineTimeTest : public ::testing::Test {
     return solver->SolveSequence({skeleton_, cameras_, lengths, frames_, seeds_, rate_hz_});
   }
 
-  Skeleton skeleton_;
-  std::vector<Camera> cameras_;
   std::vector<Eigen::Matrix3Xd> truth_;
   std::vector<FrameObservations> frames_;
   std::vector<PoseEstimate> seeds_;

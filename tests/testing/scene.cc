@@ -8,6 +8,7 @@
 #include "Eigen/Geometry"
 #include "absl/strings/str_cat.h"
 #include "core/imu.h"
+#include "io/skeleton_io.h"
 
 namespace orpose::testing {
 namespace {
@@ -156,6 +157,13 @@ void AddBlob(const Eigen::Vector2d& pixel_in_image, double sigma, double amplitu
       cell = std::max(cell, value);
     }
   }
+}
+
+void RingSceneTest::SetUp() {
+  absl::StatusOr<Skeleton> skeleton = LoadSkeletonPreset("totalcapture16");
+  ASSERT_TRUE(skeleton.ok()) << skeleton.status();
+  skeleton_ = *skeleton;
+  cameras_ = RingCameras(4);
 }
 
 }  // namespace orpose::testing

@@ -7,6 +7,7 @@
 #include "core/camera.h"
 #include "core/frame.h"
 #include "core/skeleton.h"
+#include "gtest/gtest.h"
 
 namespace orpose::testing {
 
@@ -38,6 +39,16 @@ inline double MeanJointError(const Eigen::Matrix3Xd& predicted, const Eigen::Mat
 // map (max with the existing values).
 void AddBlob(const Eigen::Vector2d& pixel_in_image, double sigma, double amplitude, int view,
              int joint, HeatmapStack* heatmaps);
+
+// The scene of the solver and fusion tests: the totalcapture16 skeleton and RingCameras(4).
+// A fixture that adds its own SetUp calls RingSceneTest::SetUp() first.
+class RingSceneTest : public ::testing::Test {
+ protected:
+  void SetUp() override;
+
+  Skeleton skeleton_;
+  std::vector<Camera> cameras_;
+};
 
 }  // namespace orpose::testing
 
