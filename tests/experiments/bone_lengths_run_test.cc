@@ -28,15 +28,7 @@ class BoneLengthsRunTest : public ::testing::Test {
     dir_ = testing::MakeTempDir("bone_lengths_run");
     absl::StatusOr<Skeleton> skeleton = LoadSkeletonPreset("totalcapture16");
     ASSERT_TRUE(skeleton.ok()) << skeleton.status();
-    DatasetHeader header;
-    header.skeleton_name = skeleton->name;
-    header.joint_names = skeleton->joint_names;
-    for (int b = 0; b < skeleton->num_imu_limbs(); ++b) {
-      header.imu_limb_names.push_back(ImuLimbName(*skeleton, b));
-    }
-    header.rigs = SingleRig(testing::RingCameras(4));
-    header.heatmap_height = header.heatmap_width = 64;
-    header.has_ground_truth = true;
+    DatasetHeader header = testing::SceneHeader(*skeleton, SingleRig(testing::RingCameras(4)));
     std::vector<Eigen::Matrix3Xd> poses;
     for (int f = 0; f < 24; ++f) {
       const Eigen::Matrix3Xd standard =

@@ -74,15 +74,7 @@ class RunRigsTest : public ::testing::Test {
                            const std::vector<Clip>& clips) {
     absl::StatusOr<Skeleton> skeleton = LoadSkeletonPreset("totalcapture16");
     ASSERT_TRUE(skeleton.ok()) << skeleton.status();
-    DatasetHeader header;
-    header.skeleton_name = skeleton->name;
-    header.joint_names = skeleton->joint_names;
-    for (int b = 0; b < skeleton->num_imu_limbs(); ++b) {
-      header.imu_limb_names.push_back(ImuLimbName(*skeleton, b));
-    }
-    header.rigs = *rigs_;
-    header.heatmap_height = header.heatmap_width = 64;
-    header.has_ground_truth = true;
+    DatasetHeader header = testing::SceneHeader(*skeleton, *rigs_);
     std::vector<Eigen::Matrix3Xd> poses;
     for (int f = 0; f < kFramesPerSequence; ++f) {
       poses.push_back(testing::StandingPose(

@@ -42,15 +42,7 @@ class RunScaleTest : public ::testing::Test {
     dir_ = new fs::path(testing::MakeTempDir("run_scale"));
     absl::StatusOr<Skeleton> skeleton = LoadSkeletonPreset("totalcapture16");
     ASSERT_TRUE(skeleton.ok()) << skeleton.status();
-    DatasetHeader header;
-    header.skeleton_name = skeleton->name;
-    header.joint_names = skeleton->joint_names;
-    for (int b = 0; b < static_cast<int>(skeleton->imu_limbs.size()); ++b) {
-      header.imu_limb_names.push_back(ImuLimbName(*skeleton, b));
-    }
-    header.rigs = SingleRig(testing::RingCameras(4));
-    header.heatmap_height = header.heatmap_width = 64;
-    header.has_ground_truth = true;
+    DatasetHeader header = testing::SceneHeader(*skeleton, SingleRig(testing::RingCameras(4)));
     header.fps = 30.0;  // sequence_refine's temporal prior is per second
     std::vector<Eigen::Matrix3Xd> poses;
     for (int f = 0; f < 18; ++f) {

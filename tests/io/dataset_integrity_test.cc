@@ -26,15 +26,7 @@ std::string WriteScene(const std::string& name) {
   const std::string path = testing::TempPath(name + ".h5");
   absl::StatusOr<Skeleton> skeleton = LoadSkeletonPreset("totalcapture16");
   EXPECT_TRUE(skeleton.ok()) << skeleton.status();
-  DatasetHeader header;
-  header.skeleton_name = skeleton->name;
-  header.joint_names = skeleton->joint_names;
-  for (int b = 0; b < static_cast<int>(skeleton->imu_limbs.size()); ++b) {
-    header.imu_limb_names.push_back(ImuLimbName(*skeleton, b));
-  }
-  header.rigs = SingleRig(testing::RingCameras(2));
-  header.heatmap_height = header.heatmap_width = 32;
-  header.has_ground_truth = true;
+  DatasetHeader header = testing::SceneHeader(*skeleton, SingleRig(testing::RingCameras(2)), 32);
   absl::StatusOr<std::unique_ptr<DatasetWriter>> writer = DatasetWriter::Create(path, header);
   EXPECT_TRUE(writer.ok()) << writer.status();
   for (int f = 0; f < kFrames; ++f) {

@@ -28,16 +28,7 @@ CommandResult RunCli(const std::string& arguments) {
 
 absl::Status WriteSceneDataset(const std::string& path, int frames) {
   ORPOSE_ASSIGN_OR_RETURN(const Skeleton skeleton, LoadSkeletonPreset("totalcapture16"));
-  DatasetHeader header;
-  header.skeleton_name = skeleton.name;
-  header.joint_names = skeleton.joint_names;
-  for (const Bone& limb : skeleton.imu_limbs) {
-    header.imu_limb_names.push_back(skeleton.joint_names[limb.parent] + "-" +
-                                    skeleton.joint_names[limb.child]);
-  }
-  header.rigs = SingleRig(RingCameras(4));
-  header.heatmap_height = header.heatmap_width = 64;
-  header.has_ground_truth = true;
+  DatasetHeader header = SceneHeader(skeleton, SingleRig(RingCameras(4)));
   std::vector<Eigen::Matrix3Xd> poses;
   for (int f = 0; f < frames; ++f) {
     poses.push_back(StandingPose(skeleton, Eigen::Vector3d(100.0 * f, 0, 950), 0.3 * f));

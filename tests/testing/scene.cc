@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 #include <string>
+#include <utility>
 
 #include "Eigen/Geometry"
 #include "absl/strings/str_cat.h"
@@ -138,6 +139,20 @@ Frame RenderFrame(const Skeleton& skeleton, const std::vector<Camera>& cameras,
   frame.imu_directions = ImuDirectionsFromPose(skeleton, joints);
   frame.ground_truth = joints;
   return frame;
+}
+
+DatasetHeader SceneHeader(const Skeleton& skeleton, std::vector<CameraRig> rigs,
+                          int heatmap_size) {
+  DatasetHeader header;
+  header.skeleton_name = skeleton.name;
+  header.joint_names = skeleton.joint_names;
+  for (int b = 0; b < skeleton.num_imu_limbs(); ++b) {
+    header.imu_limb_names.push_back(ImuLimbName(skeleton, b));
+  }
+  header.rigs = std::move(rigs);
+  header.heatmap_height = header.heatmap_width = heatmap_size;
+  header.has_ground_truth = true;
+  return header;
 }
 
 void AddBlob(const Eigen::Vector2d& pixel_in_image, double sigma, double amplitude, int view,

@@ -8,6 +8,7 @@
 #include "core/frame.h"
 #include "core/skeleton.h"
 #include "gtest/gtest.h"
+#include "io/dataset.h"
 
 namespace orpose::testing {
 
@@ -29,6 +30,11 @@ Affine2d CropAffine(const Camera& camera, const Eigen::Vector3d& root_in_world, 
 // projections of `joints`, the IMU directions exact, and the ground truth set.
 Frame RenderFrame(const Skeleton& skeleton, const std::vector<Camera>& cameras,
                   const Eigen::Matrix3Xd& joints, int heatmap_size = 64, double sigma = 2.0);
+
+// The header of a dataset of RenderFrame frames of `skeleton`: its joint and IMU limb names,
+// `rigs`, `heatmap_size` × `heatmap_size` heatmaps, with ground truth.
+DatasetHeader SceneHeader(const Skeleton& skeleton, std::vector<CameraRig> rigs,
+                          int heatmap_size = 64);
 
 // The mean over joints of the distance between two 3 × J poses (one frame's MPJPE, mm).
 inline double MeanJointError(const Eigen::Matrix3Xd& predicted, const Eigen::Matrix3Xd& truth) {
