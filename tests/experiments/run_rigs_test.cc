@@ -18,6 +18,7 @@
 #include "io/dataset.h"
 #include "io/predictions.h"
 #include "io/skeleton_io.h"
+#include "tests/testing/files.h"
 #include "tests/testing/scene.h"
 
 namespace orpose {
@@ -28,10 +29,7 @@ namespace fs = std::filesystem;
 
 constexpr int kFramesPerSequence = 6;
 
-void WriteFile(const fs::path& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text;
-}
+using testing::WriteFile;
 
 struct Clip {
   std::string sequence, subject;
@@ -43,9 +41,7 @@ struct Clip {
 class RunRigsTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() /
-                        ("orpose_run_rigs_test_" + std::to_string(::getpid())));
-    fs::create_directories(*dir_);
+    dir_ = new fs::path(testing::MakeTempDir("run_rigs"));
     // Two calibrations of four cameras: a ring of 5.4 m and one of 4 m.
     rigs_ =
         new std::vector<CameraRig>{{"S9", testing::RingCameras(4, 5400.0)},
@@ -78,15 +74,7 @@ class RunRigsTest : public ::testing::Test {
                            const std::vector<Clip>& clips) {
     absl::StatusOr<Skeleton> skeleton = LoadSkeletonPreset("totalcapture16");
     ASSERT_TRUE(skeleton.ok()) << skeleton.status();
-    DatasetHeader header;
-    header.skeleton_name = skeleton->name;
-    header.joint_names = skeleton->joint_names;
-    for (int b = 0; b < skeleton->num_imu_limbs(); ++b) {
-      header.imu_limb_names.push_back(ImuLimbName(*skeleton, b));
-    }
-    header.rigs = *rigs_;
-    header.heatmap_height = header.heatmap_width = 64;
-    header.has_ground_truth = true;
+    DatasetHeader header = testing::SceneHeader(*skeleton, *rigs_);
     std::vector<Eigen::Matrix3Xd> poses;
     for (int f = 0; f < kFramesPerSequence; ++f) {
       poses.push_back(testing::StandingPose(

@@ -21,6 +21,7 @@
 #include "io/predictions.h"
 #include "io/skeleton_io.h"
 #include "nlohmann/json.hpp"
+#include "tests/testing/files.h"
 #include "tests/testing/scene.h"
 
 namespace orpose {
@@ -29,17 +30,8 @@ namespace {
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 
-void WriteFile(const fs::path& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text;
-}
-
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+using testing::ReadFile;
+using testing::WriteFile;
 
 nlohmann::json ReadJson(const fs::path& path) { return nlohmann::json::parse(ReadFile(path)); }
 
@@ -48,20 +40,10 @@ nlohmann::json ReadJson(const fs::path& path) { return nlohmann::json::parse(Rea
 class RunScaleTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() /
-                        ("orpose_run_scale_test_" + std::to_string(::getpid())));
-    fs::create_directories(*dir_);
+    dir_ = new fs::path(testing::MakeTempDir("run_scale"));
     absl::StatusOr<Skeleton> skeleton = LoadSkeletonPreset("totalcapture16");
     ASSERT_TRUE(skeleton.ok()) << skeleton.status();
-    DatasetHeader header;
-    header.skeleton_name = skeleton->name;
-    header.joint_names = skeleton->joint_names;
-    for (int b = 0; b < static_cast<int>(skeleton->imu_limbs.size()); ++b) {
-      header.imu_limb_names.push_back(ImuLimbName(*skeleton, b));
-    }
-    header.rigs = SingleRig(testing::RingCameras(4));
-    header.heatmap_height = header.heatmap_width = 64;
-    header.has_ground_truth = true;
+    DatasetHeader header = testing::SceneHeader(*skeleton, SingleRig(testing::RingCameras(4)));
     header.fps = 30.0;  // sequence_refine's temporal prior is per second
     std::vector<Eigen::Matrix3Xd> poses;
     for (int f = 0; f < 18; ++f) {

@@ -2,7 +2,6 @@
 // frame by frame, and bytes the Fletcher32 checksum shows changed since writing.
 
 #include <hdf5.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -14,6 +13,7 @@
 #include "gtest/gtest.h"
 #include "io/dataset.h"
 #include "io/skeleton_io.h"
+#include "tests/testing/files.h"
 #include "tests/testing/scene.h"
 
 namespace orpose {
@@ -23,20 +23,10 @@ using ::testing::HasSubstr;
 constexpr int kFrames = 6;
 
 std::string WriteScene(const std::string& name) {
-  const std::string path =
-      (std::filesystem::temp_directory_path() / (name + std::to_string(::getpid()) + ".h5"))
-          .string();
+  const std::string path = testing::TempPath(name + ".h5");
   absl::StatusOr<Skeleton> skeleton = LoadSkeletonPreset("totalcapture16");
   EXPECT_TRUE(skeleton.ok()) << skeleton.status();
-  DatasetHeader header;
-  header.skeleton_name = skeleton->name;
-  header.joint_names = skeleton->joint_names;
-  for (int b = 0; b < static_cast<int>(skeleton->imu_limbs.size()); ++b) {
-    header.imu_limb_names.push_back(ImuLimbName(*skeleton, b));
-  }
-  header.rigs = SingleRig(testing::RingCameras(2));
-  header.heatmap_height = header.heatmap_width = 32;
-  header.has_ground_truth = true;
+  DatasetHeader header = testing::SceneHeader(*skeleton, SingleRig(testing::RingCameras(2)), 32);
   absl::StatusOr<std::unique_ptr<DatasetWriter>> writer = DatasetWriter::Create(path, header);
   EXPECT_TRUE(writer.ok()) << writer.status();
   for (int f = 0; f < kFrames; ++f) {

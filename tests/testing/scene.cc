@@ -4,10 +4,12 @@
 #include <cmath>
 #include <map>
 #include <string>
+#include <utility>
 
 #include "Eigen/Geometry"
 #include "absl/strings/str_cat.h"
 #include "core/imu.h"
+#include "io/skeleton_io.h"
 
 namespace orpose::testing {
 namespace {
@@ -139,6 +141,20 @@ Frame RenderFrame(const Skeleton& skeleton, const std::vector<Camera>& cameras,
   return frame;
 }
 
+DatasetHeader SceneHeader(const Skeleton& skeleton, std::vector<CameraRig> rigs,
+                          int heatmap_size) {
+  DatasetHeader header;
+  header.skeleton_name = skeleton.name;
+  header.joint_names = skeleton.joint_names;
+  for (int b = 0; b < skeleton.num_imu_limbs(); ++b) {
+    header.imu_limb_names.push_back(ImuLimbName(skeleton, b));
+  }
+  header.rigs = std::move(rigs);
+  header.heatmap_height = header.heatmap_width = heatmap_size;
+  header.has_ground_truth = true;
+  return header;
+}
+
 void AddBlob(const Eigen::Vector2d& pixel_in_image, double sigma, double amplitude, int view,
              int joint, HeatmapStack* heatmaps) {
   const Eigen::Vector2d center = heatmaps->ImageToHeatmap(view, pixel_in_image);
@@ -156,6 +172,13 @@ void AddBlob(const Eigen::Vector2d& pixel_in_image, double sigma, double amplitu
       cell = std::max(cell, value);
     }
   }
+}
+
+void RingSceneTest::SetUp() {
+  absl::StatusOr<Skeleton> skeleton = LoadSkeletonPreset("totalcapture16");
+  ASSERT_TRUE(skeleton.ok()) << skeleton.status();
+  skeleton_ = *skeleton;
+  cameras_ = RingCameras(4);
 }
 
 }  // namespace orpose::testing

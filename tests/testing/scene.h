@@ -7,6 +7,8 @@
 #include "core/camera.h"
 #include "core/frame.h"
 #include "core/skeleton.h"
+#include "gtest/gtest.h"
+#include "io/dataset.h"
 
 namespace orpose::testing {
 
@@ -29,6 +31,11 @@ Affine2d CropAffine(const Camera& camera, const Eigen::Vector3d& root_in_world, 
 Frame RenderFrame(const Skeleton& skeleton, const std::vector<Camera>& cameras,
                   const Eigen::Matrix3Xd& joints, int heatmap_size = 64, double sigma = 2.0);
 
+// The header of a dataset of RenderFrame frames of `skeleton`: its joint and IMU limb names,
+// `rigs`, `heatmap_size` × `heatmap_size` heatmaps, with ground truth.
+DatasetHeader SceneHeader(const Skeleton& skeleton, std::vector<CameraRig> rigs,
+                          int heatmap_size = 64);
+
 // The mean over joints of the distance between two 3 × J poses (one frame's MPJPE, mm).
 inline double MeanJointError(const Eigen::Matrix3Xd& predicted, const Eigen::Matrix3Xd& truth) {
   return (predicted - truth).colwise().norm().mean();
@@ -38,6 +45,16 @@ inline double MeanJointError(const Eigen::Matrix3Xd& predicted, const Eigen::Mat
 // map (max with the existing values).
 void AddBlob(const Eigen::Vector2d& pixel_in_image, double sigma, double amplitude, int view,
              int joint, HeatmapStack* heatmaps);
+
+// The scene of the solver and fusion tests: the totalcapture16 skeleton and RingCameras(4).
+// A fixture that adds its own SetUp calls RingSceneTest::SetUp() first.
+class RingSceneTest : public ::testing::Test {
+ protected:
+  void SetUp() override;
+
+  Skeleton skeleton_;
+  std::vector<Camera> cameras_;
+};
 
 }  // namespace orpose::testing
 
