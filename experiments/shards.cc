@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <filesystem>
 #include <map>
+#include <string>
+#include <vector>
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
@@ -16,6 +18,7 @@
 #include "io/predictions.h"
 #include "io/skeleton_io.h"
 #include "nlohmann/json.hpp"
+#include "solvers/bone_length_estimate.h"
 
 namespace orpose {
 namespace {
@@ -27,11 +30,20 @@ constexpr char kShardFormat[] = "orpose shard";
 Json LogJson(const StageLog& log) {
   Json terminations = Json::object();
   for (const auto& [name, count] : log.terminations) terminations[name] = count;
-  return Json{{"time_ms", log.time_ms},           {"failed_frames", log.failed_frames},
-              {"solves", log.solves},             {"iterations", log.iterations},
-              {"initial_cost", log.initial_cost}, {"final_cost", log.final_cost},
-              {"costed", log.costed},             {"terminations", terminations},
-              {"first_failures", log.first_failures}};
+  Json lengths = Json::object();  // a sequence stage's own limb lengths: sums and solves
+  for (const auto& [subject, sums] : log.estimated_bone_lengths_mm) {
+    lengths[subject] = {{"sums_mm", sums.first}, {"solves", sums.second}};
+  }
+  return Json{{"time_ms", log.time_ms},
+              {"failed_frames", log.failed_frames},
+              {"solves", log.solves},
+              {"iterations", log.iterations},
+              {"initial_cost", log.initial_cost},
+              {"final_cost", log.final_cost},
+              {"costed", log.costed},
+              {"terminations", terminations},
+              {"first_failures", log.first_failures},
+              {"estimated_bone_lengths_mm", lengths}};
 }
 
 // Adds a shard's log to `log` (shards in order, so first_failures stay in frame order).
@@ -49,6 +61,32 @@ void AddLog(const Json& json, StageLog* log) {
   for (const Json& message : json.at("first_failures")) {
     if (log->first_failures.size() < 5) log->first_failures.push_back(message.get<std::string>());
   }
+  for (const auto& [subject, entry] : json.at("estimated_bone_lengths_mm").items()) {
+    auto& [sums, solves] = log->estimated_bone_lengths_mm[subject];
+    const std::vector<double> shard_sums = entry.at("sums_mm").get<std::vector<double>>();
+    sums.resize(shard_sums.size(), 0.0);
+    for (std::size_t b = 0; b < shard_sums.size(); ++b) sums[b] += shard_sums[b];
+    solves += entry.at("solves").get<long>();
+  }
+}
+
+// bone_lengths: estimate — the first pass's lengths per group, exactly (JSON numbers keep a
+// double's 17 digits).
+Json EstimatesJson(const std::map<std::string, BoneLengthEstimator::Estimate>& estimates) {
+  Json json = Json::object();
+  for (const auto& [group, estimate] : estimates) {
+    json[group] = {{"lengths_mm", estimate.lengths_mm}, {"samples", estimate.samples}};
+  }
+  return json;
+}
+
+std::map<std::string, BoneLengthEstimator::Estimate> ReadEstimates(const Json& json) {
+  std::map<std::string, BoneLengthEstimator::Estimate> estimates;
+  for (const auto& [group, entry] : json.items()) {
+    estimates[group] = {entry.at("lengths_mm").get<std::vector<double>>(),
+                        entry.at("samples").get<std::vector<long>>()};
+  }
+  return estimates;
 }
 
 // One shard directory as the merge reads it.
@@ -245,6 +283,7 @@ absl::Status WriteShardRecord(const std::string& dir, const ExperimentRequest& r
                   {"detected", outputs.pckh_counts.detected},
                   {"outside_crop", outputs.pckh_counts.outside_crop}};
   json["logs"] = logs;
+  json["estimated_bone_lengths"] = EstimatesJson(outputs.estimated_bone_lengths);
   return WriteTextFileAtomically((std::filesystem::path(dir) / kShardFile).string(),
                                  json.dump(2) + "\n");
 }
@@ -291,7 +330,15 @@ absl::StatusOr<ExperimentResult> MergeShards(const std::string& output_dir,
       outputs.fusion_ms += record.at("fusion_ms").get<double>();
       outputs.wall_time_s += record.at("wall_time_s").get<double>();
       outputs.threads = record.at("threads").get<int>();
+      // Every shard estimates from the whole selection: the lengths must agree.
+      if (record.at("estimated_bone_lengths") != first.at("estimated_bone_lengths")) {
+        return absl::FailedPreconditionError(absl::StrCat(
+            shard.dir, " and ", shards.front().dir,
+            ": shards of different bone-length estimates (bone_lengths: estimate; shard.json "
+            "estimated_bone_lengths differs)"));
+      }
     }
+    outputs.estimated_bone_lengths = ReadEstimates(first.at("estimated_bone_lengths"));
   } catch (const Json::exception& e) {
     return absl::DataLossError(absl::StrCat(shards.front().dir, "/", kShardFile, ": ", e.what()));
   }
