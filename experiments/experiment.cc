@@ -59,22 +59,33 @@ absl::StatusOr<std::vector<int64_t>> SelectRows(const ExperimentRequest& request
   return rows;
 }
 
-// The rows of the request's shard; with a sequence stage, clips (runs of one sequence) whole.
-absl::Status SelectShard(const ExperimentRequest& request, const ExperimentConfig& config,
-                         DatasetReader* reader, std::vector<int64_t>* rows, ShardInfo* shard) {
-  std::vector<std::string> clip_labels;
-  if (config.stages.back().sequence_solver != nullptr) {
-    for (const int64_t row : *rows) {
-      ORPOSE_ASSIGN_OR_RETURN(const Frame frame, reader->ReadFrameMetadata(row));
-      clip_labels.push_back(frame.info.sequence);
-    }
+// The FrameInfo of each of `rows`, from the metadata alone (no heatmaps).
+absl::StatusOr<std::vector<FrameInfo>> ReadInfos(DatasetReader* reader,
+                                                 const std::vector<int64_t>& rows) {
+  std::vector<FrameInfo> infos;
+  infos.reserve(rows.size());
+  for (const int64_t row : rows) {
+    ORPOSE_ASSIGN_OR_RETURN(Frame frame, reader->ReadFrameMetadata(row));
+    infos.push_back(std::move(frame.info));
   }
+  return infos;
+}
+
+// The rows of the request's shard (and their `infos`, when given: a sequence stage's, whose
+// clips, runs of one sequence, stay whole).
+absl::Status SelectShard(const ExperimentRequest& request, std::vector<int64_t>* rows,
+                         std::vector<FrameInfo>* infos, ShardInfo* shard) {
+  std::vector<std::string> clip_labels;
+  for (const FrameInfo& info : *infos) clip_labels.push_back(info.sequence);
   shard->index = request.shard_index;
   shard->count = request.shard_count;
   shard->selected_rows = rows->size();
   ORPOSE_ASSIGN_OR_RETURN(std::tie(shard->begin, shard->end),
                           ShardRange(rows->size(), clip_labels, shard->index, shard->count));
   *rows = std::vector<int64_t>(rows->begin() + shard->begin, rows->begin() + shard->end);
+  if (!infos->empty()) {
+    *infos = std::vector<FrameInfo>(infos->begin() + shard->begin, infos->begin() + shard->end);
+  }
   return absl::OkStatus();
 }
 
@@ -124,10 +135,16 @@ absl::StatusOr<ExperimentResult> RunExperiment(const ExperimentRequest& request,
                                                               bone_lengths, reader.get(), rows));
     for (const auto& [group, estimate] : estimates) group_bone_lengths[group] = estimate.lengths_mm;
   }
+  // A sequence stage needs each row's sequence (to shard whole clips, to check frame rates).
+  const bool has_sequence_stage = config.stages.back().sequence_solver != nullptr;
+  std::vector<FrameInfo> infos;
+  if (has_sequence_stage) {
+    ORPOSE_ASSIGN_OR_RETURN(infos, ReadInfos(reader.get(), rows));
+  }
   const bool sharded = request.shard_count > 1;
   ShardInfo shard;
   if (sharded) {
-    ORPOSE_RETURN_IF_ERROR(SelectShard(request, config, reader.get(), &rows, &shard));
+    ORPOSE_RETURN_IF_ERROR(SelectShard(request, &rows, &infos, &shard));
     shard.skeleton_name = header.skeleton_name;
     shard.frames_in_file = reader->num_frames();
     config.output_dir = ShardOutputDir(config.output_dir, shard.index, shard.count);
@@ -135,11 +152,8 @@ absl::StatusOr<ExperimentResult> RunExperiment(const ExperimentRequest& request,
 
   const RunContext context{skeleton, header.rigs, bone_lengths, config.frame_rate_hz,
                            config.bone_lengths == "estimate" ? &group_bone_lengths : nullptr};
-  if (config.stages.back().sequence_solver != nullptr) {  // fail before the frame stages
-    for (const int64_t row : rows) {
-      ORPOSE_ASSIGN_OR_RETURN(const Frame frame, reader->ReadFrameMetadata(row));
-      ORPOSE_RETURN_IF_ERROR(CheckFrameRate(config, context, frame.info));
-    }
+  for (const FrameInfo& info : infos) {  // a sequence stage's: fail before the frame stages
+    ORPOSE_RETURN_IF_ERROR(CheckFrameRate(config, context, info));
   }
   // Frames stream into the result set as they finish; with a sequence stage they are kept
   // until it has run.

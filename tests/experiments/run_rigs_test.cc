@@ -204,6 +204,17 @@ TEST_F(RunRigsTest, ASequenceStageNeedsAFrameRate) {
   EXPECT_FALSE(
       fs::exists(*dir_ / "out_no_rate_sequence"));  // refused before any work
 
+  // A shard checks its own clips: shard 2/2 holds S11_walk alone.
+  ExperimentRequest second_shard;
+  second_shard.config_path = (*dir_ / "no_rate_sequence.yaml").string();
+  second_shard.output_dir = (*dir_ / "out_no_rate_shard").string();
+  second_shard.shard_index = 1;
+  second_shard.shard_count = 2;
+  std::ostringstream progress;
+  const absl::Status shard_status =
+      RunExperiment(second_shard, progress).status();
+  EXPECT_THAT(shard_status.message(), HasSubstr("sequence 'S11_walk'"));
+
   absl::StatusOr<ExperimentResult> given =
       Run("no_rate_sequence", {"frame_rate_hz=50"});
   EXPECT_TRUE(given.ok()) << given.status();
