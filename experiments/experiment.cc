@@ -132,7 +132,8 @@ absl::StatusOr<ExperimentResult> RunExperiment(const ExperimentRequest& request,
   std::map<std::string, std::vector<double>> group_bone_lengths;
   if (config.bone_lengths == "estimate") {
     ORPOSE_ASSIGN_OR_RETURN(estimates, EstimateRunBoneLengths(skeleton, header.rigs,
-                                                              bone_lengths, reader.get(), rows));
+                                                              bone_lengths, reader.get(), rows,
+                                                              config.threads));
     for (const auto& [group, estimate] : estimates) group_bone_lengths[group] = estimate.lengths_mm;
   }
   // A sequence stage needs each row's sequence (to shard whole clips, to check frame rates).

@@ -22,11 +22,13 @@ std::string BoneLengthGroup(const FrameInfo& info);
 // evidence as the frame stages would read it (keypoints or heatmap peaks, `observations:
 // auto`; the heatmaps before any fusion, which itself needs lengths) and returns per
 // BoneLengthGroup the median length of each confident bone (solvers/bone_length_estimate.h,
-// default thresholds), the template where a bone has too few confident frames.
+// default thresholds), the template where a bone has too few confident frames. The frames
+// are decoded and triangulated on `threads` workers (the reader stays on the calling thread)
+// and added in frame order: the same estimates, bit for bit, for any thread count.
 absl::StatusOr<std::map<std::string, BoneLengthEstimator::Estimate>> EstimateRunBoneLengths(
     const Skeleton& skeleton, const std::vector<CameraRig>& rigs,
     const std::vector<double>& template_mm, DatasetReader* reader,
-    const std::vector<int64_t>& rows);
+    const std::vector<int64_t>& rows, int threads);
 
 }  // namespace orpose
 

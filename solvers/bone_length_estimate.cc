@@ -20,6 +20,11 @@ double Median(std::vector<double> values) {
 
 void BoneLengthEstimator::AddFrame(const std::string& group, const std::vector<Camera>& cameras,
                                    const std::vector<std::vector<HeatmapPeak>>& peaks) {
+  AddBoneLengths(group, FrameBoneLengths(cameras, peaks));
+}
+
+std::vector<std::optional<double>> BoneLengthEstimator::FrameBoneLengths(
+    const std::vector<Camera>& cameras, const std::vector<std::vector<HeatmapPeak>>& peaks) const {
   const int num_joints = skeleton_.num_joints();
   std::vector<std::optional<Eigen::Vector3d>> joints(num_joints);
   for (int j = 0; j < num_joints; ++j) {
@@ -39,12 +44,21 @@ void BoneLengthEstimator::AddFrame(const std::string& group, const std::vector<C
     }
     joints[j] = point->point_in_world;
   }
-  std::vector<std::vector<double>>& samples = samples_[group];
-  samples.resize(skeleton_.num_bones());
+  std::vector<std::optional<double>> lengths(skeleton_.num_bones());
   for (int b = 0; b < skeleton_.num_bones(); ++b) {
     const Bone& bone = skeleton_.bones[b];
     if (!joints[bone.parent].has_value() || !joints[bone.child].has_value()) continue;
-    samples[b].push_back((*joints[bone.child] - *joints[bone.parent]).norm());
+    lengths[b] = (*joints[bone.child] - *joints[bone.parent]).norm();
+  }
+  return lengths;
+}
+
+void BoneLengthEstimator::AddBoneLengths(const std::string& group,
+                                         const std::vector<std::optional<double>>& lengths) {
+  std::vector<std::vector<double>>& samples = samples_[group];
+  samples.resize(skeleton_.num_bones());
+  for (std::size_t b = 0; b < samples.size() && b < lengths.size(); ++b) {
+    if (lengths[b].has_value()) samples[b].push_back(*lengths[b]);
   }
 }
 

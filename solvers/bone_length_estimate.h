@@ -2,6 +2,7 @@
 #define ORPOSE_SOLVERS_BONE_LENGTH_ESTIMATE_H_
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,12 @@ class BoneLengthEstimator {
   // samples.
   void AddFrame(const std::string& group, const std::vector<Camera>& cameras,
                 const std::vector<std::vector<HeatmapPeak>>& peaks);
+  // AddFrame in two steps, so that the costly one can run on several threads at once:
+  // FrameBoneLengths triangulates (const, no state) and gives one length per bone, none for a
+  // bone that is not confident; AddBoneLengths adds them to `group`'s samples.
+  std::vector<std::optional<double>> FrameBoneLengths(
+      const std::vector<Camera>& cameras, const std::vector<std::vector<HeatmapPeak>>& peaks) const;
+  void AddBoneLengths(const std::string& group, const std::vector<std::optional<double>>& lengths);
 
   struct Estimate {
     std::vector<double> lengths_mm;  // one per bone: the median, or the template's value

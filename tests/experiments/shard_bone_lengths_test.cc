@@ -2,7 +2,8 @@
 // lengths: every shard estimates from the whole selection, and the merge writes the same
 // estimates (solver_summary.json's `estimated_bone_lengths` and the stage's
 // `estimated_bone_lengths_mm`) and predictions as the unsharded run; shards whose estimates
-// differ are refused.
+// differ are refused. The first pass gives the same lengths, bit for bit, on any number of
+// threads.
 
 #include <filesystem>
 #include <fstream>
@@ -11,13 +12,16 @@
 #include <vector>
 
 #include "experiments/experiment.h"
+#include "experiments/run_bone_lengths.h"
 #include "experiments/shards.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "io/config.h"
+#include "io/dataset.h"
 #include "io/predictions.h"
 #include "nlohmann/json.hpp"
 #include "sim/synthesize.h"
+#include "solvers/pose_solver.h"
 
 namespace orpose {
 namespace {
@@ -139,6 +143,45 @@ TEST_F(ShardBoneLengthsTest, MergedShardsCarryTheEstimatedLengths) {
   EXPECT_THAT(refused.message(), HasSubstr("different bone-length estimates"));
   EXPECT_THAT(refused.message(), HasSubstr(shard_dirs[1]));
   EXPECT_FALSE(fs::exists(*dir_ / "refused"));
+}
+
+// The first pass on 1, 2 and 3 threads against frame-by-frame AddFrame on this thread.
+TEST_F(ShardBoneLengthsTest, FirstPassIsTheSameOnAnyThreadCount) {
+  absl::StatusOr<std::unique_ptr<DatasetReader>> reader =
+      DatasetReader::Open((*dir_ / "builtin.h5").string());
+  ASSERT_TRUE(reader.ok()) << reader.status();
+  const DatasetHeader& header = (*reader)->header();
+  absl::StatusOr<Skeleton> skeleton = LoadDatasetSkeleton(header, (*reader)->path());
+  ASSERT_TRUE(skeleton.ok()) << skeleton.status();
+  const std::vector<double>& template_mm = *header.bone_length_template_mm;
+  std::vector<int64_t> rows;
+  for (int64_t row = 0; row < (*reader)->num_frames(); row += 2) rows.push_back(row);
+  rows.push_back(1);  // any order of rows
+
+  BoneLengthEstimator serial(*skeleton, BoneLengthEstimateOptions{});
+  for (const int64_t row : rows) {
+    absl::StatusOr<Frame> frame = (*reader)->ReadFrame(row);
+    ASSERT_TRUE(frame.ok()) << frame.status();
+    serial.AddFrame(BoneLengthGroup(frame->info), header.rigs[frame->info.rig].cameras,
+                    ExtractObservations(*frame).peaks);
+  }
+  const std::map<std::string, BoneLengthEstimator::Estimate> expected =
+      serial.Estimates(template_mm);
+  ASSERT_EQ(expected.size(), 1u);
+  EXPECT_NE(expected.at("builtin").lengths_mm, template_mm);  // some bones were estimated
+  for (int threads : {1, 2, 3}) {
+    absl::StatusOr<std::map<std::string, BoneLengthEstimator::Estimate>> estimates =
+        EstimateRunBoneLengths(*skeleton, header.rigs, template_mm, reader->get(), rows, threads);
+    ASSERT_TRUE(estimates.ok()) << estimates.status();
+    ASSERT_EQ(estimates->size(), 1u);
+    const BoneLengthEstimator::Estimate& estimate = estimates->at("builtin");
+    EXPECT_EQ(estimate.lengths_mm, expected.at("builtin").lengths_mm) << threads << " threads";
+    EXPECT_EQ(estimate.samples, expected.at("builtin").samples) << threads << " threads";
+  }
+  // A row past the end fails the pass, with the reader's message.
+  rows.push_back((*reader)->num_frames());
+  EXPECT_FALSE(EstimateRunBoneLengths(*skeleton, header.rigs, template_mm, reader->get(), rows, 2)
+                   .ok());
 }
 
 }  // namespace
