@@ -561,7 +561,7 @@ class Hdf5DatasetReader : public DatasetReader {
                           std::vector<std::string>* table, std::vector<int32_t>* ids);
   absl::Status ReadSequenceTables();
   absl::StatusOr<Frame> Read(int64_t index, bool with_heatmaps);
-  // The crop affines of frame `index` into `heatmaps`.
+  // The crop affines (heatmap_from_image) of frame `index`, per view.
   absl::StatusOr<std::vector<Affine2d>> ReadAffines(int64_t index);
 
   std::string path_;
